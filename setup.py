@@ -1,0 +1,40 @@
+"""Build script of the ament_python package vts_control."""
+
+from glob import glob
+import os
+
+from setuptools import find_packages, setup
+
+PACKAGE = 'vts_control'
+
+
+def _data_files():
+    files = [
+        ('share/ament_index/resource_index/packages', [f'resource/{PACKAGE}']),
+        (f'share/{PACKAGE}', ['package.xml']),
+    ]
+    for directory in sorted({os.path.dirname(p) for p in glob('config/**/*', recursive=True)
+                             if os.path.isfile(p)}):
+        files.append((f'share/{PACKAGE}/{directory}',
+                      sorted(p for p in glob(f'{directory}/*') if os.path.isfile(p))))
+    return files
+
+
+setup(
+    name=PACKAGE,
+    version='0.1.0',
+    packages=find_packages(exclude=['test', 'test.*', 'bench']),
+    data_files=_data_files(),
+    install_requires=['setuptools', 'numpy', 'scipy', 'pyyaml'],
+    zip_safe=True,
+    maintainer='vts_control developers',
+    maintainer_email='vts-control@example.org',
+    description='Online stiffness control of a variable torsion stiffness actuator.',
+    license='Apache-2.0',
+    tests_require=['pytest'],
+    entry_points={
+        'console_scripts': [
+            'vts = vts_control.cli.main:main',
+        ],
+    },
+)

@@ -1,0 +1,1 @@
+"""Analysis and figures (matplotlib lives here and nowhere in the core)."""

@@ -1,0 +1,1 @@
+"""The ``vts`` command: one argparse program with a subcommand per tool."""

@@ -1,0 +1,113 @@
+"""Helpers shared by the ``vts`` subcommands: argument checks, progress, output files."""
+
+import argparse
+import json
+import math
+import os
+import sys
+
+from vts_control.core.errors import VtsError
+from vts_control.core.parameters import default_config_path, load_config
+
+
+class UsageError(VtsError):
+    """Bad command-line input: reported as one line, exit status 2."""
+
+
+def finite_float(text):
+    """Argparse type: a finite float (NaN and inf are refused with the value)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'{text!r} is not a number') from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f'{text!r} is not finite')
+    return value
+
+
+def positive_float(text):
+    """Argparse type: a finite float > 0."""
+    value = finite_float(text)
+    if value <= 0.0:
+        raise argparse.ArgumentTypeError(f'{text!r} must be > 0')
+    return value
+
+
+def check_range(name, start, stop, step, unit, low=0.0):
+    """Validate ``start..stop`` by ``step`` (inclusive) and return the grid as a list."""
+    if start <= low:
+        raise UsageError(f'{name} start {start:g} {unit} must be > {low:g} {unit}')
+    if stop < start:
+        raise UsageError(f'{name} range {start:g}..{stop:g} {unit} is inverted: '
+                         f'stop must be >= start')
+    if step <= 0.0:
+        raise UsageError(f'{name} step {step:g} {unit} must be > 0')
+    count = int(math.floor((stop - start) / step + 1e-9)) + 1
+    if count > 100000:
+        raise UsageError(f'{name} range {start:g}..{stop:g} by {step:g} gives {count} points; '
+                         f'at most 100000 are allowed')
+    return [round(start + i * step, 12) for i in range(count)]
+
+
+def add_params_argument(parser):
+    """Add ``--params FILE`` (the ROS parameter YAML with the model and rod sections)."""
+    parser.add_argument('--params', metavar='FILE', default=None,
+                        help='parameter YAML (default: the package\'s config/vts_params.yaml)')
+
+
+def load_params(args):
+    """Load the parameter file named by ``--params`` (or the default one)."""
+    return load_config(args.params or default_config_path())
+
+
+def add_output_argument(parser, default):
+    """Add ``--out DIR`` for the files a tool writes."""
+    parser.add_argument('--out', metavar='DIR', default=default,
+                        help=f'output directory (default: {default})')
+
+
+def output_dir(path):
+    """Create the output directory, with a clear error if that is impossible."""
+    try:
+        os.makedirs(path, exist_ok=True)
+    except OSError as error:
+        raise UsageError(f'cannot create output directory {path!r}: {error.strerror}') from None
+    return path
+
+
+def print_json(document):
+    """Print a JSON document (NaN written as null) to stdout."""
+    print(json.dumps(_clean(document), indent=2))
+
+
+def _clean(value):
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {key: _clean(item) for key, item in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_clean(item) for item in value]
+    return value
+
+
+class Progress:
+    """A progress bar on stderr: redrawn in place on a terminal, every 10 % otherwise."""
+
+    def __init__(self, label, stream=None, width=30):
+        self.label = label
+        self.stream = stream or sys.stderr
+        self.width = width
+        self.tty = hasattr(self.stream, 'isatty') and self.stream.isatty()
+        self._last_decile = -1
+
+    def __call__(self, done, total):
+        """Report that ``done`` of ``total`` units are finished."""
+        fraction = done / total if total else 1.0
+        filled = int(round(self.width * fraction))
+        line = f'{self.label} [{"#" * filled}{"." * (self.width - filled)}] {100 * fraction:3.0f}%'
+        if self.tty:
+            self.stream.write('\r' + line + ('\n' if done >= total else ''))
+        elif int(10 * fraction) > self._last_decile:
+            self._last_decile = int(10 * fraction)
+            self.stream.write(line + '\n')
+        self.stream.flush()

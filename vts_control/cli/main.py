@@ -1,0 +1,53 @@
+"""Entry point of the ``vts`` command."""
+
+import argparse
+import os
+import sys
+
+from vts_control.cli import map_tool, rod_tool, sweep_tool
+from vts_control.core.errors import VtsError
+
+TOOLS = (map_tool, sweep_tool, rod_tool)
+
+
+class OneLineErrorParser(argparse.ArgumentParser):
+    """An ArgumentParser that reports bad arguments as one line and exits with status 2."""
+
+    def error(self, message):
+        """Print ``prog: error: message`` (one line) and exit 2."""
+        self.exit(2, f'{self.prog}: error: {message}\n')
+
+
+def build_parser():
+    """Return the ``vts`` parser with every tool registered."""
+    parser = OneLineErrorParser(
+        prog='vts', description='Tools of vts_control: energy maps, sweeps, the rod map.')
+    subparsers = parser.add_subparsers(dest='command', metavar='COMMAND',
+                                       parser_class=OneLineErrorParser)
+    subparsers.required = True
+    for tool in TOOLS:
+        tool.add_parser(subparsers)
+    return parser
+
+
+def ensure_localhost_discovery(environ=os.environ):
+    """Keep DDS on loopback unless the user chose otherwise (DESIGN.md section 8)."""
+    environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+
+
+def main(argv=None):
+    """Run one ``vts`` subcommand; bad input exits with status 2 and one line."""
+    ensure_localhost_discovery()
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.run(args)
+    except VtsError as error:
+        print(f'vts {args.command}: error: {error}', file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == '__main__':
+    sys.exit(main())
