@@ -20,7 +20,7 @@
       resistance: 0.4                   # R [ohm]
       inductance: 0.0008                # L [H] (0.8 mH)
       torque_constant: 0.055            # k_t [N m/A] (55 mN m/A)
-      back_emf_constant: 0.0550074688   # k_b [V s/rad]: the paper's speed constant
+      back_emf_constant: 0.0550074688105629  # k_b [V s/rad]: the paper's speed constant
                                         # 173.6 rpm/V = 60 / (2 pi 173.6) V s/rad
     rod:                                # torsion rod, eq. (11): K_s = G I_t / q_s
       torsional_rigidity: 15.0          # G I_t [N m^2]. ASSUMPTION: the paper gives no value;

@@ -22,6 +22,18 @@ def smooth_sign(velocity, smoothing=0.0):
     return np.tanh(velocity / smoothing)
 
 
+def smooth_sign_rates(velocity, acceleration, jerk, smoothing):
+    """First and second time derivatives of ``tanh(v / smoothing)`` along a trajectory.
+
+    Eq. (5) with a smoothed link friction sign needs them for qdot_a,d and qdd_a,d.
+    """
+    s = np.tanh(np.asarray(velocity, dtype=float) / smoothing)
+    sech2 = 1.0 - s ** 2
+    rate = sech2 * acceleration / smoothing
+    second = sech2 * (jerk / smoothing - 2.0 * s * (acceleration / smoothing) ** 2)
+    return rate, second
+
+
 def link_friction(velocity, model, smoothing=0.0):
     """Link Coulomb friction torque tau_f,l = tau_f,l_hat * sign(qdot_l), eq. (3), in N*m."""
     return model.link_coulomb_friction * smooth_sign(velocity, smoothing)

@@ -27,27 +27,30 @@ class ActuatorMotion(NamedTuple):
     spring_torque: np.ndarray
 
 
-def link_load_torque(link, model, friction_sign=0.0):
+def link_load_torque(link, model, friction_sign=0.0, friction_sign_rates=(0.0, 0.0)):
     """Torque the spring must deliver to the link and its first two time derivatives.
 
     ``h = I_l qdd_l + m_l g l_l sin(q_l) + tau_f,l_hat * friction_sign`` (upper row of (1)
     with (3)); ``link`` is the stack (q, qdot, qdd, q3, q4) with k on the first axis.
-    ``friction_sign`` is piecewise constant (between link reversals), so it has no
-    derivative terms.
+    With the exact ``sign()`` the friction sign is piecewise constant between link reversals
+    (``friction_sign_rates = (0, 0)``); a smoothed sign passes its two time derivatives
+    (:func:`vts_control.core.friction.smooth_sign_rates`).
     """
     q, qd, qdd, q3, q4 = link[0], link[1], link[2], link[3], link[4]
     c = model.gravity_stiffness
     sin, cos = np.sin(q), np.cos(q)
     h = model.link_inertia * qdd + c * sin + model.link_coulomb_friction * np.asarray(
         friction_sign)
-    h_dot = model.link_inertia * q3 + c * cos * qd
-    h_ddot = model.link_inertia * q4 + c * (cos * qdd - sin * qd ** 2)
+    tau = model.link_coulomb_friction
+    h_dot = model.link_inertia * q3 + c * cos * qd + tau * np.asarray(friction_sign_rates[0])
+    h_ddot = (model.link_inertia * q4 + c * (cos * qdd - sin * qd ** 2)
+              + tau * np.asarray(friction_sign_rates[1]))
     return h, h_dot, h_ddot
 
 
-def actuator_motion(link, stiffness, model, friction_sign=0.0):
+def actuator_motion(link, stiffness, model, friction_sign=0.0, friction_sign_rates=(0.0, 0.0)):
     """Desired actuator motion q_a,d and its derivatives from eq. (5) for constant K_s."""
-    h, h_dot, h_ddot = link_load_torque(link, model, friction_sign)
+    h, h_dot, h_ddot = link_load_torque(link, model, friction_sign, friction_sign_rates)
     return ActuatorMotion(position=link[0] + h / stiffness,
                           velocity=link[1] + h_dot / stiffness,
                           acceleration=link[2] + h_ddot / stiffness,
