@@ -1,4 +1,5 @@
-"""Benchmark: the full default energy map (4 cases x 391 x 381), vectorised vs a plain loop.
+"""
+Benchmark: the full default energy map (4 cases x 391 x 381), vectorised vs a plain loop.
 
 Prints wall time and peak memory of the vectorised map, and the same computation done
 point by point (a plain Python loop over the grid calling the same per-point energy

@@ -77,7 +77,7 @@ def test_step_energy_equals_a_slow_ramp_integrated_numerically():
 
 
 def _smoothed_energy(trajectory, stiffness, smoothing, convention, model, samples):
-    """The naive approach: smooth sign() in eq. (3) with width `smoothing`, sample densely."""
+    """Compute the naive way: smooth sign() in eq. (3) with width `smoothing`, sample densely."""
     t = (np.arange(samples) + 0.5) / samples * trajectory.dominant_period
     link = trajectory.derivatives(t)
     sign = smooth_sign(link[1], smoothing)

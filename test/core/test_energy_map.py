@@ -29,7 +29,8 @@ def _along_frequency(energy_map, case, stiffness):
 
 
 def _is_local_minimum_near(f, energy, f_curve, tolerance=0.01, contrast=3.0):
-    """A clear minimum of energy(f) within `tolerance` (relative) of f_curve.
+    """
+    Tell whether energy(f) has a clear minimum within `tolerance` (relative) of f_curve.
 
     Clear: `contrast` times deeper than everywhere 5-10 % away from the curve.
     """

@@ -3,11 +3,10 @@
 import math
 
 import pytest
-import yaml
-
 from vts_control.core.errors import ConfigFileError, ParameterError
 from vts_control.core.parameters import (
     default_config_path, load_config, ModelParameters, RodParameters)
+import yaml
 
 
 def test_default_file_is_table_1_in_si():

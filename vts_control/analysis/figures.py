@@ -5,8 +5,8 @@ import math
 import matplotlib
 
 matplotlib.use('Agg')
-import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first)
-from matplotlib.colors import LogNorm  # noqa: E402
+from matplotlib.colors import LogNorm  # noqa: E402  (the backend must be chosen first)
+import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from vts_control.core.energy import LOSS_CASES  # noqa: E402

@@ -52,7 +52,7 @@ def check_range(name, start, stop, step, unit, low=0.0):
 def add_params_argument(parser):
     """Add ``--params FILE`` (the ROS parameter YAML with the model and rod sections)."""
     parser.add_argument('--params', metavar='FILE', default=None,
-                        help='parameter YAML (default: the package\'s config/vts_params.yaml)')
+                        help="parameter YAML (default: the package's config/vts_params.yaml)")
 
 
 def load_params(args):

@@ -1,4 +1,5 @@
-"""The numerical core: the paper's equations as plain numpy/scipy functions.
+"""
+The numerical core: the paper's equations as plain numpy/scipy functions.
 
 Nothing under this package imports rclpy, ROS message types or matplotlib
 (``test/core/test_core_purity.py`` enforces it). Equation numbers refer to the paper in

@@ -1,4 +1,5 @@
-"""Forward dynamics of the elastic joint, eq. (1), with the friction of eqs. (3), (4).
+"""
+Forward dynamics of the elastic joint, eq. (1), with the friction of eqs. (3), (4).
 
 State ``x = (q_l, qdot_l, q_a, qdot_a)`` in rad and rad/s. The stiffness may vary in time:
 pass a callable ``stiffness(t)`` or a number. Friction uses ``smooth_sign`` with an explicit
@@ -12,7 +13,8 @@ from vts_control.core.friction import drive_friction, link_friction
 
 
 def state_derivative(t, state, drive_torque, stiffness, model, smoothing=0.1):
-    """dx/dt of eq. (1): I_l qdd_l = -G_l - K_s (q_l - q_a) - tau_f,l, I_a qdd_a = ...
+    """
+    dx/dt of eq. (1): I_l qdd_l = -G_l - K_s (q_l - q_a) - tau_f,l, I_a qdd_a = ...
 
     ``drive_torque`` and ``stiffness`` are numbers or callables of time.
     """
@@ -27,7 +29,8 @@ def state_derivative(t, state, drive_torque, stiffness, model, smoothing=0.1):
 
 
 def rk4_step(t, state, dt, drive_torque, stiffness, model, smoothing=0.1):
-    """One classical Runge-Kutta step of :func:`state_derivative`.
+    """
+    One classical Runge-Kutta step of :func:`state_derivative`.
 
     Explicit and therefore only stable for dt < ~1.3 * smoothing (s, with smoothing in
     rad/s) with Table 1 friction: use it for references and tests, not for the hardware sim.

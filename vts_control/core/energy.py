@@ -1,4 +1,5 @@
-"""Power and energy per oscillation: mechanical (7) and electrical (10).
+"""
+Power and energy per oscillation: mechanical (7) and electrical (10).
 
 Conventions for integrating a power signal P(t) (the ideal system is conservative, so the
 net integral over a period is ~0 and the paper's maps integrate the magnitude):
@@ -99,7 +100,8 @@ def drive_static_friction(model):
 
 
 def step_energy(spring_torque_before, step, stiffness, model, case, convention='abs'):
-    """Work of an instantaneous step of q_a,d by ``step`` rad at a link reversal.
+    """
+    Work of an instantaneous step of q_a,d by ``step`` rad at a link reversal.
 
     The work density per unit |dq_a| is ``(K_s (q_a - q_l) + tau_static s) s`` with
     ``s = sign(step)``, linear in the displacement; see the module docstring.
@@ -115,7 +117,8 @@ def step_energy(spring_torque_before, step, stiffness, model, case, convention='
 
 
 def drive_demand(link, stiffness, model, with_friction, friction_sign):
-    """Desired drive torque (N*m) and speed (rad/s) of eqs. (5), (6) between link reversals.
+    """
+    Desired drive torque (N*m) and speed (rad/s) of eqs. (5), (6) between link reversals.
 
     ``with_friction=False`` is the ideal system (no friction of (3) or (4)).
     """
@@ -148,7 +151,8 @@ class OscillationEnergy(NamedTuple):
 
 def energy_per_oscillation(trajectory, stiffness, model, case='all', convention='abs',
                            t_start=0.0, period=None, samples_per_period=2048):
-    """Energy (J) the drive spends over one period of ``trajectory`` at constant stiffness.
+    """
+    Energy (J) the drive spends over one period of ``trajectory`` at constant stiffness.
 
     ``case`` selects the losses (:data:`LOSS_CASES`); ``period`` defaults to the period of
     the dominant component. Link reversals are located exactly and their steps integrated in

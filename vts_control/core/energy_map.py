@@ -1,4 +1,5 @@
-"""Energy per oscillation over a (K_s, f_d) grid for a sine q_l,d = A sin(2 pi f_d t).
+"""
+Energy per oscillation over a (K_s, f_d) grid for a sine q_l,d = A sin(2 pi f_d t).
 
 The paper's Figures 2-3. Vectorised over the grid with numpy; the result equals
 :func:`vts_control.core.energy.energy_per_oscillation` point by point (tested).
@@ -46,7 +47,8 @@ class EnergyMap:
 
 
 def friction_fit_speed_limit(model):
-    """Speed (rad/s) above which the fitted drive friction (4) stops being passive.
+    """
+    Speed (rad/s) above which the fitted drive friction (4) stops being passive.
 
     With sigma < 0 the slope d tau_f,a / d v turns negative (negative incremental damping,
     the drive friction feeds energy into small speed variations) above this speed — about
@@ -84,7 +86,8 @@ def check_grid(name, values, unit):
 
 def compute_energy_map(model, stiffness, frequency, amplitude, cases=tuple(LOSS_CASES),
                        convention='abs', samples=128, progress=None):
-    """Energy per oscillation (J) for every (f_d, K_s) and each loss case.
+    """
+    Energy per oscillation (J) for every (f_d, K_s) and each loss case.
 
     ``stiffness`` in N*m/rad, ``frequency`` in Hz, ``amplitude`` in rad; ``samples`` midpoints
     per half period; ``progress(done, total)`` is called after each block.
@@ -131,7 +134,7 @@ def compute_energy_map(model, stiffness, frequency, amplitude, cases=tuple(LOSS_
 
 
 def optimal_stiffness(energy_map, case, frequency):
-    """Grid stiffness (N*m/rad) with the least energy at the grid frequency nearest ``frequency``."""
+    """Return the grid K_s (N*m/rad) of least energy at the grid frequency nearest f (Hz)."""
     row = int(np.argmin(np.abs(energy_map.frequency - frequency)))
     return float(energy_map.stiffness[np.argmin(energy_map.energy[case][row])])
 

@@ -1,4 +1,5 @@
-"""Friction models of the link (3) and the drive (4).
+"""
+Friction models of the link (3) and the drive (4).
 
 The paper's laws use ``sign(v)``. Forward simulation and feed-forward need a smooth version:
 :func:`smooth_sign` replaces ``sign(v)`` by ``tanh(v / smoothing)``, where ``smoothing`` (rad/s)
@@ -23,7 +24,8 @@ def smooth_sign(velocity, smoothing=0.0):
 
 
 def smooth_sign_rates(velocity, acceleration, jerk, smoothing):
-    """First and second time derivatives of ``tanh(v / smoothing)`` along a trajectory.
+    """
+    First and second time derivatives of ``tanh(v / smoothing)`` along a trajectory.
 
     Eq. (5) with a smoothed link friction sign needs them for qdot_a,d and qdd_a,d.
     """
@@ -48,7 +50,8 @@ def stribeck_shape(speed, model):
 
 
 def drive_friction(velocity, model, smoothing=0.0):
-    """Drive friction tau_f,a of eq. (4) in N*m: Coulomb + Stribeck + viscous.
+    """
+    Drive friction tau_f,a of eq. (4) in N*m: Coulomb + Stribeck + viscous.
 
     ``tau = s(v) (tau_coul + (tau_stri - tau_coul) exp(-|v/V_S|^delta)) + sigma v`` with
     ``s = sign`` or its smooth version.
@@ -61,6 +64,6 @@ def drive_friction(velocity, model, smoothing=0.0):
 
 
 def drive_friction_is_passive(velocity, model):
-    """True where eq. (4) dissipates (tau_f,a * v >= 0); False marks the invalid fit region."""
+    """Tell where eq. (4) dissipates (tau_f,a * v >= 0); False marks the invalid fit region."""
     velocity = np.asarray(velocity, dtype=float)
     return drive_friction(velocity, model) * velocity >= 0.0

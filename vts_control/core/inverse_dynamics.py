@@ -1,4 +1,5 @@
-"""Inverse dynamics of the elastic joint: actuator motion (5) and actuator torque (6).
+"""
+Inverse dynamics of the elastic joint: actuator motion (5) and actuator torque (6).
 
 Given the desired link motion q_l,d and its derivatives (k = 0..4), eq. (5) gives
 
@@ -28,7 +29,8 @@ class ActuatorMotion(NamedTuple):
 
 
 def link_load_torque(link, model, friction_sign=0.0, friction_sign_rates=(0.0, 0.0)):
-    """Torque the spring must deliver to the link and its first two time derivatives.
+    """
+    Torque the spring must deliver to the link and its first two time derivatives.
 
     ``h = I_l qdd_l + m_l g l_l sin(q_l) + tau_f,l_hat * friction_sign`` (upper row of (1)
     with (3)); ``link`` is the stack (q, qdot, qdd, q3, q4) with k on the first axis.

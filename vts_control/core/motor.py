@@ -1,4 +1,5 @@
-"""DC motor model: current (8), voltage (9) and electrical power for eq. (10).
+"""
+DC motor model: current (8), voltage (9) and electrical power for eq. (10).
 
 Torques and speeds are on the gear output (link side of the gearbox); the motor turns
 ``i_G`` times faster and delivers ``1/i_G`` of the torque.
@@ -25,7 +26,8 @@ def motor_voltage(current, velocity, model, current_rate=0.0):
 
 
 def electrical_power(torque, velocity, model, torque_rate=None):
-    """P_el = U I in W for a gear-output torque and speed, eqs. (8)-(10).
+    """
+    P_el = U I in W for a gear-output torque and speed, eqs. (8)-(10).
 
     ``torque_rate`` (N*m/s) adds the inductive term L dI/dt * I; ``None`` neglects the
     inductance as the paper does.

@@ -1,4 +1,5 @@
-"""Natural dynamics of the linearised system: eq. (2) and the two natural frequencies.
+"""
+Natural dynamics of the linearised system: eq. (2) and the two natural frequencies.
 
 Linearising G_l(q_l) = m_l g l_l sin(q_l) about q_l = 0 gives ``M qdd + K q = 0`` with
 ``M = diag(I_l, I_a)`` and ``K = [[K_s + c, -K_s], [-K_s, K_s]]``, ``c = m_l g l_l``.
@@ -22,7 +23,8 @@ def min_antiresonance_frequency(model):
 
 
 def antiresonance_stiffness(omega, model):
-    """K_s that puts the antiresonance at ``omega`` (rad/s): I_l omega^2 - m_l g l_l, eq. (2).
+    """
+    K_s that puts the antiresonance at ``omega`` (rad/s): I_l omega^2 - m_l g l_l, eq. (2).
 
     Raises :class:`InfeasibleError` where the result would not be positive, i.e. for
     ``omega <= sqrt(m_l g l_l / I_l)`` (0.807 Hz with Table 1).
@@ -39,7 +41,8 @@ def antiresonance_stiffness(omega, model):
 
 
 def natural_frequencies(stiffness, model):
-    """Both natural frequencies (omega_n1, omega_n2) in rad/s, as arrays shaped like K_s.
+    """
+    Both natural frequencies (omega_n1, omega_n2) in rad/s, as arrays shaped like K_s.
 
     Closed-form roots of ``det(K - omega^2 M) = 0``; they equal the square roots of the
     generalised eigenvalues of (K, M) (tested against ``scipy.linalg.eigh``).
@@ -64,7 +67,8 @@ def stiffness_matrices(stiffness, model):
 
 
 def natural_mode_stiffness(omega, model):
-    """K_s whose natural frequency equals ``omega`` (rad/s), from det(K - omega^2 M) = 0.
+    """
+    K_s whose natural frequency equals ``omega`` (rad/s), from det(K - omega^2 M) = 0.
 
     ``K_s = I_a w^2 (I_l w^2 - c) / ((I_a + I_l) w^2 - c)``. For omega above
     sqrt(c / I_l) this is the second natural mode; below sqrt(c / (I_l + I_a)) the first.

@@ -1,4 +1,5 @@
-"""Model parameters (paper Table 1) in SI units, loaded from YAML and validated.
+"""
+Model parameters (paper Table 1) in SI units, loaded from YAML and validated.
 
 The YAML uses the standard ROS 2 layout (``/**: ros__parameters: model: ...``) so that the
 same file feeds both the core and the nodes. Every parameter is declared once in
@@ -11,9 +12,8 @@ import math
 import os
 from typing import Mapping, NamedTuple
 
-import yaml
-
 from vts_control.core.errors import ConfigFileError, ParameterError
+import yaml
 
 #: rpm/V of the paper's speed constant and its SI value k_b = 60 / (2*pi*173.6) V*s/rad.
 SPEED_CONSTANT_RPM_PER_VOLT = 173.6
@@ -44,7 +44,7 @@ MODEL_SPEC = {
         2.4, 'N*m', 0.0, 100.0, 'tau_coul, drive Coulomb friction, eq. (4)'),
     'drive_viscous_friction': ParameterSpec(
         -0.8, 'N*m*s/rad', -100.0, 100.0,
-        'sigma, drive viscous coefficient, eq. (4); negative in the paper\'s curve fit'),
+        "sigma, drive viscous coefficient, eq. (4); negative in the paper's curve fit"),
     'drive_stribeck_friction': ParameterSpec(
         376.1, 'N*m', 0.0, 1e4, 'tau_stri, drive Stribeck amplitude, eq. (4)'),
     'drive_stribeck_form_factor': ParameterSpec(

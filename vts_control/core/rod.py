@@ -1,4 +1,5 @@
-"""The torsion-rod map, eq. (11): K_s(q_s) = G*I_t / q_s, and its inverse.
+"""
+The torsion-rod map, eq. (11): K_s(q_s) = G*I_t / q_s, and its inverse.
 
 ``G*I_t`` is an assumption (the paper gives none): see ``config/vts_params.yaml`` and
 :data:`vts_control.core.parameters.ROD_SPEC`. The measured map from ``vts calibrate``

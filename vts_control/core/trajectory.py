@@ -1,4 +1,5 @@
-"""Desired link trajectories q_l,d(t) with analytic derivatives up to the 4th.
+"""
+Desired link trajectories q_l,d(t) with analytic derivatives up to the 4th.
 
 Eq. (5) needs qdd_l,d and eq. (6) needs the second derivative of (5), so the controller and
 the energy analysis need q_l,d ... q_l,d^(4). A multisine is
@@ -18,7 +19,8 @@ MAX_DERIVATIVE = 4
 
 
 def sine_derivatives(amplitude, omega, angle, order=MAX_DERIVATIVE):
-    """Stack of d^k/dt^k [A sin(angle(t))] for k = 0..order with angle = omega t + phase.
+    """
+    Stack of d^k/dt^k [A sin(angle(t))] for k = 0..order with angle = omega t + phase.
 
     Broadcasts over ``amplitude``, ``omega`` and ``angle``; the first axis of the result is k.
     Uses d^k/dt^k sin(wt + p) = w^k sin(wt + p + k pi/2).
@@ -87,7 +89,7 @@ class Multisine:
 
     @property
     def dominant(self):
-        """The component with the most signal power (A^2 / 2), as the paper selects it."""
+        """Return the component with the most signal power (A^2 / 2), as the paper selects it."""
         return max(self.components, key=lambda c: c.amplitude)
 
     @property
@@ -96,7 +98,8 @@ class Multisine:
         return 1.0 / self.dominant.frequency
 
     def velocity_reversals(self, t_start, t_end, resolution=None):
-        """Times in (t_start, t_end) where qdot_l changes sign (the link reverses).
+        """
+        Find the times in (t_start, t_end) where qdot_l changes sign (the link reverses).
 
         Sign changes are bracketed on a grid of ``resolution`` s (default: 1/64 of the
         fastest period) and refined with Brent's method to machine precision.
