@@ -35,6 +35,8 @@ setup(
     entry_points={
         'console_scripts': [
             'vts = vts_control.cli.main:main',
+            'vts_sim_node = vts_sim_node.node:main',
+            'hold_controller = vts_control.nodes.hold_controller:main',
         ],
     },
 )

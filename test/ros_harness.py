@@ -1,0 +1,112 @@
+"""
+Launch-free test harness: a private rclpy Context and ROS_DOMAIN_ID per test.
+
+Nodes are created in the harness's context with parameter overrides and added to one
+EventsExecutor. The graph runs while a test waits: ``wait_for`` spins the executor in the
+calling thread until a future completes (set by a subscription callback once the condition
+holds) or the timeout passes — no bare sleeps, no polling. (Spinning the EventsExecutor in
+the test's own thread also matters: in rclpy 7.1 its timers do not fire when it is spun
+from a background thread.)
+"""
+
+import itertools
+import os
+
+import rclpy
+from rclpy.experimental import EventsExecutor
+from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile
+from rclpy.task import Future
+
+_DOMAINS = itertools.count()
+
+
+def next_domain_id():
+    """Return a domain id (1..200) not used by an earlier test of this process."""
+    return 1 + (os.getpid() * 7 + next(_DOMAINS)) % 200
+
+
+class TopicProbe:
+    """Collects the messages of one topic; the harness re-checks waits on each message."""
+
+    def __init__(self, harness, msg_type, topic, qos=None):
+        """Subscribe the harness's probe node to ``topic``."""
+        self.harness = harness
+        self.messages = []
+        harness.probe_node.create_subscription(msg_type, topic, self._on_message,
+                                               qos or QoSProfile(depth=1000))
+
+    def _on_message(self, msg):
+        self.messages.append(msg)
+        self.harness.check_waits()
+
+    def wait_for(self, predicate, timeout=10.0):
+        """Run the graph until ``predicate(messages)`` holds; return whether it did."""
+        return self.harness.wait_until(lambda: predicate(self.messages), timeout)
+
+    def wait_count(self, count, timeout=10.0):
+        """Run the graph until at least ``count`` messages arrived."""
+        return self.wait_for(lambda m: len(m) >= count, timeout)
+
+
+class RosHarness:
+    """One test's ROS world: context, domain, nodes and executor."""
+
+    def __init__(self, domain_id=None):
+        """Initialise a private context on a fresh domain id."""
+        self.domain_id = next_domain_id() if domain_id is None else domain_id
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=self.domain_id)
+        self.executor = EventsExecutor(context=self.context)
+        self.nodes = []
+        self._wait = None
+        self.probe_node = self.add(lambda **kw: rclpy.create_node('test_probe', **kw))
+
+    def add(self, factory, **parameters):
+        """Create a node in this context with parameter overrides and add it to the executor."""
+        overrides = [Parameter(name, value=value) for name, value in parameters.items()]
+        node = factory(context=self.context, parameter_overrides=overrides)
+        self.nodes.append(node)
+        self.executor.add_node(node)
+        return node
+
+    def probe(self, msg_type, topic, qos=None):
+        """Return a :class:`TopicProbe` on ``topic``."""
+        return TopicProbe(self, msg_type, topic, qos)
+
+    def check_waits(self):
+        """Complete the pending wait if its condition now holds (called from callbacks)."""
+        if self._wait is not None:
+            condition, future = self._wait
+            if not future.done() and condition():
+                future.set_result(True)
+
+    def wait_until(self, condition, timeout=10.0):
+        """Spin the executor until ``condition()`` holds or ``timeout`` s pass."""
+        if condition():
+            return True
+        future = Future()
+        self._wait = (condition, future)
+        try:
+            self.executor.spin_until_future_complete(future, timeout_sec=timeout)
+        finally:
+            self._wait = None
+        return future.done() or condition()
+
+    def spin_for(self, duration):
+        """Run the graph for ``duration`` s of wall time (for negative checks only)."""
+        self.executor.spin_until_future_complete(Future(), timeout_sec=duration)
+
+    def remove(self, node):
+        """Stop and destroy one node (e.g. to simulate a crash of a controller)."""
+        self.executor.remove_node(node)
+        self.nodes.remove(node)
+        node.destroy_node()
+
+    def close(self):
+        """Shut down the executor, destroy every node, shut down the context."""
+        self.executor.shutdown(timeout_sec=5.0)
+        for node in self.nodes:
+            node.destroy_node()
+        self.nodes.clear()
+        self.context.try_shutdown()

@@ -1,0 +1,153 @@
+"""The simulator node in lock-step, launch-free: topics, determinism, watchdog, bad input."""
+
+import math
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile
+import pytest
+from ros_harness import RosHarness
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+
+from vts_control.nodes.hold_controller import HoldController
+from vts_sim_node.node import VtsSimNode
+
+QOS = QoSProfile(depth=1000)
+
+
+class ScriptedCommander(Node):
+    """Answers each state with the commands ``script(step)`` returns ({axis: JointState})."""
+
+    def __init__(self, script, **kwargs):
+        """Subscribe to the state, publish what the script says."""
+        super().__init__('scripted_commander', **kwargs)
+        self.script = script
+        self.pubs = {a: self.create_publisher(JointState, f'/vts/{a}/command', QOS)
+                     for a in ('drive', 'bearing')}
+        self.create_subscription(JointState, '/vts/joint_states', self.on_state, QOS)
+
+    def on_state(self, msg):
+        """Publish the scripted commands for this state's step."""
+        step = round((msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9) * 1000)
+        for axis, command in self.script(step).items():
+            command.header.stamp = msg.header.stamp
+            self.pubs[axis].publish(command)
+
+
+def command(axis, effort, name=None):
+    return JointState(name=[name or axis], effort=list(effort))
+
+
+def run_hold(harness, steps, **overrides):
+    harness.add(VtsSimNode, **{'initial.link_angle': 0.05, **overrides})
+    harness.add(HoldController)
+    states = harness.probe(JointState, '/vts/joint_states', QOS)
+    truth = harness.probe(JointState, '/vts/ground_truth', QOS)
+    motors = harness.probe(JointState, '/vts/motor_state', QOS)
+    clock = harness.probe(Clock, '/clock', QOS)
+    assert states.wait_count(steps, timeout=30.0)
+    return states, truth, motors, clock
+
+
+def test_lockstep_with_a_simple_controller(ros):
+    states, truth, motors, clock = run_hold(ros, 600, diagnostics_period=0.1)
+    diagnostics = ros.probe(DiagnosticArray, '/diagnostics')
+    assert diagnostics.wait_count(1, timeout=10.0)
+    stamps = [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for m in states.messages[:600]]
+    first = stamps[0] // 1_000_000
+    assert stamps == [k * 1_000_000 for k in range(first, first + 600)]
+    assert truth.wait_count(600) and motors.wait_count(600) and clock.wait_count(600)
+    assert list(states.messages[0].name) == ['link', 'drive', 'bearing']
+    status = diagnostics.messages[-1].status[0]
+    values = {kv.key: kv.value for kv in status.values}
+    assert values['lockstep_timeouts'] == '0' and values['mode'] == 'lockstep'
+    # the hold controller brings the link towards rest
+    assert abs(truth.messages[599].position[0]) < 0.05
+
+
+def test_lockstep_is_reproducible():
+    runs = []
+    for _ in range(2):
+        harness = RosHarness()
+        try:
+            states, truth, _, _ = run_hold(harness, 800)
+            runs.append([tuple(m.position) + tuple(m.velocity) for m in truth.messages[:800]])
+        finally:
+            harness.close()
+    assert runs[0] == runs[1]
+
+
+def test_watchdog_zeroes_the_current_and_recovers(ros):
+    stop, resume = 200, 400
+
+    def script(step):
+        commands = {'bearing': command('bearing', [0.0])}
+        if not stop <= step < resume:
+            commands['drive'] = command('drive', [5.0])
+        return commands
+    ros.add(VtsSimNode, **{'lockstep.required_commands': ['bearing'], 'watchdog.timeout': 0.02,
+                           'diagnostics_period': 0.01})
+    ros.add(lambda **kw: ScriptedCommander(script, **kw))
+    motors = ros.probe(JointState, '/vts/motor_state', QOS)
+    diagnostics = ros.probe(DiagnosticArray, '/diagnostics', QOS)
+    assert motors.wait_count(600, timeout=30.0)
+    current = {round((m.header.stamp.sec + m.header.stamp.nanosec * 1e-9) * 1000): m.position[0]
+               for m in motors.messages}
+    assert abs(current[stop - 1]) > 0.5
+    # The last command arrived at step stop - 1 and the timeout is 20 steps: the setpoint is
+    # zeroed at the first step past it, and the 1 kHz current loop has the current below
+    # 1 % of its value (10 mA) two control periods after the timeout, and ~0 after that.
+    expired = stop - 1 + 20
+    assert abs(current[expired + 2]) < 0.01
+    assert all(abs(current[k]) < 1e-4 for k in range(expired + 3, resume))
+    assert all(abs(current[k]) > 0.5 for k in range(resume + 2, 600))
+    levels = [(round(d.header.stamp.sec * 1000 + d.header.stamp.nanosec / 1e6),
+               d.status[0]) for d in diagnostics.messages]
+    errors = [status for step, status in levels if stop + 25 <= step < resume]
+    assert errors and all(s.level == DiagnosticStatus.ERROR and 'drive' in s.message
+                          for s in errors)
+    assert any(s.level == DiagnosticStatus.OK for step, s in levels if step > resume + 5)
+
+
+def test_bad_commands_are_rejected_or_clamped_and_the_sim_keeps_running(ros):
+    bad = {100: command('drive', [math.nan]), 101: command('drive', [1.0], name='elbow'),
+           102: command('drive', [1.0, 2.0]), 103: command('drive', [math.inf]),
+           104: command('drive', [1e6])}
+
+    def script(step):
+        return {'bearing': command('bearing', [0.0]),
+                'drive': bad.get(step, command('drive', [3.0] if step < 104 else [1e6]))}
+    ros.add(VtsSimNode, **{'diagnostics_period': 0.05})
+    ros.add(lambda **kw: ScriptedCommander(script, **kw))
+    status = ros.probe(String, '/vts_sim_node/status', QOS)
+    truth = ros.probe(JointState, '/vts/ground_truth', QOS)
+    diagnostics = ros.probe(DiagnosticArray, '/diagnostics', QOS)
+    assert truth.wait_count(300, timeout=30.0)
+    assert status.wait_count(5, timeout=5.0)
+    texts = [m.data for m in status.messages]
+    assert any('nan' in t and 'not finite' in t for t in texts)
+    assert any("'elbow'" in t for t in texts)
+    assert any('effort has 2 values' in t for t in texts)
+    assert any('clamped' in t and '1e+06' in t and '88' in t for t in texts)
+    by_step = {round(m.header.stamp.sec * 1000 + m.header.stamp.nanosec / 1e6): m
+               for m in truth.messages}
+    # the torque stays on the last good command (3 N*m) through the rejected ones
+    assert by_step[103].effort[1] == pytest.approx(3.0, rel=1e-3)
+    assert by_step[250].effort[1] == pytest.approx(88.0, rel=1e-3)   # clamped at the limit
+    values = {kv.key: kv.value for kv in diagnostics.messages[-1].status[0].values}
+    assert int(values['rejected']) == 4 and int(values['clamped']) >= 100
+
+
+def test_invalid_parameters_are_refused_with_name_and_range(ros):
+    with pytest.raises(Exception, match='plant.link_inertia'):
+        ros.add(VtsSimNode, **{'plant.link_inertia': -1.0})
+    with pytest.raises(ValueError, match="mode = 'fast'"):
+        ros.add(VtsSimNode, mode='fast')
+    sim = ros.add(VtsSimNode)
+    result = sim.set_parameters([Parameter('watchdog.timeout', value=-1.0)])[0]
+    assert not result.successful and 'watchdog.timeout' in result.reason or 'range' in (
+        result.reason)
+    assert sim.get_parameter('watchdog.timeout').value == 0.05

@@ -1,0 +1,65 @@
+"""
+``hold_controller``: a minimal stand-in controller that holds drive and slider positions.
+
+A PD law per axis on the measured ``/vts/joint_states``; answers every state with one
+``/vts/drive/command`` and one ``/vts/bearing/command`` stamped with that state's time, so it
+keeps the lock-step clock going. The link controller replaces it in the full graph.
+"""
+
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.node import Node
+from rclpy.qos import QoSProfile
+from sensor_msgs.msg import JointState
+from vts_control.nodes.ros_params import declare
+from vts_control.nodes.runner import run_node
+
+QOS = QoSProfile(depth=10)
+
+
+class HoldController(Node):
+    """PD hold of the drive angle (rad) and the slider position (m)."""
+
+    def __init__(self, **kwargs):
+        """Declare gains and targets, wire the topics."""
+        super().__init__('hold_controller', **kwargs)
+        self.gains = {
+            'drive': (declare(self, 'drive.target', 0.0, 'drive angle to hold [rad]', False),
+                      declare(self, 'drive.kp', 200.0, 'drive P gain [N*m/rad]', False),
+                      declare(self, 'drive.kd', 20.0, 'drive D gain [N*m*s/rad]', False)),
+            'bearing': (declare(self, 'bearing.target', 0.2, 'slider position to hold [m]',
+                                False),
+                        declare(self, 'bearing.kp', 5000.0, 'slider P gain [N/m]', False),
+                        declare(self, 'bearing.kd', 200.0, 'slider D gain [N*s/m]', False)),
+        }
+        self.add_on_set_parameters_callback(self.on_parameters)
+        self.publishers_ = {axis: self.create_publisher(JointState, f'/vts/{axis}/command', QOS)
+                            for axis in self.gains}
+        self.messages = {axis: JointState(name=[axis], effort=[0.0]) for axis in self.gains}
+        self.create_subscription(JointState, '/vts/joint_states', self.on_state, QOS)
+
+    def on_state(self, msg):
+        """Answer one state with one command per axis, stamped with the state's time."""
+        index = {name: i for i, name in enumerate(msg.name)}
+        for axis, (target, kp, kd) in self.gains.items():
+            i = index.get(axis)
+            if i is None:
+                continue
+            command = self.messages[axis]
+            command.header.stamp = msg.header.stamp
+            command.effort = [kp * (target - msg.position[i]) - kd * msg.velocity[i]]
+            self.publishers_[axis].publish(command)
+
+    def on_parameters(self, parameters):
+        """Accept new targets and gains at run time."""
+        for parameter in parameters:
+            axis, _, field = parameter.name.partition('.')
+            if axis in self.gains:
+                values = dict(zip(('target', 'kp', 'kd'), self.gains[axis]))
+                values[field] = float(parameter.value)
+                self.gains[axis] = (values['target'], values['kp'], values['kd'])
+        return SetParametersResult(successful=True)
+
+
+def main(args=None):
+    """Run the hold controller (``ros2 run vts_control hold_controller``)."""
+    run_node(HoldController, args)

@@ -1,0 +1,273 @@
+"""
+``vts_sim_node``: the simulated VTS hardware on ROS 2 topics.
+
+Subscribes ``/vts/drive/command`` and ``/vts/bearing/command`` (sensor_msgs/JointState, one
+joint, effort = drive torque in N*m at the gear output / slider force in N; converted to
+current setpoints with eq. (8)). Publishes at the control rate ``/vts/joint_states``
+(measured), ``/vts/motor_state`` (measured electrics), ``/vts/ground_truth`` (true state and
+power), ``/clock`` in lock-step, ``/diagnostics`` and ``~/status`` (rejected commands).
+
+Lock-step: publish the state of step k, wait until every required command stamped with step
+k's time has arrived (bounded by ``lockstep.wait_timeout`` of wall time, then a counted
+timeout), advance. Purely message-driven; no sim-time timer.
+"""
+
+from dataclasses import replace
+import math
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.qos import QoSProfile
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Header, String
+from std_srvs.srv import Trigger
+from vts_control.nodes.messages import (
+    diagnostic_status, NANOSECONDS, stamp_from_ns, stamp_to_ns)
+from vts_control.nodes.runner import run_node
+from vts_sim_node.commands import CommandError, parse_command, Watchdog
+from vts_sim_node.plant import Plant, PlantState
+from vts_sim_node.sensors import Encoders
+from vts_sim_node.settings import AXES, declare_settings
+
+STATE_QOS = QoSProfile(depth=10)
+
+
+class VtsSimNode(Node):
+    """The simulated actuator; see the module docstring for its interface."""
+
+    def __init__(self, **kwargs):
+        """Declare parameters, build the plant and the ROS interfaces."""
+        super().__init__('vts_sim_node', **kwargs)
+        plant_config, encoder_config, self.settings = declare_settings(self)
+        self.brake = self.declare_parameter('drive.brake', False).value
+        self.period_ns = int(round(NANOSECONDS / self.settings.control_rate))
+        self.period = self.period_ns / NANOSECONDS
+        self.substeps = max(1, int(round(self.period / plant_config.physics_step)))
+        q0 = self.settings.initial_link_angle
+        self.plant = Plant(plant_config, PlantState(q0, q0, self.settings.initial_slider_position))
+        self.plant.state.brake = self.brake
+        self.encoders = Encoders(encoder_config, self.period)
+        gain = plant_config.model.gear_ratio * plant_config.model.torque_constant
+        self.limits = {'drive': (gain * plant_config.limits.drive_current_limit, 'N*m'),
+                       'bearing': (self.plant.force_for_current(
+                                   plant_config.limits.bearing_current_limit), 'N')}
+        self.commands = dict.fromkeys(AXES, 0.0)
+        self.watchdogs = {axis: Watchdog(self.settings.watchdog_timeout) for axis in AXES}
+        self.counts = dict.fromkeys(('steps', 'rejected', 'clamped', 'lockstep_timeouts',
+                                     'deadline_misses', 'saturated_steps', 'end_stop_steps'), 0)
+        self.step = 0
+        self.received = set()
+        self.started = False
+        self.steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.wait_started = 0.0
+        self.wall_start = time.monotonic()
+        self.last_energy = (0.0, 0.0, 0.0)
+        self.lockstep = self.settings.mode == 'lockstep'
+        self.diag_every = max(1, int(round(self.settings.diagnostics_period
+                                           / self.period)))
+
+        # messages are built once and refilled each step (construction dominates the cost)
+        self.joint_msg = JointState(name=['link', 'drive', 'bearing'])
+        self.motor_msg = JointState(name=['drive', 'bearing'])
+        self.truth_msg = JointState(name=['link', 'drive', 'bearing', 'drive_motor',
+                                          'bearing_motor', 'drive_power'])
+        self.clock_msg = ClockMsg()
+        self.joint_pub = self.create_publisher(JointState, '/vts/joint_states', STATE_QOS)
+        self.motor_pub = self.create_publisher(JointState, '/vts/motor_state', STATE_QOS)
+        self.truth_pub = self.create_publisher(JointState, '/vts/ground_truth', STATE_QOS)
+        self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.status_pub = self.create_publisher(String, '~/status', 10)
+        self.clock_pub = (self.create_publisher(ClockMsg, '/clock', 10)
+                          if self.lockstep else None)
+        self.command_subs = {
+            axis: self.create_subscription(
+                JointState, f'/vts/{axis}/command',
+                lambda msg, axis=axis: self.on_command(axis, msg), STATE_QOS)
+            for axis in AXES}
+        self.create_service(Trigger, '~/start', self.on_start)
+        self.add_on_set_parameters_callback(self.on_parameters)
+        self.gate_timer = self.create_timer(0.02, self.check_start, clock=self.steady)
+        if self.lockstep:
+            self.create_timer(max(self.settings.wait_timeout / 5.0, 1e-3), self.check_wait,
+                              clock=self.steady)
+        else:
+            self.create_timer(self.period, self.on_realtime_tick, clock=self.steady)
+        self.get_logger().info(
+            f'{self.settings.mode} at {self.settings.control_rate:g} Hz, physics step '
+            f'{plant_config.physics_step:g} s x {self.substeps}, K_s = '
+            f'{self.plant.stiffness():.1f} N*m/rad')
+
+    # --- start-up -----------------------------------------------------------------------
+    def graph_connected(self):
+        """Return True once the state has a subscriber and each required command a publisher."""
+        return self.joint_pub.get_subscription_count() > 0 and all(
+            self.command_subs[a].get_publisher_count() > 0
+            for a in self.settings.required_commands)
+
+    def check_start(self):
+        """Start stepping when allowed (autostart) and the graph is connected."""
+        if not self.started and self.settings.autostart and self.graph_connected():
+            self.begin()
+
+    def on_start(self, request, response):
+        """Service ``~/start``: begin stepping now (used by ``vts up``)."""
+        if not self.started:
+            self.begin()
+        response.success, response.message = True, f'stepping from step {self.step}'
+        return response
+
+    def begin(self):
+        """Start the clock: the first state is published now."""
+        self.started = True
+        self.gate_timer.cancel()
+        self.wall_start = time.monotonic()
+        self.publish_state()
+
+    # --- commands -----------------------------------------------------------------------
+    def on_command(self, axis, msg):
+        """Validate a command; in lock-step, advance once every required one arrived."""
+        limit, unit = self.limits[axis]
+        try:
+            value, clamped = parse_command(msg.name, msg.position, msg.velocity, msg.effort,
+                                           axis, limit, unit)
+        except CommandError as error:
+            self.counts['rejected'] += 1
+            self.report(f'rejected {axis} command: {error}; keeping {self.commands[axis]:g} '
+                        f'{unit}')
+        else:
+            if clamped:
+                self.counts['clamped'] += 1
+                self.report(f'clamped {axis} command {msg.effort[0]:g} {unit} to the limit '
+                            f'{value:g} {unit}')
+            self.commands[axis] = value
+            # freshness: in lock-step the time of the state the command answers (its stamp,
+            # deterministic), in real time the time it arrived
+            self.watchdogs[axis].feed(min(stamp_to_ns(msg.header.stamp) / NANOSECONDS,
+                                          self.step * self.period) if self.lockstep
+                                      else self.step * self.period)
+        if self.lockstep and self.started and stamp_to_ns(msg.header.stamp) == (
+                self.step * self.period_ns):
+            self.received.add(axis)
+            if self.received.issuperset(self.settings.required_commands):
+                self.advance()
+
+    def report(self, text):
+        """Log a problem (throttled) and publish it on ``~/status``."""
+        self.get_logger().warn(text, throttle_duration_sec=1.0)
+        self.status_pub.publish(String(data=text))
+
+    # --- stepping -----------------------------------------------------------------------
+    def check_wait(self):
+        """Lock-step: if the commands of this step did not come in time, advance anyway."""
+        if self.started and (self.steady.now().nanoseconds / NANOSECONDS
+                             - self.wait_started) > self.settings.wait_timeout:
+            self.counts['lockstep_timeouts'] += 1
+            self.advance()
+
+    def on_realtime_tick(self):
+        """Real time: run the steps that are due on the wall clock (zero-order hold)."""
+        if not self.started:
+            return
+        due = int((time.monotonic() - self.wall_start) / self.period)
+        behind = due - self.step
+        if behind > 1:
+            self.counts['deadline_misses'] += behind - 1
+        for _ in range(min(max(behind, 0), 10)):
+            self.advance(publish=False)
+        if behind > 10:
+            self.wall_start += (behind - 10) * self.period    # give up on the backlog
+        if behind > 0:
+            self.publish_state()
+
+    def advance(self, publish=True):
+        """Apply the held commands (zeroed by the watchdog) for one control period."""
+        now = self.step * self.period
+        currents = []
+        for axis, to_current in (('drive', self.plant.current_for_torque),
+                                 ('bearing', self.plant.current_for_force)):
+            fresh = self.watchdogs[axis].check(now)
+            currents.append(to_current(self.commands[axis]) if fresh else 0.0)
+        self.plant.state.brake = self.brake
+        self.plant.step(currents[0], currents[1], self.substeps)
+        self.step += 1
+        self.counts['steps'] += 1
+        self.counts['saturated_steps'] += self.plant.state.saturated
+        self.counts['end_stop_steps'] += self.plant.state.end_stop != 0
+        if publish:
+            self.publish_state()
+
+    def publish_state(self):
+        """Publish /clock, the measured state, the electrics and the ground truth."""
+        s = self.plant.state
+        stamp = (stamp_from_ns(self.step * self.period_ns) if self.lockstep
+                 else self.get_clock().now().to_msg())
+        if self.clock_pub is not None:
+            self.clock_msg.clock = stamp
+            self.clock_pub.publish(self.clock_msg)
+        positions, velocities = self.encoders.measure(s.q_l, s.q_a, s.q_s)
+        torque = self.plant.drive_torque()
+        force = self.plant.force_for_current(s.i_s)
+        joint, motor, truth = self.joint_msg, self.motor_msg, self.truth_msg
+        joint.header.stamp = motor.header.stamp = truth.header.stamp = stamp
+        joint.position, joint.velocity = positions, velocities
+        joint.effort = [math.nan, torque, force]
+        self.joint_pub.publish(joint)
+        ledger = s.energy
+        energy = (ledger.electrical_drive, ledger.electrical_bearing, ledger.mechanical_drive)
+        power = [(a - b) / self.period for a, b in zip(energy, self.last_energy)]
+        self.last_energy = energy
+        motor.position, motor.velocity, motor.effort = [s.i_a, s.i_s], [s.u_a, s.u_s], power[:2]
+        self.motor_pub.publish(motor)
+        spring = self.plant.stiffness() * (s.q_a - s.q_l)
+        truth.position = [s.q_l, s.q_a, s.q_s, s.i_a, s.i_s, power[2]]
+        truth.velocity = [s.v_l, s.v_a, s.v_s, s.u_a, s.u_s, 0.0]
+        truth.effort = [spring, torque, force, power[0], power[1], 0.0]
+        self.truth_pub.publish(truth)
+        if self.step % self.diag_every == 0:
+            self.publish_diagnostics(stamp)
+        self.received.clear()
+        self.wait_started = self.steady.now().nanoseconds / NANOSECONDS
+
+    def publish_diagnostics(self, stamp):
+        """Publish rates, misses, timeouts, watchdog and saturation on /diagnostics."""
+        elapsed = max(time.monotonic() - self.wall_start, 1e-9)
+        tripped = [a for a in AXES if self.watchdogs[a].tripped]
+        level, message = 'OK', 'running'
+        if tripped:
+            level = 'ERROR'
+            message = (f'watchdog: no {" or ".join(tripped)} command for more than '
+                       f'{self.settings.watchdog_timeout:g} s, current set to zero')
+        elif self.plant.state.saturated or self.plant.state.end_stop:
+            level, message = 'WARN', 'saturated or at an end stop'
+        values = {'mode': self.settings.mode, 'sim_time': f'{self.step * self.period:.3f}',
+                  'steps_per_wall_second': f'{self.step / elapsed:.1f}',
+                  'stiffness': f'{self.plant.stiffness():.3f}',
+                  'end_stop': self.plant.state.end_stop,
+                  'watchdog_trips': sum(w.trips for w in self.watchdogs.values()), **self.counts}
+        self.diag_pub.publish(DiagnosticArray(header=_header(stamp), status=[diagnostic_status(
+            'vts_sim_node: actuator', 'vts_sim', level, message, values)]))
+
+    def on_parameters(self, parameters):
+        """Apply run-time parameter changes (brake, watchdog, lock-step wait)."""
+        for parameter in parameters:
+            if parameter.name == 'drive.brake':
+                self.brake = bool(parameter.value)
+            elif parameter.name == 'watchdog.timeout':
+                for watchdog in self.watchdogs.values():
+                    watchdog.timeout = parameter.value
+            elif parameter.name == 'lockstep.wait_timeout':
+                self.settings = replace(self.settings, wait_timeout=parameter.value)
+        return SetParametersResult(successful=True)
+
+
+def _header(stamp):
+    return Header(stamp=stamp, frame_id='')
+
+
+def main(args=None):
+    """Run the simulator node (``ros2 run vts_control vts_sim_node``)."""
+    run_node(VtsSimNode, args)

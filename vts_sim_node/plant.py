@@ -1,0 +1,339 @@
+"""
+The true plant of the simulated VTS actuator, integrated with a fixed step.
+
+Mechanics: eq. (1) with the nonlinear gravity term, the stiffness K_s(q_s(t)) of the rod
+(11) set by the slider position, link friction (3) and drive friction (4). Electrics: each
+motor follows eq. (9) with its inductance, ``L dI/dt = U - R I - k_b i_G qdot``, driven by a
+current loop (first-order closed loop of configurable bandwidth, current and voltage
+saturation). The counter-bearing axis is a second motor on a ball screw moving the slider
+(active rod length q_s) against Coulomb and viscous friction between hard end stops.
+
+Integration (one step of ``dt``, semi-implicit):
+
+1. the current loop and the electrics are advanced exactly/implicitly (stable for any dt);
+2. velocities are updated with the forces at the current positions, Coulomb friction
+   handled at velocity level: if the friction-free velocity change cannot overcome the
+   static friction, the body sticks (v = 0) — no chatter, no drift, no smoothing width;
+3. positions are updated with the new velocities (symplectic Euler), then end stops clamp.
+
+Everything is scalar ``math`` for speed (numpy scalars are ~10x slower per operation).
+"""
+
+from dataclasses import dataclass, fields
+import math
+
+from vts_control.core.errors import ParameterError
+from vts_control.core.parameters import ModelParameters, ParameterSpec, RodParameters
+
+AXIS_SPEC = {
+    'slider_mass': ParameterSpec(0.5, 'kg', 1e-4, 100.0, 'mass of the brass slider + nut'),
+    'screw_lead': ParameterSpec(0.004, 'm/rev', 1e-5, 1.0, 'ball-screw lead'),
+    'motor_inertia': ParameterSpec(5e-6, 'kg*m^2', 0.0, 1.0, 'bearing motor rotor inertia'),
+    'torque_constant': ParameterSpec(0.03, 'N*m/A', 1e-6, 10.0, 'bearing motor k_t'),
+    'resistance': ParameterSpec(1.0, 'ohm', 1e-6, 1e3, 'bearing motor terminal resistance'),
+    'inductance': ParameterSpec(5e-4, 'H', 1e-7, 10.0, 'bearing motor inductance'),
+    'coulomb_friction': ParameterSpec(5.0, 'N', 0.0, 1e4, 'slider Coulomb friction'),
+    'viscous_friction': ParameterSpec(50.0, 'N*s/m', 0.0, 1e6, 'slider viscous friction'),
+}
+
+DRIVE_SPEC = {
+    'drive_current_limit': ParameterSpec(20.0, 'A', 0.0, 1e3, 'drive motor current limit'),
+    'bearing_current_limit': ParameterSpec(5.0, 'A', 0.0, 1e3, 'bearing motor current limit'),
+    'supply_voltage': ParameterSpec(48.0, 'V', 1.0, 1e3, 'voltage limit of both drives'),
+    'current_loop_bandwidth': ParameterSpec(
+        1000.0, 'Hz', 1.0, 1e5, 'closed-loop bandwidth of the current controllers'),
+}
+
+
+def _validated(instance, spec):
+    for field in fields(instance):
+        value = getattr(instance, field.name)
+        rule = spec[field.name]
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not (
+                math.isfinite(value) and rule.low <= value <= rule.high):
+            raise ParameterError(field.name, value,
+                                 f'allowed range is [{rule.low:g}, {rule.high:g}] {rule.unit}')
+        object.__setattr__(instance, field.name, float(value))
+
+
+@dataclass(frozen=True)
+class BearingAxis:
+    """Counter-bearing axis: motor, ball screw and slider (see :data:`AXIS_SPEC`)."""
+
+    slider_mass: float = AXIS_SPEC['slider_mass'].default
+    screw_lead: float = AXIS_SPEC['screw_lead'].default
+    motor_inertia: float = AXIS_SPEC['motor_inertia'].default
+    torque_constant: float = AXIS_SPEC['torque_constant'].default
+    resistance: float = AXIS_SPEC['resistance'].default
+    inductance: float = AXIS_SPEC['inductance'].default
+    coulomb_friction: float = AXIS_SPEC['coulomb_friction'].default
+    viscous_friction: float = AXIS_SPEC['viscous_friction'].default
+
+    def __post_init__(self):
+        """Validate against :data:`AXIS_SPEC`."""
+        _validated(self, AXIS_SPEC)
+
+    @property
+    def transmission(self):
+        """Motor angle per slider travel, 2 pi / lead, in rad/m."""
+        return 2.0 * math.pi / self.screw_lead
+
+    @property
+    def equivalent_mass(self):
+        """Slider mass plus the motor inertia reflected through the screw, in kg."""
+        return self.slider_mass + self.motor_inertia * self.transmission ** 2
+
+
+@dataclass(frozen=True)
+class DriveLimits:
+    """Current-controlled drives: limits and current-loop bandwidth (:data:`DRIVE_SPEC`)."""
+
+    drive_current_limit: float = DRIVE_SPEC['drive_current_limit'].default
+    bearing_current_limit: float = DRIVE_SPEC['bearing_current_limit'].default
+    supply_voltage: float = DRIVE_SPEC['supply_voltage'].default
+    current_loop_bandwidth: float = DRIVE_SPEC['current_loop_bandwidth'].default
+
+    def __post_init__(self):
+        """Validate against :data:`DRIVE_SPEC`."""
+        _validated(self, DRIVE_SPEC)
+
+
+@dataclass(frozen=True)
+class PlantConfig:
+    """The true plant: mechanics (Table 1), rod, bearing axis, drives and the physics step."""
+
+    model: ModelParameters = ModelParameters()
+    rod: RodParameters = RodParameters()
+    axis: BearingAxis = BearingAxis()
+    limits: DriveLimits = DriveLimits()
+    physics_step: float = 1e-4
+
+    def __post_init__(self):
+        """Refuse a physics step outside (0, 10 ms]."""
+        if not (math.isfinite(self.physics_step) and 0.0 < self.physics_step <= 0.01):
+            raise ParameterError('physics_step', self.physics_step,
+                                 'allowed range is (0, 0.01] s')
+
+
+class PlantState:
+    """Mutable true state (SI): link, drive, slider, motor currents and energy counters."""
+
+    __slots__ = ('time', 'q_l', 'v_l', 'q_a', 'v_a', 'q_s', 'v_s', 'i_a', 'i_s', 'u_a', 'u_s',
+                 'brake', 'end_stop', 'saturated', 'energy')
+
+    def __init__(self, q_l=0.0, q_a=0.0, q_s=0.2):
+        """Start at rest at the given angles (rad) and slider position (m)."""
+        self.time = 0.0
+        self.q_l, self.v_l, self.q_a, self.v_a = q_l, 0.0, q_a, 0.0
+        self.q_s, self.v_s = q_s, 0.0
+        self.i_a = self.i_s = self.u_a = self.u_s = 0.0
+        self.brake = False
+        self.end_stop = 0          # -1 at the stiff stop, +1 at the soft stop
+        self.saturated = False     # a current or voltage limit was hit in the last step
+        self.energy = EnergyLedger()
+
+
+class EnergyLedger:
+    """Integrated energy flows (J) for the energy-balance check."""
+
+    __slots__ = ('electrical_drive', 'electrical_bearing', 'copper', 'friction_link',
+                 'friction_drive', 'friction_slider', 'mechanical_drive', 'brake', 'end_stop')
+
+    def __init__(self):
+        """Start every counter at zero."""
+        for name in self.__slots__:
+            setattr(self, name, 0.0)
+
+
+class Plant:
+    """Fixed-step integrator of the true plant. Call :meth:`step` with current setpoints."""
+
+    def __init__(self, config=PlantConfig(), state=None):
+        """Prepare constants of the integrator for ``config``."""
+        self.config = config
+        self.state = state or PlantState(q_s=0.5 * (config.rod.min_active_length
+                                                    + config.rod.max_active_length))
+        m, axis, lim = config.model, config.axis, config.limits
+        self._lag = math.exp(-2.0 * math.pi * lim.current_loop_bandwidth * config.physics_step)
+        self._stribeck_span = m.drive_stribeck_friction - m.drive_coulomb_friction
+        self._drive_gain = m.gear_ratio * m.torque_constant
+        self._drive_emf = m.back_emf_constant * m.gear_ratio
+        self._axis_force = axis.torque_constant * axis.transmission
+        self._axis_mass = axis.equivalent_mass
+
+    def stiffness(self, slider_position=None):
+        """Return the true K_s (N*m/rad) for a slider position (m), eq. (11)."""
+        q_s = self.state.q_s if slider_position is None else slider_position
+        return self.config.rod.torsional_rigidity / q_s
+
+    def drive_friction_level(self, speed):
+        """Magnitude of eq. (4) without the viscous term at ``speed`` = |qdot_a| (rad/s)."""
+        m = self.config.model
+        if speed <= 0.0:
+            return m.drive_coulomb_friction
+        shape = math.exp(-math.exp(m.drive_stribeck_form_factor
+                                   * math.log(speed / m.drive_stribeck_velocity)))
+        return m.drive_coulomb_friction + self._stribeck_span * shape
+
+    def _current_step(self, current, setpoint, resistance, inductance, emf, dt):
+        """
+        Advance one motor's current loop and electrics by ``dt``; return (I, U, saturated).
+
+        The loop is a first-order closed loop of the configured bandwidth (exact
+        discretisation); if the voltage it needs exceeds the supply, the voltage saturates
+        and eq. (9) is integrated implicitly with that voltage.
+        """
+        target = setpoint + (current - setpoint) * self._lag
+        voltage = inductance * (target - current) / dt + resistance * target + emf
+        supply = self.config.limits.supply_voltage
+        if -supply <= voltage <= supply:
+            return target, voltage, False
+        voltage = supply if voltage > 0.0 else -supply
+        target = (current + dt / inductance * (voltage - emf)) / (1.0 + dt * resistance
+                                                                  / inductance)
+        return target, voltage, True
+
+    def step(self, drive_current, bearing_current, steps=1):
+        """
+        Advance ``steps`` physics steps holding the two current setpoints (A).
+
+        The loop works on local variables (this is the simulator's hot path) and writes
+        the state and the energy ledger back at the end.
+        """
+        cfg, s, ledger = self.config, self.state, self.state.energy
+        m, axis, rod, lim = cfg.model, cfg.axis, cfg.rod, cfg.limits
+        dt = cfg.physics_step
+        sin, exp, log = math.sin, math.exp, math.log
+        c, gk, inertia_l, inertia_a = m.gravity_stiffness, rod.torsional_rigidity, \
+            m.link_inertia, m.actuator_inertia
+        mass_s, force_gain = self._axis_mass, self._axis_force
+        fric_l = dt * m.link_coulomb_friction / inertia_l
+        coul_a, span, form = m.drive_coulomb_friction, self._stribeck_span, \
+            m.drive_stribeck_form_factor
+        inv_vs, sigma = 1.0 / m.drive_stribeck_velocity, m.drive_viscous_friction
+        fric_s, visc_s = dt * axis.coulomb_friction / mass_s, axis.viscous_friction
+        q_min, q_max = rod.min_active_length, rod.max_active_length
+        drive_gain, transmission = self._drive_gain, axis.transmission
+        # current setpoints: saturated once, the loop then tracks them
+        limit_a, limit_s = lim.drive_current_limit, lim.bearing_current_limit
+        sat_cmd = abs(drive_current) > limit_a or abs(bearing_current) > limit_s
+        set_a = max(-limit_a, min(limit_a, drive_current))
+        set_s = max(-limit_s, min(limit_s, bearing_current))
+        lag, supply, emf_a = self._lag, lim.supply_voltage, self._drive_emf
+        res_a, ind_a = m.resistance, m.inductance
+        emf_s = axis.torque_constant * transmission
+        q_l, v_l, q_a, v_a, q_s, v_s = s.q_l, s.v_l, s.q_a, s.v_a, s.q_s, s.v_s
+        i_a, i_s, brake = s.i_a, s.i_s, s.brake
+        e_el_a = e_el_s = e_cu = e_fl = e_fa = e_fs = e_mech = e_brake = e_stop = 0.0
+        saturated, end_stop, u_a, u_s = sat_cmd, 0, s.u_a, s.u_s
+        for _ in range(steps):
+            # 1. electrics: each current follows its loop; U I enters the motor
+            i_a0, i_s0 = i_a, i_s
+            # (the loop of _current_step, inlined for the drive: the hottest line here)
+            emf = emf_a * v_a
+            i_a = set_a + (i_a - set_a) * lag
+            u_a = ind_a * (i_a - i_a0) / dt + res_a * i_a + emf
+            if not -supply <= u_a <= supply:
+                u_a = supply if u_a > 0.0 else -supply
+                i_a = (i_a0 + dt / ind_a * (u_a - emf)) / (1.0 + dt * res_a / ind_a)
+                saturated = True
+            i_s, u_s, sat_s = self._current_step(i_s, set_s, axis.resistance, axis.inductance,
+                                                 emf_s * v_s, dt)
+            saturated = saturated or sat_s
+            i_a_mid, i_s_mid = 0.5 * (i_a0 + i_a), 0.5 * (i_s0 + i_s)
+            e_el_a += u_a * i_a_mid
+            e_el_s += u_s * i_s_mid
+            e_cu += m.resistance * i_a_mid * i_a_mid + axis.resistance * i_s_mid * i_s_mid
+
+            # 2. velocities with Coulomb friction at velocity level (stick if it can stop)
+            twist = q_a - q_l
+            spring = gk / q_s * twist
+            torque = drive_gain * i_a
+            v_l0, v_a0, v_s0 = v_l, v_a, v_s
+            free = v_l + dt * (spring - c * sin(q_l)) / inertia_l
+            v_l = 0.0 if abs(free) <= fric_l else (free - fric_l if free > 0.0 else
+                                                   free + fric_l)
+            friction_l = (v_l - free) * inertia_l / dt
+            if brake:
+                brake_torque = -(v_a0 * inertia_a / dt + torque - spring)
+                v_a, friction_a = 0.0, 0.0
+            else:
+                brake_torque = 0.0
+                speed = abs(v_a0)
+                level = coul_a + span * exp(-exp(form * log(speed * inv_vs))) if speed > 0.0 \
+                    else coul_a
+                free = v_a0 + dt * (torque - spring - sigma * v_a0) / inertia_a
+                step_a = dt * level / inertia_a
+                v_a = 0.0 if abs(free) <= step_a else (free - step_a if free > 0.0 else
+                                                       free + step_a)
+                friction_a = (v_a - free) * inertia_a / dt - sigma * v_a0
+            # the twisted rod pushes the slider toward the soft end: -dE/dq_s of
+            # E = G I_t (q_a - q_l)^2 / (2 q_s), so moving it under load costs work
+            force = force_gain * i_s + 0.5 * spring * twist / q_s
+            free = v_s0 + dt * (force - visc_s * v_s0) / mass_s
+            v_s = 0.0 if abs(free) <= fric_s else (free - fric_s if free > 0.0 else
+                                                   free + fric_s)
+            friction_s = (v_s - free) * mass_s / dt - visc_s * v_s0
+
+            # energy flows at mid-step velocities (consistent with symplectic Euler)
+            v_a_mid = 0.5 * (v_a0 + v_a)
+            e_mech += torque * v_a_mid
+            e_fl -= friction_l * 0.5 * (v_l0 + v_l)
+            e_fa -= friction_a * v_a_mid
+            e_fs -= friction_s * 0.5 * (v_s0 + v_s)
+            e_brake -= brake_torque * v_a_mid
+
+            # 3. positions, then the hard end stops of the slider
+            q_l += dt * v_l
+            q_a += dt * v_a
+            q_s += dt * v_s
+            end_stop = 0
+            if q_s <= q_min:
+                q_s, end_stop = q_min, -1
+                if v_s < 0.0:
+                    e_stop += 0.5 * mass_s * v_s * v_s
+                    v_s = 0.0
+            elif q_s >= q_max:
+                q_s, end_stop = q_max, 1
+                if v_s > 0.0:
+                    e_stop += 0.5 * mass_s * v_s * v_s
+                    v_s = 0.0
+        s.q_l, s.v_l, s.q_a, s.v_a, s.q_s, s.v_s = q_l, v_l, q_a, v_a, q_s, v_s
+        s.i_a, s.i_s, s.u_a, s.u_s = i_a, i_s, u_a, u_s
+        s.saturated, s.end_stop = saturated, end_stop
+        s.time += steps * dt
+        ledger.electrical_drive += e_el_a * dt
+        ledger.electrical_bearing += e_el_s * dt
+        ledger.copper += e_cu * dt
+        ledger.friction_link += e_fl * dt
+        ledger.friction_drive += e_fa * dt
+        ledger.friction_slider += e_fs * dt
+        ledger.mechanical_drive += e_mech * dt
+        ledger.brake += e_brake * dt
+        ledger.end_stop += e_stop
+
+    def stored_energy(self):
+        """Kinetic + spring + gravity + magnetic energy of the true state, in J."""
+        cfg, s = self.config, self.state
+        m = cfg.model
+        k_s = cfg.rod.torsional_rigidity / s.q_s
+        return (0.5 * m.link_inertia * s.v_l ** 2 + 0.5 * m.actuator_inertia * s.v_a ** 2
+                + 0.5 * self._axis_mass * s.v_s ** 2 + 0.5 * k_s * (s.q_a - s.q_l) ** 2
+                + m.gravity_stiffness * (1.0 - math.cos(s.q_l))
+                + 0.5 * m.inductance * s.i_a ** 2 + 0.5 * cfg.axis.inductance * s.i_s ** 2)
+
+    def drive_torque(self):
+        """Return the true drive torque at the gear output, i_G k_t I, in N*m (eq. 8)."""
+        return self._drive_gain * self.state.i_a
+
+    def current_for_torque(self, torque):
+        """Drive current setpoint (A) for a gear-output torque (N*m), eq. (8)."""
+        return torque / self._drive_gain
+
+    def current_for_force(self, force):
+        """Bearing current setpoint (A) for a slider force (N)."""
+        return force / self._axis_force
+
+    def force_for_current(self, current):
+        """Slider force (N) produced by a bearing motor current (A)."""
+        return current * self._axis_force
