@@ -4,9 +4,9 @@ Launch-free test harness: a private rclpy Context and ROS_DOMAIN_ID per test.
 Nodes are created in the harness's context with parameter overrides and added to one
 EventsExecutor. The graph runs while a test waits: ``wait_for`` spins the executor in the
 calling thread until a future completes (set by a subscription callback once the condition
-holds) or the timeout passes — no bare sleeps, no polling. (Spinning the EventsExecutor in
-the test's own thread also matters: in rclpy 7.1 its timers do not fire when it is spun
-from a background thread.)
+holds) or the timeout passes — no bare sleeps, no polling. (Spinning in the test's own
+thread, in finite slices, also matters: rclpy 7.1's EventsExecutor fires no timers when it
+spins without a timeout, see ``vts_control/nodes/runner.py``.)
 """
 
 import itertools
@@ -17,6 +17,7 @@ from rclpy.experimental import EventsExecutor
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
 from rclpy.task import Future
+from vts_control.nodes.runner import spin_until
 
 _DOMAINS = itertools.count()
 
@@ -88,14 +89,14 @@ class RosHarness:
         future = Future()
         self._wait = (condition, future)
         try:
-            self.executor.spin_until_future_complete(future, timeout_sec=timeout)
+            spin_until(self.executor, future, timeout)
         finally:
             self._wait = None
         return future.done() or condition()
 
     def spin_for(self, duration):
         """Run the graph for ``duration`` s of wall time (for negative checks only)."""
-        self.executor.spin_until_future_complete(Future(), timeout_sec=duration)
+        spin_until(self.executor, Future(), duration)
 
     def remove(self, node):
         """Stop and destroy one node (e.g. to simulate a crash of a controller)."""

@@ -271,3 +271,7 @@ def _header(stamp):
 def main(args=None):
     """Run the simulator node (``ros2 run vts_control vts_sim_node``)."""
     run_node(VtsSimNode, args)
+
+
+if __name__ == '__main__':
+    main()

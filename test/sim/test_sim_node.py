@@ -3,10 +3,10 @@
 import math
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+import pytest
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
-import pytest
 from ros_harness import RosHarness
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState

@@ -4,10 +4,10 @@ import argparse
 import os
 import sys
 
-from vts_control.cli import map_tool, rod_tool, sweep_tool
+from vts_control.cli import map_tool, rod_tool, sweep_tool, up_tool
 from vts_control.core.errors import VtsError
 
-TOOLS = (map_tool, sweep_tool, rod_tool)
+TOOLS = (map_tool, sweep_tool, rod_tool, up_tool)
 
 
 class OneLineErrorParser(argparse.ArgumentParser):
@@ -21,7 +21,8 @@ class OneLineErrorParser(argparse.ArgumentParser):
 def build_parser():
     """Return the ``vts`` parser with every tool registered."""
     parser = OneLineErrorParser(
-        prog='vts', description='Tools of vts_control: energy maps, sweeps, the rod map.')
+        prog='vts',
+        description='Tools of vts_control: energy maps, sweeps, the rod map, bring-up.')
     subparsers = parser.add_subparsers(dest='command', metavar='COMMAND',
                                        parser_class=OneLineErrorParser)
     subparsers.required = True

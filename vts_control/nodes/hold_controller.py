@@ -63,3 +63,7 @@ class HoldController(Node):
 def main(args=None):
     """Run the hold controller (``ros2 run vts_control hold_controller``)."""
     run_node(HoldController, args)
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,1 @@
+"""Launch-free bring-up of the node set: composed in one process or one process per node."""

@@ -1,0 +1,57 @@
+"""
+The node set and the topic edges that must be matched before the clock starts.
+
+One table says which nodes make up the graph (executable, module, class) and which
+publisher -> subscriber connections must exist; both bring-up modes read it.
+"""
+
+import importlib
+from typing import NamedTuple, Tuple
+
+
+class NodeSpec(NamedTuple):
+    """A node of the graph: its ROS name, console script and class path."""
+
+    name: str
+    executable: str
+    module: str
+    cls: str
+    sim_time: bool        # runs on /clock in lock-step mode
+
+    def load(self):
+        """Import and return the node class."""
+        return getattr(importlib.import_module(self.module), self.cls)
+
+
+class Edge(NamedTuple):
+    """A topic that needs at least one publisher and one subscriber."""
+
+    topic: str
+    publisher: str
+    subscriber: str
+
+
+NODES: Tuple[NodeSpec, ...] = (
+    NodeSpec('vts_sim_node', 'vts_sim_node', 'vts_sim_node.node', 'VtsSimNode', False),
+    NodeSpec('hold_controller', 'hold_controller', 'vts_control.nodes.hold_controller',
+             'HoldController', True),
+)
+
+EDGES: Tuple[Edge, ...] = (
+    Edge('/vts/joint_states', 'vts_sim_node', 'hold_controller'),
+    Edge('/vts/drive/command', 'hold_controller', 'vts_sim_node'),
+    Edge('/vts/bearing/command', 'hold_controller', 'vts_sim_node'),
+)
+
+
+def node_parameters(spec, lockstep):
+    """Parameters the bring-up sets on a node (on top of the parameter file)."""
+    if spec.name == 'vts_sim_node':
+        return {'mode': 'lockstep' if lockstep else 'realtime', 'autostart': False}
+    return {'use_sim_time': bool(lockstep and spec.sim_time)}
+
+
+def unmatched_edges(node):
+    """Return the edges that ``node``'s view of the graph does not show connected yet."""
+    return [edge for edge in EDGES
+            if node.count_publishers(edge.topic) == 0 or node.count_subscribers(edge.topic) == 0]
