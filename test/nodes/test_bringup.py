@@ -7,6 +7,7 @@ import sys
 
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.task import Future
+from ros_harness import next_domain_id
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
@@ -52,3 +53,46 @@ def test_composed_mode_waits_for_the_graph_then_runs_lockstep(ros):
         assert sim.counts['lockstep_timeouts'] == 0 and sim.step >= 2000
     finally:
         graph.close()
+
+
+def _read_until(stream, needle, lines):
+    for line in stream:
+        lines.append(line)
+        if needle in line:
+            return line
+    return None
+
+
+def _shm_files():
+    return {name for name in os.listdir('/dev/shm') if name.startswith('fastrtps')}
+
+
+def test_processes_mode_reports_a_dead_node_and_restarts_it():
+    # A SIGKILLed process cannot release its Fast DDS shared memory. These nodes talk over
+    # UDP on loopback (an XML profile) and no participant of this test process takes part;
+    # zombie segments are removed with `fastdds shm clean` at the end, after which only
+    # Fast DDS port files (which it reuses) may remain.
+    before = _shm_files()
+    env = {**os.environ, 'ROS_DOMAIN_ID': str(next_domain_id()), 'PYTHONPATH': ROOT,
+           'FASTRTPS_DEFAULT_PROFILES_FILE': os.path.join(ROOT, 'test',
+                                                          'udp_loopback_profile.xml')}
+    up = subprocess.Popen([sys.executable, '-m', 'vts_control.cli.main', 'up', '--processes',
+                           '--lockstep', '--restart', '1'], env=env, stdout=subprocess.PIPE,
+                          stderr=subprocess.STDOUT, text=True)
+    lines = []
+    try:
+        started = _read_until(up.stdout, 'started hold_controller', lines)
+        pid = int(started.split('pid ')[1].rstrip(')\n'))
+        assert _read_until(up.stdout, 'clock started', lines)
+        os.kill(pid, signal.SIGKILL)        # a process this test started (through vts up)
+        assert _read_until(up.stdout, f'hold_controller (pid {pid}) exited with status -9',
+                           lines)
+        assert _read_until(up.stdout, 'restarting hold_controller (1/1)', lines)
+        assert _read_until(up.stdout, 'started hold_controller', lines)
+    finally:
+        up.send_signal(signal.SIGINT)
+        output, _ = up.communicate(timeout=30.0)
+    assert up.returncode == 0, ''.join(lines) + output
+    subprocess.run([os.path.join(os.path.dirname(sys.executable), 'fastdds'), 'shm', 'clean'],
+                   capture_output=True, timeout=60.0)
+    assert {f for f in _shm_files() - before if not f.startswith('fastrtps_port')} == set()
