@@ -67,6 +67,7 @@ class VtsSimNode(Node):
         self.wall_start = time.monotonic()
         self.last_energy = (0.0, 0.0, 0.0)
         self.lockstep = self.settings.mode == 'lockstep'
+        self.listened = (True, True)
         self.diag_every = max(1, int(round(self.settings.diagnostics_period
                                            / self.period)))
 
@@ -163,8 +164,8 @@ class VtsSimNode(Node):
     # --- stepping -----------------------------------------------------------------------
     def check_wait(self):
         """Lock-step: if the commands of this step did not come in time, advance anyway."""
-        if self.started and (self.steady.now().nanoseconds / NANOSECONDS
-                             - self.wait_started) > self.settings.wait_timeout:
+        if self.started and (time.monotonic() - self.wait_started
+                             > self.settings.wait_timeout):
             self.counts['lockstep_timeouts'] += 1
             self.advance()
 
@@ -216,21 +217,27 @@ class VtsSimNode(Node):
         joint.position, joint.velocity = positions, velocities
         joint.effort = [math.nan, torque, force]
         self.joint_pub.publish(joint)
+        if self.step % 100 == 0:     # publish the optional topics only to listeners
+            self.listened = (self.motor_pub.get_subscription_count() > 0,
+                             self.truth_pub.get_subscription_count() > 0)
         ledger = s.energy
         energy = (ledger.electrical_drive, ledger.electrical_bearing, ledger.mechanical_drive)
         power = [(a - b) / self.period for a, b in zip(energy, self.last_energy)]
         self.last_energy = energy
-        motor.position, motor.velocity, motor.effort = [s.i_a, s.i_s], [s.u_a, s.u_s], power[:2]
-        self.motor_pub.publish(motor)
-        spring = self.plant.stiffness() * (s.q_a - s.q_l)
-        truth.position = [s.q_l, s.q_a, s.q_s, s.i_a, s.i_s, power[2]]
-        truth.velocity = [s.v_l, s.v_a, s.v_s, s.u_a, s.u_s, 0.0]
-        truth.effort = [spring, torque, force, power[0], power[1], 0.0]
-        self.truth_pub.publish(truth)
+        if self.listened[0]:
+            motor.position, motor.velocity = [s.i_a, s.i_s], [s.u_a, s.u_s]
+            motor.effort = power[:2]
+            self.motor_pub.publish(motor)
+        if self.listened[1]:
+            spring = self.plant.stiffness() * (s.q_a - s.q_l)
+            truth.position = [s.q_l, s.q_a, s.q_s, s.i_a, s.i_s, power[2]]
+            truth.velocity = [s.v_l, s.v_a, s.v_s, s.u_a, s.u_s, 0.0]
+            truth.effort = [spring, torque, force, power[0], power[1], 0.0]
+            self.truth_pub.publish(truth)
         if self.step % self.diag_every == 0:
             self.publish_diagnostics(stamp)
         self.received.clear()
-        self.wait_started = self.steady.now().nanoseconds / NANOSECONDS
+        self.wait_started = time.monotonic()
 
     def publish_diagnostics(self, stamp):
         """Publish rates, misses, timeouts, watchdog and saturation on /diagnostics."""

@@ -1,0 +1,207 @@
+"""
+Benchmarks of the simulated hardware (issue 3), each figure printed with its target.
+
+1. plant-only speed as a multiple of real time at the default physics step;
+2. integration accuracy against a fine-step reference (energy per oscillation, link angle);
+3. lock-step steps/s of the graph composed (one process, one executor) and in processes;
+4. real-time mode at 1 kHz: share of periods on time, period jitter p50/p99, CPU per node.
+"""
+
+import math
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, ROOT)
+os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+os.environ.setdefault('ROS_DOMAIN_ID', str(201 + os.getpid() % 30))
+
+from vts_control.core.friction import smooth_sign, smooth_sign_rates  # noqa: E402
+from vts_control.core.inverse_dynamics import actuator_motion, actuator_torque  # noqa: E402
+from vts_control.core.parameters import ModelParameters  # noqa: E402
+from vts_control.core.trajectory import Multisine  # noqa: E402
+from vts_sim_node.plant import Plant, PlantConfig, PlantState  # noqa: E402
+
+
+def plant_speed(seconds=5.0):
+    """Simulated seconds per wall second of the plant alone (1 kHz control, default step)."""
+    plant = Plant(PlantConfig(), PlantState(q_l=0.1))
+    substeps = int(round(1e-3 / plant.config.physics_step))
+    start = time.perf_counter()
+    for k in range(int(seconds * 1000)):
+        plant.step(plant.current_for_torque(10.0 * math.sin(0.01 * k)), 0.0, substeps)
+    return seconds / (time.perf_counter() - start), plant.config.physics_step
+
+
+def run_feed_forward(stiffness, physics_step, periods=3):
+    """Drive the plant open loop with the inverse-dynamics torque of 5 deg at 1.6 Hz."""
+    model, trajectory = ModelParameters(), Multisine.sine(math.radians(5), 1.6)
+
+    def desired(t):
+        link = trajectory.derivatives(t)
+        sign = smooth_sign(link[1], 0.3)
+        rates = smooth_sign_rates(link[1], link[2], link[3], 0.3)
+        motion = actuator_motion(link, stiffness, model, sign, rates)
+        return link, motion, float(actuator_torque(motion, model, smoothing=0.3)[0])
+    link, motion, _ = desired(0.0)
+    plant = Plant(PlantConfig(physics_step=physics_step),
+                  PlantState(q_l=link[0, 0], q_a=motion.position[0], q_s=15.0 / stiffness))
+    plant.state.v_l, plant.state.v_a = link[1, 0], motion.velocity[0]
+    substeps = int(round(1e-3 / physics_step))
+    angle, power, cost = [], [], 0.0
+    for k in range(int(periods * 625)):
+        torque = desired(k * 1e-3 + 0.5e-3)[2]
+        before = plant.state.energy.mechanical_drive
+        start = time.perf_counter()
+        plant.step(plant.current_for_torque(torque), 0.0, substeps)
+        cost += time.perf_counter() - start
+        angle.append(plant.state.q_l)
+        power.append((plant.state.energy.mechanical_drive - before) / 1e-3)
+    cost /= periods * 625          # wall time of the plant per 1 ms control period
+    energy = float(np.sum(np.abs(power[-625:])) * 1e-3)     # abs convention, last period
+    return np.array(angle), energy, cost
+
+
+def accuracy():
+    """Rows (K_s, dt, link error deg, energy J, reference J, relative error, us/step)."""
+    rows = []
+    for stiffness in (56.3, 70.8, 75.0):
+        reference_angle, reference_energy, _ = run_feed_forward(stiffness, 1e-5)
+        for step in (1e-4, 2e-4, 5e-4):
+            angle, energy, cost = run_feed_forward(stiffness, step)
+            error = math.degrees(float(np.max(np.abs(angle - reference_angle))))
+            relative = abs(energy / reference_energy - 1.0) if reference_energy > 1e-6 else 0.0
+            rows.append((stiffness, step, error, energy, reference_energy, relative, cost * 1e6))
+    return rows
+
+
+def _probe_clock(seconds, topic='/clock'):
+    """Count messages on ``topic`` for ``seconds`` s from a separate node; return per second."""
+    import rclpy
+    from rclpy.experimental import EventsExecutor
+    from rclpy.task import Future
+    from rosgraph_msgs.msg import Clock
+    from sensor_msgs.msg import JointState
+    from vts_control.nodes.runner import spin_until
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    node = rclpy.create_node('bench_probe', context=context)
+    arrivals = []
+    kind = Clock if topic == '/clock' else JointState
+    node.create_subscription(kind, topic, lambda _: arrivals.append(time.perf_counter()), 100)
+    executor = EventsExecutor(context=context)
+    executor.add_node(node)
+    first = Future()
+    node.create_timer(0.01, lambda: arrivals and not first.done() and first.set_result(1))
+    spin_until(executor, first, 60.0)
+    arrivals.clear()
+    spin_until(executor, Future(), seconds)
+    executor.shutdown(timeout_sec=2.0)
+    node.destroy_node()
+    context.try_shutdown()
+    return np.array(arrivals)
+
+
+def lockstep_composed(seconds=5.0):
+    """Steps/s of the composed lock-step graph (sim + controller, one EventsExecutor)."""
+    import rclpy
+    from rclpy.task import Future
+    from vts_control.bringup.composed import ComposedGraph
+    from vts_control.nodes.runner import spin_until
+    graph = ComposedGraph(lockstep=True, context=rclpy.Context())
+    try:
+        graph.connect()
+        sim = graph.nodes['vts_sim_node']
+        graph.start_clock()
+        spin_until(graph.executor, Future(), 1.0)
+        start_step, start = sim.step, time.perf_counter()
+        spin_until(graph.executor, Future(), seconds)
+        return (sim.step - start_step) / (time.perf_counter() - start)
+    finally:
+        graph.close()
+
+
+def _vts_up(*args):
+    return subprocess.Popen([sys.executable, '-m', 'vts_control.cli.main', 'up', '--processes',
+                             *args], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True, env={**os.environ, 'PYTHONPATH': ROOT})
+
+
+def _pids(up):
+    pids = {}
+    for line in up.stdout:
+        match = re.search(r'started (\w+) \(pid (\d+)\)', line)
+        if match:
+            pids[match.group(1)] = int(match.group(2))
+        if 'clock started' in line:
+            return pids
+    return pids
+
+
+def _cpu_seconds(pid):
+    with open(f'/proc/{pid}/stat') as stream:
+        fields = stream.read().rsplit(')', 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+
+
+def lockstep_processes(seconds=5.0):
+    """Steps/s of the lock-step graph with one process per node (counted on /clock)."""
+    up = _vts_up('--lockstep')
+    try:
+        _pids(up)
+        arrivals = _probe_clock(seconds)
+        return len(arrivals) / seconds
+    finally:
+        up.send_signal(signal.SIGINT)
+        up.communicate(timeout=30)
+
+
+def realtime(seconds=5.0):
+    """Real-time graph at 1 kHz: (on-time share, jitter p50, p99 in ms, CPU share per node)."""
+    up = _vts_up()
+    try:
+        pids = _pids(up)
+        cpu0 = {name: _cpu_seconds(pid) for name, pid in pids.items()}
+        arrivals = _probe_clock(seconds, '/vts/joint_states')
+        cpu = {name: (_cpu_seconds(pid) - cpu0[name]) / seconds for name, pid in pids.items()}
+    finally:
+        up.send_signal(signal.SIGINT)
+        up.communicate(timeout=30)
+    periods = np.diff(arrivals) * 1e3
+    jitter = np.abs(periods - 1.0)
+    on_time = float(np.mean(jitter < 0.5)) if periods.size else 0.0
+    rate = len(arrivals) / seconds
+    return on_time, float(np.percentile(jitter, 50)), float(np.percentile(jitter, 99)), cpu, rate
+
+
+def main():
+    """Run every benchmark and print the figures next to their targets."""
+    speed, step = plant_speed()
+    print(f'plant only, physics step {step:g} s: {speed:.1f} x real time '
+          f'(target >= 20 x: {"met" if speed >= 20 else "MISSED"})')
+    print('integration accuracy vs a 1e-5 s reference (5 deg, 1.6 Hz, feed-forward only):')
+    print(f'  {"K_s":>6} {"dt [s]":>7} {"link err [deg]":>15} {"E [J]":>9} {"E_ref [J]":>10} '
+          f'{"E err":>7} {"us per 1 ms":>11}')
+    for k, dt, err, e, ref, rel, cost in accuracy():
+        print(f'  {k:>6.1f} {dt:>7.0e} {err:>15.5f} {e:>9.5f} {ref:>10.5f} {100 * rel:>6.2f}% '
+              f'{cost:>11.1f}')
+    composed = lockstep_composed()
+    print(f'lock-step, composed (sim + hold controller): {composed:.0f} steps/s '
+          f'(target >= 3000: {"met" if composed >= 3000 else "MISSED"})')
+    processes = lockstep_processes()
+    print(f'lock-step, one process per node: {processes:.0f} steps/s '
+          f'(target >= 1000: {"met" if processes >= 1000 else "MISSED"})')
+    on_time, p50, p99, cpu, rate = realtime()
+    print(f'real time at 1 kHz: {rate:.0f} states/s received, {100 * on_time:.1f} % of periods '
+          f'within 0.5 ms, jitter p50 {p50:.3f} ms, p99 {p99:.3f} ms')
+    print('  CPU per node: ' + ', '.join(f'{n} {100 * c:.0f} %' for n, c in cpu.items()))
+
+
+if __name__ == '__main__':
+    main()
