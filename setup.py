@@ -37,6 +37,7 @@ setup(
             'vts = vts_control.cli.main:main',
             'vts_sim_node = vts_sim_node.node:main',
             'hold_controller = vts_control.nodes.hold_controller:main',
+            'link_controller = vts_control.nodes.link_controller:main',
         ],
     },
 )

@@ -33,22 +33,27 @@ class Edge(NamedTuple):
 
 NODES: Tuple[NodeSpec, ...] = (
     NodeSpec('vts_sim_node', 'vts_sim_node', 'vts_sim_node.node', 'VtsSimNode', False),
+    NodeSpec('link_controller', 'link_controller', 'vts_control.nodes.link_controller',
+             'LinkControllerNode', True),
     NodeSpec('hold_controller', 'hold_controller', 'vts_control.nodes.hold_controller',
              'HoldController', True),
 )
 
 EDGES: Tuple[Edge, ...] = (
-    Edge('/vts/joint_states', 'vts_sim_node', 'hold_controller'),
-    Edge('/vts/drive/command', 'hold_controller', 'vts_sim_node'),
+    Edge('/vts/joint_states', 'vts_sim_node', 'link_controller'),
+    Edge('/vts/drive/command', 'link_controller', 'vts_sim_node'),
     Edge('/vts/bearing/command', 'hold_controller', 'vts_sim_node'),
 )
 
 
 def node_parameters(spec, lockstep):
     """Parameters the bring-up sets on a node (on top of the parameter file)."""
+    values = {'use_sim_time': bool(lockstep and spec.sim_time)}
     if spec.name == 'vts_sim_node':
-        return {'mode': 'lockstep' if lockstep else 'realtime', 'autostart': False}
-    return {'use_sim_time': bool(lockstep and spec.sim_time)}
+        values = {'mode': 'lockstep' if lockstep else 'realtime', 'autostart': False}
+    elif spec.name == 'hold_controller':
+        values['axes'] = ['bearing']   # the counter bearing, until a stiffness controller
+    return values
 
 
 def unmatched_edges(node):

@@ -27,7 +27,12 @@ STOP_GRACE_S = 5.0
 def _param_args(values):
     args = []
     for name, value in values.items():
-        text = str(value).lower() if isinstance(value, bool) else str(value)
+        if isinstance(value, bool):
+            text = str(value).lower()
+        elif isinstance(value, list):
+            text = '[' + ','.join(f"'{v}'" for v in value) + ']'
+        else:
+            text = str(value)
         args += ['-p', f'{name}:={text}']
     return args
 

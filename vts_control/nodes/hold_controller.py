@@ -1,9 +1,10 @@
 """
-``hold_controller``: a minimal stand-in controller that holds drive and slider positions.
+``hold_controller``: a minimal controller that holds drive and/or slider positions.
 
-A PD law per axis on the measured ``/vts/joint_states``; answers every state with one
-``/vts/drive/command`` and one ``/vts/bearing/command`` stamped with that state's time, so it
-keeps the lock-step clock going. The link controller replaces it in the full graph.
+A PD law per axis (parameter ``axes``) on the measured ``/vts/joint_states``; answers every
+state with a ``/vts/drive/command`` and/or ``/vts/bearing/command`` stamped with that state's
+time, so it keeps the lock-step clock going. In the graph it holds the counter bearing
+until the stiffness controller exists; the link controller commands the drive.
 """
 
 from rcl_interfaces.msg import SetParametersResult
@@ -31,6 +32,12 @@ class HoldController(Node):
                         declare(self, 'bearing.kp', 5000.0, 'slider P gain [N/m]', False),
                         declare(self, 'bearing.kd', 200.0, 'slider D gain [N*s/m]', False)),
         }
+        axes = declare(self, 'axes', ['drive', 'bearing'], 'axes this node commands')
+        unknown = [a for a in axes if a not in self.gains]
+        if unknown:
+            raise ValueError(f'parameter axes = {axes!r}: {unknown[0]!r} is not one of '
+                             f'drive, bearing')
+        self.gains = {a: g for a, g in self.gains.items() if a in axes}
         self.add_on_set_parameters_callback(self.on_parameters)
         self.publishers_ = {axis: self.create_publisher(JointState, f'/vts/{axis}/command', QOS)
                             for axis in self.gains}

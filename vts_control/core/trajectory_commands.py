@@ -1,0 +1,239 @@
+"""
+Trajectory commands: parsing and validation (no ROS types here; the node converts).
+
+Two kinds, both validated against :class:`CommandLimits` before anything changes:
+
+- a multisine document (YAML or JSON text): ``components`` (each ``amplitude_deg`` or
+  ``amplitude_rad``, ``frequency`` in Hz, optional ``phase_deg``/``phase_rad``),
+  ``offset_deg``/``offset_rad``, ``start`` (``now`` or a time in s), ``ramp`` (s),
+  ``duration`` (s, or ``null`` for endless); or ``{stop: true}``;
+- a sampled trajectory for joint ``link``: times from start and positions, optional
+  velocities/accelerations (checked against the limits), interpolated by a quintic spline.
+
+Every error names the field, the value and the limit.
+"""
+
+from dataclasses import dataclass
+import json
+import math
+from typing import Optional, Tuple
+
+import numpy as np
+import yaml
+
+from vts_control.core.errors import VtsError
+from vts_control.core.reference import SplineTrajectory
+from vts_control.core.trajectory import Multisine, SineComponent
+
+
+class CommandRejected(VtsError):
+    """A trajectory command that fails validation; the message names the field."""
+
+
+@dataclass(frozen=True)
+class CommandLimits:
+    """Limits a command must respect (SI: rad, rad/s, rad/s^2, Hz, s)."""
+
+    position: float = math.radians(60.0)
+    velocity: float = 10.0
+    acceleration: float = 200.0
+    max_frequency: float = 20.0
+    max_components: int = 16
+    max_points: int = 10000
+    max_ramp: float = 60.0
+    default_ramp: float = 1.0
+
+
+@dataclass(frozen=True)
+class MultisineCommand:
+    """A validated multisine: start (None = now), blend-in ramp and duration (None = endless)."""
+
+    multisine: Multisine
+    start: Optional[float]
+    ramp: float
+    duration: Optional[float]
+
+
+@dataclass(frozen=True)
+class SplineCommand:
+    """A validated sampled trajectory for the link."""
+
+    times: Tuple[float, ...]
+    positions: Tuple[float, ...]
+    ramp: float
+
+    def trajectory(self, t0):
+        """Return the C^4 spline started at absolute time ``t0``."""
+        return SplineTrajectory(self.times, self.positions, t0)
+
+
+@dataclass(frozen=True)
+class StopCommand:
+    """Blend to a hold at the current reference position over ``ramp`` s."""
+
+    ramp: float
+
+
+def _number(value, field, unit):
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise CommandRejected(f'{field} = {value!r}: must be a number in {unit}')
+    value = float(value)
+    if not math.isfinite(value):
+        raise CommandRejected(f'{field} = {value!r}: must be finite')
+    return value
+
+
+def _angle(entry, name, field, required=True):
+    """Read ``<name>_deg`` or ``<name>_rad`` (exactly one); return radians."""
+    has_deg, has_rad = f'{name}_deg' in entry, f'{name}_rad' in entry
+    if has_deg and has_rad:
+        raise CommandRejected(f'{field}: give {name}_deg or {name}_rad, not both')
+    if has_deg:
+        return math.radians(_number(entry[f'{name}_deg'], f'{field}.{name}_deg', 'deg'))
+    if has_rad:
+        return _number(entry[f'{name}_rad'], f'{field}.{name}_rad', 'rad')
+    if name in entry:
+        raise CommandRejected(f'{field}.{name}: units must be explicit, use {name}_deg or '
+                              f'{name}_rad')
+    if required:
+        raise CommandRejected(f'{field}.{name}_deg (or {name}_rad) is missing')
+    return 0.0
+
+
+def _ramp(document, limits, field='ramp'):
+    if document.get(field) is None:
+        return limits.default_ramp
+    ramp = _number(document[field], field, 's')
+    if not 0.0 <= ramp <= limits.max_ramp:
+        raise CommandRejected(f'{field} = {ramp:g} s: allowed range is [0, {limits.max_ramp:g}] s')
+    return ramp
+
+
+def _load(text):
+    if not isinstance(text, str) or not text.strip():
+        raise CommandRejected('document is empty: expected YAML or JSON')
+    try:
+        return json.loads(text)
+    except ValueError:
+        pass
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        first = str(error).splitlines()[0]
+        raise CommandRejected(f'document is not valid YAML or JSON: {first}') from None
+
+
+KNOWN_KEYS = {'components', 'offset_deg', 'offset_rad', 'start', 'ramp', 'duration', 'stop'}
+COMPONENT_KEYS = {'amplitude_deg', 'amplitude_rad', 'frequency', 'phase_deg', 'phase_rad'}
+
+
+def parse_multisine(text, limits=CommandLimits()):
+    """Parse and validate a multisine (or stop) document; return the command."""
+    document = _load(text)
+    if not isinstance(document, dict):
+        raise CommandRejected(f'document must be a mapping, got {type(document).__name__}')
+    unknown = sorted(set(map(str, document)) - KNOWN_KEYS)
+    if unknown:
+        raise CommandRejected(f'{unknown[0]}: unknown field; known: {", ".join(sorted(KNOWN_KEYS))}')
+    if document.get('stop'):
+        return StopCommand(_ramp(document, limits))
+    components = document.get('components')
+    if not isinstance(components, list) or not components:
+        raise CommandRejected('components: a non-empty list of tones is required')
+    if len(components) > limits.max_components:
+        raise CommandRejected(f'components: {len(components)} tones, at most '
+                              f'{limits.max_components} are allowed')
+    tones = []
+    for i, entry in enumerate(components):
+        field = f'components[{i}]'
+        if not isinstance(entry, dict):
+            raise CommandRejected(f'{field} must be a mapping')
+        extra = sorted(set(map(str, entry)) - COMPONENT_KEYS - {'amplitude', 'phase'})
+        if extra:
+            raise CommandRejected(f'{field}.{extra[0]}: unknown field')
+        amplitude = _angle(entry, 'amplitude', field)
+        if amplitude < 0.0:
+            raise CommandRejected(f'{field}.amplitude = {amplitude:g} rad: must be >= 0')
+        if 'frequency' not in entry:
+            raise CommandRejected(f'{field}.frequency (Hz) is missing')
+        frequency = _number(entry['frequency'], f'{field}.frequency', 'Hz')
+        if not 0.0 < frequency <= limits.max_frequency:
+            raise CommandRejected(f'{field}.frequency = {frequency:g} Hz: must be > 0 and '
+                                  f'<= {limits.max_frequency:g} Hz')
+        tones.append(SineComponent(amplitude, frequency, _angle(entry, 'phase', field, False)))
+    offset = _angle(document, 'offset', 'offset', required=False)
+    multisine = Multisine(tuple(tones), offset)
+    _check_multisine_limits(multisine, limits)
+    start = document.get('start', 'now')
+    if start in (None, 'now'):
+        start = None
+    else:
+        start = _number(start, 'start', 's (or "now")')
+        if start < 0.0:
+            raise CommandRejected(f'start = {start:g} s: must be >= 0 or "now"')
+    duration = document.get('duration')
+    if duration is not None:
+        duration = _number(duration, 'duration', 's (or null for endless)')
+        if duration <= 0.0:
+            raise CommandRejected(f'duration = {duration:g} s: must be > 0 (or null)')
+    return MultisineCommand(multisine, start, _ramp(document, limits), duration)
+
+
+def _check_multisine_limits(multisine, limits):
+    peak = abs(multisine.offset) + sum(c.amplitude for c in multisine.components)
+    if peak > limits.position:
+        raise CommandRejected(
+            f'amplitude: |offset| + sum of amplitudes = {math.degrees(peak):.3g} deg exceeds '
+            f'the joint limit {math.degrees(limits.position):.3g} deg')
+    speed = sum(c.amplitude * c.omega for c in multisine.components)
+    if speed > limits.velocity:
+        raise CommandRejected(f'velocity: peak {speed:.3g} rad/s exceeds the limit '
+                              f'{limits.velocity:g} rad/s')
+    acceleration = sum(c.amplitude * c.omega ** 2 for c in multisine.components)
+    if acceleration > limits.acceleration:
+        raise CommandRejected(f'acceleration: peak {acceleration:.3g} rad/s^2 exceeds the '
+                              f'limit {limits.acceleration:g} rad/s^2')
+
+
+def parse_sampled(joint_names, times, positions, velocities=(), accelerations=(),
+                  limits=CommandLimits(), ramp=None):
+    """Validate a sampled link trajectory (JointTrajectory content) and return the command."""
+    names = list(joint_names)
+    if names != ['link']:
+        raise CommandRejected(f"joint_names = {names!r}: expected ['link']")
+    count = len(times)
+    if count < 2:
+        raise CommandRejected(f'points: {count} given, at least 2 are needed')
+    if count > limits.max_points:
+        raise CommandRejected(f'points: {count} given, at most {limits.max_points} allowed')
+    if len(positions) != count:
+        raise CommandRejected(f'positions: {len(positions)} values for {count} points')
+    times = [_number(t, f'points[{i}].time_from_start', 's') for i, t in enumerate(times)]
+    positions = [_number(p, f'points[{i}].positions[0]', 'rad') for i, p in enumerate(positions)]
+    if times[0] < 0.0:
+        raise CommandRejected(f'points[0].time_from_start = {times[0]:g} s: must be >= 0')
+    for i in range(1, count):
+        if not times[i] > times[i - 1]:
+            raise CommandRejected(f'points[{i}].time_from_start = {times[i]:g} s: times must '
+                                  f'increase (previous {times[i - 1]:g} s)')
+    for i, p in enumerate(positions):
+        if abs(p) > limits.position:
+            raise CommandRejected(f'points[{i}].positions[0] = {p:g} rad exceeds the joint '
+                                  f'limit {limits.position:.4g} rad')
+    for field, values, limit in (('velocities', velocities, limits.velocity),
+                                 ('accelerations', accelerations, limits.acceleration)):
+        for i, value in enumerate(values):
+            value = _number(value, f'points[{i}].{field}[0]', 'SI')
+            if abs(value) > limit:
+                raise CommandRejected(f'points[{i}].{field}[0] = {value:g} exceeds the limit '
+                                      f'{limit:g}')
+    command = SplineCommand(tuple(times), tuple(positions),
+                            limits.default_ramp if ramp is None else ramp)
+    _, derivatives = command.trajectory(0.0).sample()
+    for k, (field, limit) in enumerate((('velocity', limits.velocity),
+                                        ('acceleration', limits.acceleration)), start=1):
+        peak = float(np.max(np.abs(derivatives[k])))
+        if not peak <= limit:
+            raise CommandRejected(f'{field}: the interpolated trajectory reaches {peak:.3g}, '
+                                  f'above the limit {limit:g}')
+    return command
