@@ -36,7 +36,7 @@ def test_processes_mode_all_topics_flow_and_sigint_stops_every_node(ros):
         output, _ = up.communicate(timeout=30.0)
     assert up.returncode == 0, output
     assert 'graph connected' in output and 'clock started' in output
-    assert "stopped: vts_sim_node (0), link_controller (0), hold_controller (0)" in output
+    assert 'stopped: vts_sim_node (0), link_controller (0), hold_controller (0)' in output
 
 
 def test_composed_mode_waits_for_the_graph_then_runs_lockstep(ros):

@@ -23,7 +23,7 @@ from typing import NamedTuple
 import numpy as np
 
 from vts_control.core.errors import ParameterError
-from vts_control.core.friction import drive_friction, smooth_sign, smooth_sign_rates
+from vts_control.core.friction import drive_friction, link_friction, smooth_sign, smooth_sign_rates
 from vts_control.core.inverse_dynamics import link_load_torque
 from vts_control.core.parameters import ParameterSpec
 
@@ -76,6 +76,7 @@ class Measurement(NamedTuple):
     drive_velocity: float
     bearing: float
     bearing_velocity: float
+    drive_torque: float = 0.0
 
 
 class ControlOutput(NamedTuple):
@@ -87,6 +88,30 @@ class ControlOutput(NamedTuple):
     saturated: bool
     tracking_error: float
     stiffness: float
+
+
+def link_motion_estimate(measured, model, rod, smoothing=0.05):
+    """
+    Estimate the link's (q, qdot, qdd, q3, q4) from one measurement, via eq. (1).
+
+    The upper row gives the link acceleration from the spring, ``qdd = (K_s (q_a - q_l) -
+    m g l sin q_l - tau_f,l s(qdot_l)) / I_l``; the lower row with the measured drive torque
+    (from the motor current) gives the drive acceleration, and differentiating the upper
+    row (friction constant) gives jerk and snap. A bumpless start needs all of them: eq. (6)
+    contains the 4th derivative of the reference.
+    """
+    stiffness = rod.torsional_rigidity / measured.bearing
+    c = model.gravity_stiffness
+    q, v = measured.link, measured.link_velocity
+    spring = stiffness * (measured.drive - q)
+    acceleration = (spring - c * math.sin(q)
+                    - float(link_friction(v, model, smoothing))) / model.link_inertia
+    drive_acceleration = (measured.drive_torque - spring - float(drive_friction(
+        measured.drive_velocity, model, smoothing))) / model.actuator_inertia
+    jerk = (stiffness * (measured.drive_velocity - v) - c * math.cos(q) * v) / model.link_inertia
+    snap = (stiffness * (drive_acceleration - acceleration)
+            - c * (math.cos(q) * acceleration - math.sin(q) * v ** 2)) / model.link_inertia
+    return q, v, acceleration, jerk, snap
 
 
 class LinkController:

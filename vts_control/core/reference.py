@@ -7,12 +7,13 @@ blends in over a ramp with the smooth step ``s(u) = 126u^5 - 420u^6 + 540u^7 - 3
 up to the 4th, never jump.
 """
 
+import math
 from math import comb
 
 import numpy as np
 from scipy.interpolate import make_interp_spline
 
-from vts_control.core.trajectory import MAX_DERIVATIVE
+from vts_control.core.trajectory import MAX_DERIVATIVE, sine_derivatives
 
 SMOOTHSTEP = np.array([0, 0, 0, 0, 0, 126, -420, 540, -315, 70], dtype=float)
 
@@ -42,18 +43,79 @@ class Hold:
         return out
 
 
-class Ramp:
-    """Constant velocity from ``position`` at ``t0`` (a moving start, for bumpless restart)."""
+class Braking:
+    """
+    Bring a moving link to rest with a polynomial over [t0, t0 + duration].
 
-    def __init__(self, position, velocity, t0):
-        """Move at ``velocity`` (rad/s) through ``position`` (rad) at time ``t0`` (s)."""
-        self.position, self.velocity, self.t0 = float(position), float(velocity), float(t0)
+    It starts with the given derivatives (q, qdot, qdd, q3, q4: a polynomial of degree 8)
+    and ends at rest (derivatives 1..4 zero), then holds. Used for a bumpless start: the
+    first reference equals the measured motion up to the 4th derivative, so eq. (6) gives
+    the torque the drive is already applying.
+    """
+
+    def __init__(self, start, t0, duration):
+        """``start`` = (q, qdot, ...) at ``t0``; at rest after ``duration`` s."""
+        given = [float(x) / math.factorial(i) for i, x in enumerate(start)]
+        n = len(given)
+        self.t0, self.duration = float(t0), float(duration)
+        span = self.duration
+        degrees = range(n, n + MAX_DERIVATIVE)
+        matrix = np.array([[_falling(i, k) * span ** (i - k) for i in degrees]
+                           for k in range(1, MAX_DERIVATIVE + 1)])
+        rhs = -np.array([sum(_falling(i, k) * given[i] * span ** (i - k)
+                             for i in range(k, n)) for k in range(1, MAX_DERIVATIVE + 1)])
+        self.coefficients = np.concatenate([given, np.linalg.solve(matrix, rhs)])
 
     def derivatives(self, t):
-        """Return (q0 + v (t - t0), v, 0, 0, 0)."""
+        """Return the polynomial's q..q^(4) at ``t`` (at rest after the end)."""
+        tau = min(max(t - self.t0, 0.0), self.duration)
         out = np.zeros(MAX_DERIVATIVE + 1)
-        out[0] = self.position + self.velocity * (t - self.t0)
-        out[1] = self.velocity
+        for k in range(MAX_DERIVATIVE + 1):
+            out[k] = sum(_falling(i, k) * c * tau ** (i - k)
+                         for i, c in enumerate(self.coefficients) if i >= k)
+        if t - self.t0 > self.duration:
+            out[1:] = 0.0
+        return out
+
+
+def _falling(i, k):
+    """Return i (i-1) ... (i-k+1), the factor of the k-th derivative of tau^i."""
+    result = 1
+    for m in range(k):
+        result *= i - m
+    return result
+
+
+class Oscillation:
+    """A harmonic motion ``centre + a cos(w (t - t0)) + b sin(w (t - t0))`` (rad, rad/s)."""
+
+    def __init__(self, centre, cosine, sine, omega, t0):
+        """Oscillate about ``centre`` at ``omega`` rad/s from ``t0``."""
+        self.centre, self.omega, self.t0 = float(centre), float(omega), float(t0)
+        self.amplitude = math.hypot(cosine, sine)
+        self.phase = math.atan2(cosine, sine)
+
+    @classmethod
+    def fit(cls, motion, t0):
+        """
+        Return the oscillation matching (q, qdot, qdd, q3) at ``t0``, or None.
+
+        Harmonic motion has q3 = -w^2 qdot and qdd = -w^2 (q - centre).
+        """
+        q, v, a, j = (float(x) for x in motion[:4])
+        if abs(v) < 1e-3 or not j / v < 0.0:
+            return None
+        omega = math.sqrt(-j / v)
+        if not 2.0 * math.pi * 0.05 <= omega <= 2.0 * math.pi * 20.0:
+            return None
+        centre = q + a / omega ** 2
+        return cls(centre, q - centre, v / omega, omega, t0)
+
+    def derivatives(self, t):
+        """Return q..q^(4) at ``t``."""
+        out = sine_derivatives(self.amplitude, self.omega,
+                               self.omega * (t - self.t0) + self.phase)
+        out[0] += self.centre
         return out
 
 

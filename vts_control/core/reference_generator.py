@@ -6,7 +6,7 @@ Commands (:mod:`vts_control.core.trajectory_commands`) become pieces of
 being tracked, so q_l,d and its derivatives up to the 4th stay continuous.
 """
 
-from vts_control.core.reference import Blend, Hold, Ramp, Shifted
+from vts_control.core.reference import Blend, Braking, Hold, Oscillation, Shifted
 from vts_control.core.trajectory_commands import MultisineCommand, SplineCommand, StopCommand
 
 
@@ -24,16 +24,22 @@ class ReferenceGenerator:
         """Tell whether a reference exists yet."""
         return self.piece is not None
 
-    def start(self, position, velocity, now):
+    def start(self, motion, now):
         """
-        Begin bumplessly from the measured link state (also after a restart mid-run).
+        Begin bumplessly from the measured link motion (also after a restart mid-run).
 
-        The reference continues the measured motion (position and velocity) and blends
-        to a hold within the default ramp, so the first command has no jump.
+        ``motion`` = (q, qdot, qdd, q3, q4) as estimated from the measurement. An
+        oscillating link (the usual case mid-run) continues as the harmonic motion that
+        matches it, whose amplitude then fades to a hold over twice the default ramp;
+        otherwise a polynomial brings it to rest. Either way the first reference equals
+        the measured motion, so the first torque equals the one already applied.
         """
-        ramp = self.default_ramp
-        self.piece = Blend(Ramp(position, velocity, now),
-                           Hold(position + 0.5 * velocity * ramp), now, ramp)
+        ramp = max(2.0 * self.default_ramp, 1.0)
+        oscillation = Oscillation.fit(motion, now)
+        if oscillation is None:
+            self.piece = Braking(motion, now, ramp)
+        else:
+            self.piece = Blend(oscillation, Hold(oscillation.centre), now, ramp)
         self.description = 'hold'
 
     def apply(self, command, now):

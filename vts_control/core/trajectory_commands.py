@@ -19,11 +19,10 @@ import math
 from typing import Optional, Tuple
 
 import numpy as np
-import yaml
-
 from vts_control.core.errors import VtsError
 from vts_control.core.reference import SplineTrajectory
 from vts_control.core.trajectory import Multisine, SineComponent
+import yaml
 
 
 class CommandRejected(VtsError):
@@ -134,7 +133,8 @@ def parse_multisine(text, limits=CommandLimits()):
         raise CommandRejected(f'document must be a mapping, got {type(document).__name__}')
     unknown = sorted(set(map(str, document)) - KNOWN_KEYS)
     if unknown:
-        raise CommandRejected(f'{unknown[0]}: unknown field; known: {", ".join(sorted(KNOWN_KEYS))}')
+        raise CommandRejected(f'{unknown[0]}: unknown field; known: '
+                              f'{", ".join(sorted(KNOWN_KEYS))}')
     if document.get('stop'):
         return StopCommand(_ramp(document, limits))
     components = document.get('components')

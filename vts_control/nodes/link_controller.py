@@ -17,7 +17,8 @@ from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory
-from vts_control.core.link_control import GAIN_SPEC, LinkControlGains, LinkController, Measurement
+from vts_control.core.link_control import (
+    GAIN_SPEC, link_motion_estimate, LinkControlGains, LinkController, Measurement)
 from vts_control.core.parameters import MODEL_SPEC, ModelParameters, ROD_SPEC, RodParameters
 from vts_control.core.reference_generator import ReferenceGenerator
 from vts_control.core.trajectory_commands import (
@@ -73,13 +74,14 @@ class LinkControllerNode(Node):
         try:
             p, v = msg.position, msg.velocity
             i, j, k = index['link'], index['drive'], index['bearing']
-            measured = Measurement(p[i], v[i], p[j], v[j], p[k], v[k])
+            measured = Measurement(p[i], v[i], p[j], v[j], p[k], v[k], msg.effort[j])
         except (KeyError, IndexError):
             return
         now = stamp_to_ns(msg.header.stamp) / NANOSECONDS
         self.now = now
         if not self.reference.started:
-            self.reference.start(measured.link, measured.link_velocity, now)
+            self.reference.start(link_motion_estimate(measured, self.controller.model,
+                                                      self.controller.rod), now)
         reference = self.reference.derivatives(now)
         out = self.controller.command(reference, measured)
         self.command_msg.header.stamp = msg.header.stamp

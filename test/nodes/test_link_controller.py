@@ -1,0 +1,139 @@
+"""Link controller in lock-step with the simulated hardware (issue 4's acceptance runs)."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+
+from vts_control.nodes.hold_controller import HoldController
+from vts_control.nodes.link_controller import LinkControllerNode
+from vts_sim_node.node import VtsSimNode
+
+
+def stamp(msg):
+    return round(msg.header.stamp.sec * 1000 + msg.header.stamp.nanosec / 1e6)
+
+
+class Rig:
+    """Sim + link controller + bearing hold in one harness, with probes."""
+
+    def __init__(self, harness, stiffness=70.8, plant=None, link=None):
+        """Start the graph with the slider at the stiffness's length (K_s = 15 / q_s)."""
+        self.harness = harness
+        slider = 15.0 / stiffness
+        self.sim = harness.add(VtsSimNode, **{'initial.slider_position': slider,
+                                              **(plant or {})})
+        self.link = harness.add(LinkControllerNode, **(link or {}))
+        self.hold = harness.add(HoldController, axes=['bearing'],
+                                **{'bearing.target': slider})
+        self.truth = harness.probe(JointState, '/vts/ground_truth')
+        self.reference = harness.probe(JointState, '/vts/link_reference')
+        self.status = harness.probe(String, '/link_controller/status')
+        self.publisher = harness.probe_node.create_publisher(
+            String, '/vts/trajectory/multisine', 10)
+        assert self.truth.wait_count(10, timeout=20.0)
+
+    def until(self, seconds):
+        """Run the lock-step graph until sim time ``seconds``."""
+        assert self.truth.wait_for(lambda m: m and stamp(m[-1]) >= seconds * 1000,
+                                   timeout=120.0)
+
+    def send(self, document):
+        """Send a multisine document; return the controller's answer."""
+        count = len(self.status.messages)
+        self.publisher.publish(String(data=json.dumps(document)))
+        assert self.status.wait_count(count + 1, timeout=10.0)
+        return self.status.messages[count].data
+
+    def errors_deg(self, start, end):
+        """Tracking error (reference - true link angle) in degrees between sim times."""
+        truth = {stamp(m): m.position[0] for m in self.truth.messages}
+        return np.degrees([m.position[0] - truth[stamp(m)] for m in self.reference.messages
+                           if start * 1000 <= stamp(m) < end * 1000 and stamp(m) in truth])
+
+    def torques(self, start, end):
+        """Return the true drive torque (N*m) between sim times."""
+        return np.array([m.effort[1] for m in self.truth.messages
+                         if start * 1000 <= stamp(m) < end * 1000])
+
+
+SINE = {'components': [{'amplitude_deg': 10, 'frequency': 1.6}], 'ramp': 1.0}
+DUAL = {'components': [{'amplitude_deg': 10, 'frequency': 1.6},
+                       {'amplitude_deg': 5, 'frequency': 0.8}], 'ramp': 1.0}
+MISMATCH = ({'plant.link_inertia': 0.94 * 1.1, 'plant.link_mass': 6.81 * 1.1,
+             'plant.link_coulomb_friction': 0.033 * 1.1,
+             'plant.drive_coulomb_friction': 2.4 * 1.1},
+            {'plant.link_inertia': 0.94 * 0.9, 'plant.link_mass': 6.81 * 0.9,
+             'plant.link_coulomb_friction': 0.033 * 0.9,
+             'plant.drive_coulomb_friction': 2.4 * 0.9})
+
+
+@pytest.mark.parametrize('document', [SINE, DUAL], ids=['sine', 'dual'])
+def test_tracking_with_nominal_parameters(ros, document):
+    rig = Rig(ros)
+    assert rig.send(document).startswith('accepted')
+    rig.until(5.5)
+    error = rig.errors_deg(3.0, 5.5)
+    assert len(error) > 2000
+    assert np.sqrt(np.mean(error ** 2)) <= 0.05
+
+
+@pytest.mark.parametrize('plant', MISMATCH, ids=['plus10', 'minus10'])
+@pytest.mark.parametrize('document', [SINE, DUAL], ids=['sine', 'dual'])
+def test_tracking_with_plus_minus_10_percent_model_error(ros, document, plant):
+    rig = Rig(ros, plant=plant)
+    assert rig.send(document).startswith('accepted')
+    rig.until(5.5)
+    error = rig.errors_deg(3.0, 5.5)
+    assert np.sqrt(np.mean(error ** 2)) <= 0.2
+    assert np.max(np.abs(error)) <= 0.5
+
+
+def test_stiffness_ramp_56_to_71_while_tracking(ros):
+    rig = Rig(ros, stiffness=56.0, link={'gains.link_bandwidth': 3.0})
+    rig.send(SINE)
+    rig.until(3.5)
+    steady = np.sqrt(np.mean(rig.errors_deg(2.5, 3.5) ** 2))
+    # move the slider from 15/56 to 15/71 m within 0.5 s (the hold's PD follows the target)
+    from rclpy.parameter import Parameter
+    start_length, end_length = 15.0 / 56.0, 15.0 / 71.0
+    for i in range(1, 51):
+        target = start_length + (end_length - start_length) * i / 50
+        rig.hold.set_parameters([Parameter('bearing.target', value=target)])
+        rig.until(3.5 + 0.01 * i)
+    rig.until(5.0)
+    during = rig.errors_deg(3.5, 5.0)
+    assert float(rig.sim.plant.stiffness()) == pytest.approx(71.0, rel=0.03)
+    assert np.max(np.abs(during)) <= 2 * max(0.5, 3 * steady)
+    assert np.sqrt(np.mean(during ** 2)) <= 2 * 0.2
+
+
+def test_trajectory_switch_and_restart_have_no_torque_spike(ros):
+    rig = Rig(ros)
+    rig.send(SINE)
+    rig.until(4.0)
+    peak = np.max(np.abs(rig.torques(2.5, 4.0)))
+    assert rig.send(DUAL).startswith('accepted')
+    rig.until(6.0)
+    assert np.max(np.abs(rig.torques(4.0, 6.0))) <= 2 * peak
+    # restart the controller mid-run: a new instance takes over from the measured state
+    ros.remove(rig.link)
+    rig.link = ros.add(LinkControllerNode)
+    rig.until(8.0)
+    assert np.max(np.abs(rig.torques(6.0, 8.0))) <= 2 * peak
+
+
+def test_commands_are_answered_and_bad_ones_name_the_field(ros):
+    rig = Rig(ros)
+    assert rig.send({'components': [{'amplitude_deg': 5, 'frequency': -1}]}).startswith(
+        'rejected: components[0].frequency')
+    assert 'amplitude' in rig.send({'components': [{'amplitude': 5, 'frequency': 1}]})
+    assert 'joint limit' in rig.send({'components': [{'amplitude_deg': 80, 'frequency': 1}]})
+    assert rig.send({'stop': True}).startswith('accepted')
+    rig.publisher.publish(String(data='{not json'))
+    assert rig.status.wait_count(5, timeout=10.0)
+    assert rig.status.messages[-1].data.startswith('rejected')
+    assert math.isfinite(rig.sim.plant.state.q_l)
