@@ -30,7 +30,7 @@ from vts_sim_node.plant import Plant, PlantConfig, PlantState  # noqa: E402
 
 
 def plant_speed(seconds=5.0):
-    """Measure simulated seconds per wall second of the plant alone (1 kHz control, default step)."""
+    """Measure simulated per wall seconds of the plant alone (1 kHz control, default step)."""
     plant = Plant(PlantConfig(), PlantState(q_l=0.1))
     substeps = int(round(1e-3 / plant.config.physics_step))
     start = time.perf_counter()

@@ -3,6 +3,7 @@
 import json
 import math
 
+from hypothesis import given, HealthCheck, settings, strategies as st
 import numpy as np
 import pytest
 from sensor_msgs.msg import JointState
@@ -137,3 +138,57 @@ def test_commands_are_answered_and_bad_ones_name_the_field(ros):
     assert rig.status.wait_count(5, timeout=10.0)
     assert rig.status.messages[-1].data.startswith('rejected')
     assert math.isfinite(rig.sim.plant.state.q_l)
+
+
+@pytest.fixture(scope='module')
+def fuzz_rig():
+    from ros_harness import RosHarness
+    harness = RosHarness()
+    try:
+        yield Rig(harness)
+    finally:
+        harness.close()
+
+
+FUZZ_TONE = st.fixed_dictionaries({'amplitude_deg': st.floats(0.0, 8.0),
+                                   'frequency': st.floats(0.1, 3.0)})
+FUZZ = st.one_of(
+    st.fixed_dictionaries({'components': st.lists(FUZZ_TONE, min_size=1, max_size=3)}),
+    st.fixed_dictionaries({'components': st.lists(st.fixed_dictionaries({
+        'amplitude_deg': st.floats(allow_nan=True, allow_infinity=True) | st.text(max_size=3),
+        'frequency': st.floats(allow_nan=True) | st.none()}), min_size=1, max_size=2)}),
+    st.text(max_size=40), st.dictionaries(st.text(max_size=8), st.integers(), max_size=3))
+
+
+def _valid_by_the_documented_rules(document):
+    """Oracle: README rules for a multisine (finite, f in (0, 20] Hz, within the limits)."""
+    if not isinstance(document, dict) or set(document) != {'components'}:
+        return False
+    tones = document['components']
+    for tone in tones:
+        a, f = tone.get('amplitude_deg'), tone.get('frequency')
+        if not all(isinstance(v, float) and math.isfinite(v) for v in (a, f)):
+            return False
+        if a < 0 or not 0 < f <= 20:
+            return False
+    amplitude = [math.radians(t['amplitude_deg']) for t in tones]
+    omega = [2 * math.pi * t['frequency'] for t in tones]
+    return (sum(amplitude) <= math.radians(60)
+            and sum(a * w for a, w in zip(amplitude, omega)) <= 10.0
+            and sum(a * w * w for a, w in zip(amplitude, omega)) <= 200.0)
+
+
+@settings(max_examples=500, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+@given(FUZZ)
+def test_fuzzed_commands_never_kill_the_node(fuzz_rig, document):
+    text = document if isinstance(document, str) else json.dumps(document)
+    count = len(fuzz_rig.status.messages)
+    fuzz_rig.publisher.publish(String(data=text))
+    assert fuzz_rig.status.wait_count(count + 1, timeout=10.0), 'no answer: node died?'
+    answer = fuzz_rig.status.messages[count].data
+    valid = _valid_by_the_documented_rules(document)
+    if valid:
+        assert answer.startswith('accepted'), answer
+    else:
+        assert answer.startswith('rejected: ') and len(answer) > len('rejected: ') + 5

@@ -133,7 +133,7 @@ def parse_multisine(text, limits=CommandLimits()):
         raise CommandRejected(f'document must be a mapping, got {type(document).__name__}')
     unknown = sorted(set(map(str, document)) - KNOWN_KEYS)
     if unknown:
-        raise CommandRejected(f'{unknown[0]}: unknown field; known: '
+        raise CommandRejected(f'{unknown[0]!r}: unknown field; known: '
                               f'{", ".join(sorted(KNOWN_KEYS))}')
     if document.get('stop'):
         return StopCommand(_ramp(document, limits))
@@ -150,7 +150,7 @@ def parse_multisine(text, limits=CommandLimits()):
             raise CommandRejected(f'{field} must be a mapping')
         extra = sorted(set(map(str, entry)) - COMPONENT_KEYS - {'amplitude', 'phase'})
         if extra:
-            raise CommandRejected(f'{field}.{extra[0]}: unknown field')
+            raise CommandRejected(f'{field}.{extra[0]!r}: unknown field')
         amplitude = _angle(entry, 'amplitude', field)
         if amplitude < 0.0:
             raise CommandRejected(f'{field}.amplitude = {amplitude:g} rad: must be >= 0')

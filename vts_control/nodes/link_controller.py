@@ -104,7 +104,11 @@ class LinkControllerNode(Node):
     def respond(self, accepted, text):
         """Answer a trajectory command on ``~/status`` and in the log."""
         line = f'{"accepted" if accepted else "rejected"}: {text}'
-        (self.get_logger().info if accepted else self.get_logger().warn)(line)
+        # (one severity per call site: rclpy refuses to change it between calls)
+        if accepted:
+            self.get_logger().info(line)
+        else:
+            self.get_logger().warn(line)
         self.status_pub.publish(String(data=line))
 
     def _apply(self, command, what):

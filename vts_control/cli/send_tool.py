@@ -1,0 +1,131 @@
+"""``vts send``: command a trajectory over topics and print the controller's answer."""
+
+import json
+import math
+import os
+
+from builtin_interfaces.msg import Duration
+import rclpy
+from rclpy.experimental import EventsExecutor
+from rclpy.qos import QoSProfile
+from rclpy.task import Future
+from std_msgs.msg import String
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+from vts_control.cli.common import finite_float, UsageError
+from vts_control.nodes.runner import spin_until
+import yaml
+
+REPLY_TIMEOUT_S = 10.0
+
+
+def add_parser(subparsers):
+    """Register ``vts send`` with its sub-forms sine, multisine, file, stop."""
+    parser = subparsers.add_parser(
+        'send', help='send a trajectory command to the link controller',
+        description='Publish a command on /vts/trajectory/multisine (or /vts/trajectory for '
+                    'sampled points) and print whether the link controller accepted it.')
+    forms = parser.add_subparsers(dest='form', metavar='FORM')
+    forms.required = True
+    sine = forms.add_parser('sine', help='one sine')
+    sine.add_argument('--amplitude-deg', type=finite_float, required=True)
+    sine.add_argument('--frequency', type=finite_float, required=True, help='Hz')
+    sine.add_argument('--phase-deg', type=finite_float, default=0.0)
+    multi = forms.add_parser('multisine', help='several tones: --tone AMPLITUDE_DEG:FREQ_HZ')
+    multi.add_argument('--tone', action='append', required=True, metavar='DEG:HZ[:PHASE_DEG]')
+    for form in (sine, multi):
+        form.add_argument('--offset-deg', type=finite_float, default=0.0)
+        form.add_argument('--ramp', type=finite_float, default=None, help='blend-in time [s]')
+        form.add_argument('--duration', type=finite_float, default=None, help='s (endless)')
+    document = forms.add_parser('file', help='a YAML/JSON multisine document or a sampled '
+                                'trajectory (times_s, positions_deg)')
+    document.add_argument('path')
+    stop = forms.add_parser('stop', help='blend to a hold at the current position')
+    stop.add_argument('--ramp', type=finite_float, default=None)
+    parser.add_argument('--timeout', type=finite_float, default=REPLY_TIMEOUT_S,
+                        help='seconds to wait for the answer')
+    parser.set_defaults(run=run)
+    return parser
+
+
+def _tone(text):
+    parts = text.split(':')
+    try:
+        values = [float(p) for p in parts]
+    except ValueError:
+        raise UsageError(f'tone {text!r}: expected AMPLITUDE_DEG:FREQUENCY_HZ[:PHASE_DEG]') \
+            from None
+    if len(values) not in (2, 3):
+        raise UsageError(f'tone {text!r}: expected AMPLITUDE_DEG:FREQUENCY_HZ[:PHASE_DEG]')
+    tone = {'amplitude_deg': values[0], 'frequency': values[1]}
+    if len(values) == 3:
+        tone['phase_deg'] = values[2]
+    return tone
+
+
+def build_document(args):
+    """Return (topic kind, payload) for the parsed arguments."""
+    if args.form == 'stop':
+        return 'multisine', {'stop': True, 'ramp': args.ramp}
+    if args.form == 'file':
+        try:
+            with open(args.path, encoding='utf-8') as stream:
+                text = stream.read()
+        except OSError as error:
+            raise UsageError(f'cannot read {args.path!r}: {error.strerror}') from None
+        try:
+            data = yaml.safe_load(text)
+        except yaml.YAMLError:
+            return 'multisine', text          # the controller says what is wrong
+        if isinstance(data, dict) and 'positions_deg' in data:
+            return 'sampled', data
+        return 'multisine', text
+    tones = ([{'amplitude_deg': args.amplitude_deg, 'frequency': args.frequency,
+               'phase_deg': args.phase_deg}] if args.form == 'sine'
+             else [_tone(t) for t in args.tone])
+    document = {'components': tones, 'offset_deg': args.offset_deg}
+    if args.ramp is not None:
+        document['ramp'] = args.ramp
+    if args.duration is not None:
+        document['duration'] = args.duration
+    return 'multisine', document
+
+
+def run(args):
+    """Publish the command and wait for the answer on /link_controller/status."""
+    kind, payload = build_document(args)
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    node = rclpy.create_node(f'vts_send_{os.getpid()}', context=context)
+    executor = EventsExecutor(context=context)
+    executor.add_node(node)
+    answer = Future()
+    node.create_subscription(String, '/link_controller/status',
+                             lambda msg: answer.done() or answer.set_result(msg.data), 10)
+    qos = QoSProfile(depth=1)
+    try:
+        if kind == 'sampled':
+            publisher = node.create_publisher(JointTrajectory, '/vts/trajectory', qos)
+            message = JointTrajectory(joint_names=['link'])
+            for t, p in zip(payload.get('times_s', []), payload.get('positions_deg', [])):
+                message.points.append(JointTrajectoryPoint(
+                    positions=[math.radians(float(p))],
+                    time_from_start=Duration(sec=int(t), nanosec=int((t % 1) * 1e9))))
+        else:
+            publisher = node.create_publisher(String, '/vts/trajectory/multisine', qos)
+            message = String(data=payload if isinstance(payload, str) else json.dumps(payload))
+        matched = Future()
+        node.create_timer(0.02, lambda: publisher.get_subscription_count() > 0
+                          and not matched.done() and matched.set_result(True))
+        if not spin_until(executor, matched, args.timeout):
+            print('vts send: no link controller is listening (is the graph up?)')
+            return 1
+        publisher.publish(message)
+        if not spin_until(executor, answer, args.timeout):
+            print(f'vts send: no answer within {args.timeout:g} s')
+            return 1
+        print(answer.result())
+        return 0 if answer.result().startswith('accepted') else 3
+    finally:
+        executor.shutdown(timeout_sec=2.0)
+        node.destroy_node()
+        context.try_shutdown()
