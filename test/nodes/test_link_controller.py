@@ -94,10 +94,10 @@ def test_tracking_with_plus_minus_10_percent_model_error(ros, document, plant):
 
 
 def test_stiffness_ramp_56_to_71_while_tracking(ros):
-    rig = Rig(ros, stiffness=56.0, link={'gains.link_bandwidth': 3.0})
+    rig = Rig(ros, stiffness=56.0)
     rig.send(SINE)
     rig.until(3.5)
-    steady = np.sqrt(np.mean(rig.errors_deg(2.5, 3.5) ** 2))
+    steady = rig.errors_deg(2.5, 3.5)
     # move the slider from 15/56 to 15/71 m within 0.5 s (the hold's PD follows the target)
     from rclpy.parameter import Parameter
     start_length, end_length = 15.0 / 56.0, 15.0 / 71.0
@@ -108,8 +108,9 @@ def test_stiffness_ramp_56_to_71_while_tracking(ros):
     rig.until(5.0)
     during = rig.errors_deg(3.5, 5.0)
     assert float(rig.sim.plant.stiffness()) == pytest.approx(71.0, rel=0.03)
-    assert np.max(np.abs(during)) <= 2 * max(0.5, 3 * steady)
-    assert np.sqrt(np.mean(during ** 2)) <= 2 * 0.2
+    # within 2x the steady-state bound (0.05 deg RMS) and 2x the steady-state peak error
+    assert np.sqrt(np.mean(during ** 2)) <= 2 * 0.05
+    assert np.max(np.abs(during)) <= 2 * np.max(np.abs(steady))
 
 
 def test_trajectory_switch_and_restart_have_no_torque_spike(ros):
@@ -138,6 +139,26 @@ def test_commands_are_answered_and_bad_ones_name_the_field(ros):
     assert rig.status.wait_count(5, timeout=10.0)
     assert rig.status.messages[-1].data.startswith('rejected')
     assert math.isfinite(rig.sim.plant.state.q_l)
+
+
+def test_stale_joint_states_stop_the_torque(ros):
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+    ros.add(LinkControllerNode, state_timeout=0.05)
+    commands = ros.probe(JointState, '/vts/drive/command')
+    diagnostics = ros.probe(DiagnosticArray, '/diagnostics')
+    states = ros.probe_node.create_publisher(JointState, '/vts/joint_states', 10)
+    state = JointState(name=['link', 'drive', 'bearing'], position=[0.05, 0.0, 0.2],
+                       velocity=[0.0, 0.0, 0.0], effort=[0.0, 0.0, 0.0])
+    for k in range(5):
+        state.header.stamp.nanosec = k * 1_000_000
+        states.publish(state)
+        assert commands.wait_count(k + 1, timeout=10.0)
+    assert commands.messages[-1].effort[0] != 0.0
+    # no more states: after the timeout the controller commands zero torque and says why
+    assert diagnostics.wait_for(lambda m: any(d.status[0].level == DiagnosticStatus.ERROR
+                                              for d in m), timeout=10.0)
+    assert commands.messages[-1].effort[0] == 0.0
+    assert 'joint states older than' in diagnostics.messages[-1].status[0].message
 
 
 @pytest.fixture(scope='module')
