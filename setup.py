@@ -38,6 +38,8 @@ setup(
             'vts_sim_node = vts_sim_node.node:main',
             'hold_controller = vts_control.nodes.hold_controller:main',
             'link_controller = vts_control.nodes.link_controller:main',
+            'tone_estimator = vts_control.nodes.tone_estimator:main',
+            'stiffness_controller = vts_control.nodes.stiffness_controller:main',
         ],
     },
 )

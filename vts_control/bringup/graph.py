@@ -35,14 +35,18 @@ NODES: Tuple[NodeSpec, ...] = (
     NodeSpec('vts_sim_node', 'vts_sim_node', 'vts_sim_node.node', 'VtsSimNode', False),
     NodeSpec('link_controller', 'link_controller', 'vts_control.nodes.link_controller',
              'LinkControllerNode', True),
-    NodeSpec('hold_controller', 'hold_controller', 'vts_control.nodes.hold_controller',
-             'HoldController', True),
+    NodeSpec('tone_estimator', 'tone_estimator', 'vts_control.nodes.tone_estimator',
+             'ToneEstimatorNode', True),
+    NodeSpec('stiffness_controller', 'stiffness_controller',
+             'vts_control.nodes.stiffness_controller', 'StiffnessControllerNode', True),
 )
 
 EDGES: Tuple[Edge, ...] = (
     Edge('/vts/joint_states', 'vts_sim_node', 'link_controller'),
     Edge('/vts/drive/command', 'link_controller', 'vts_sim_node'),
-    Edge('/vts/bearing/command', 'hold_controller', 'vts_sim_node'),
+    Edge('/vts/bearing/command', 'stiffness_controller', 'vts_sim_node'),
+    Edge('/vts/link_reference', 'link_controller', 'tone_estimator'),
+    Edge('/vts/dominant_tone', 'tone_estimator', 'stiffness_controller'),
 )
 
 
@@ -51,8 +55,6 @@ def node_parameters(spec, lockstep):
     values = {'use_sim_time': bool(lockstep and spec.sim_time)}
     if spec.name == 'vts_sim_node':
         values = {'mode': 'lockstep' if lockstep else 'realtime', 'autostart': False}
-    elif spec.name == 'hold_controller':
-        values['axes'] = ['bearing']   # the counter bearing, until a stiffness controller
     return values
 
 

@@ -1,0 +1,47 @@
+"""Stiffness targets (eq. (2), the rod's range, loss-aware) and the slider PID."""
+
+import math
+
+import pytest
+
+from vts_control.core.parameters import ModelParameters, RodParameters
+from vts_control.core.stiffness_control import PidGains, SliderPid, stiffness_target
+from vts_control.core.tone_estimation import Tone
+
+MODEL, ROD = ModelParameters(), RodParameters()
+
+
+def tone(frequency, amplitude_deg=10.0):
+    return Tone(frequency, math.radians(amplitude_deg), 0.0, 1.0)
+
+
+def test_antiresonance_target_and_its_limits():
+    target = stiffness_target(tone(1.6), MODEL, ROD)
+    assert target.stiffness == pytest.approx(70.8, abs=0.05) and target.saturation == ''
+    assert target.length == pytest.approx(15.0 / target.stiffness)
+    low = stiffness_target(tone(0.5), MODEL, ROD)
+    assert low.saturation == 'below_antiresonance_band' and low.stiffness == 37.5
+    assert stiffness_target(tone(1.0), MODEL, ROD).saturation == 'soft_end'
+    high = stiffness_target(tone(3.5), MODEL, ROD)
+    assert high.saturation == 'stiff_end' and high.stiffness == 375.0
+
+
+def test_loss_aware_target_leaves_antiresonance_above_2_hz():
+    for f, ratio in ((1.6, (0.97, 1.03)), (2.5, (0.7, 0.9)), (3.0, (0.55, 0.75))):
+        k = stiffness_target(tone(f), MODEL, ROD, 'loss_aware').stiffness
+        k_anti = MODEL.link_inertia * (2 * math.pi * f) ** 2 - MODEL.gravity_stiffness
+        assert ratio[0] <= k / k_anti <= ratio[1], f
+
+
+def test_pid_rate_limit_antiwindup_and_output_limit():
+    pid = SliderPid(PidGains(rate_limit=0.1), 1e-3)
+    pid.reset(0.2)
+    force, saturated = pid.update(0.3, 0.2)
+    assert pid.setpoint == pytest.approx(0.2001)        # 0.1 m/s * 1 ms
+    for _ in range(2000):                              # a stuck slider: the output saturates
+        force, saturated = pid.update(0.3, 0.2)
+    assert saturated and force == pytest.approx(PidGains().output_limit)
+    integral = pid.integral
+    for _ in range(1000):
+        pid.update(0.3, 0.2)
+    assert pid.integral == integral                    # no wind-up while saturated

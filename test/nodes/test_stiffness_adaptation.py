@@ -1,0 +1,120 @@
+"""Online stiffness adaptation in lock-step with the full graph (paper Figures 6, 9, 10)."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+from std_srvs.srv import SetBool
+
+from vts_control.nodes.link_controller import LinkControllerNode
+from vts_control.nodes.stiffness_controller import StiffnessControllerNode
+from vts_control.nodes.tone_estimator import ToneEstimatorNode
+from vts_sim_node.node import VtsSimNode
+
+K_TARGET = 70.817   # eq. (2) at 1.6 Hz
+
+
+def stamp(msg):
+    return round(msg.header.stamp.sec * 1000 + msg.header.stamp.nanosec / 1e6)
+
+
+class FullGraph:
+    """Sim, link controller, tone estimator and stiffness controller, all in lock-step."""
+
+    def __init__(self, harness, stiffness=56.3):
+        """Start detuned at ``stiffness`` (slider at G I_t / K_s)."""
+        self.harness = harness
+        self.sim = harness.add(VtsSimNode, **{'initial.slider_position': 15.0 / stiffness})
+        harness.add(LinkControllerNode)
+        harness.add(ToneEstimatorNode)
+        self.stiffness = harness.add(StiffnessControllerNode)
+        self.truth = harness.probe(JointState, '/vts/ground_truth')
+        self.state = harness.probe(JointState, '/vts/stiffness/state')
+        self.tone = harness.probe(JointState, '/vts/dominant_tone')
+        self.status = harness.probe(String, '/link_controller/status')
+        self.publisher = harness.probe_node.create_publisher(
+            String, '/vts/trajectory/multisine', 10)
+        self.enable_client = harness.probe_node.create_client(
+            SetBool, '/stiffness_controller/enable')
+        assert self.truth.wait_count(10, timeout=20.0)
+
+    def until(self, seconds):
+        """Run until sim time ``seconds``."""
+        assert self.truth.wait_for(lambda m: m and stamp(m[-1]) >= seconds * 1000,
+                                   timeout=180.0)
+
+    def send(self, document):
+        """Send a multisine document and check it was accepted."""
+        count = len(self.status.messages)
+        self.publisher.publish(String(data=json.dumps(document)))
+        assert self.status.wait_count(count + 1, timeout=10.0)
+        assert self.status.messages[count].data.startswith('accepted')
+
+    def enable(self, on=True):
+        """Call the enable service; return the sim time (s) at which it took effect."""
+        assert self.enable_client.wait_for_service(timeout_sec=10.0)
+        future = self.enable_client.call_async(SetBool.Request(data=on))
+        assert self.harness.wait_until(future.done, timeout=10.0)
+        return stamp(self.truth.messages[-1]) / 1000.0
+
+    def stiffness_series(self):
+        """(time s, stiffness N*m/rad) from the ground truth slider position."""
+        return np.array([(stamp(m) / 1000.0, 15.0 / m.position[2]) for m in self.truth.messages])
+
+    def energy_per_oscillation(self, start, end, period=0.625):
+        """Mean true mechanical drive energy per period (abs convention) in [start, end)."""
+        power = np.array([m.position[5] for m in self.truth.messages
+                          if start * 1000 <= stamp(m) < end * 1000])
+        periods = int(len(power) * 1e-3 / period)
+        return float(np.sum(np.abs(power[:int(periods * period * 1000)])) * 1e-3 / periods), \
+            float(np.max(np.abs(power)))
+
+
+def test_figure_6_9_adaptation_from_detuned_start(ros):
+    graph = FullGraph(ros)
+    graph.send({'components': [{'amplitude_deg': 5, 'frequency': 1.6}], 'ramp': 1.0})
+    graph.until(6.0)
+    tone = dict(zip(graph.tone.messages[-1].name, graph.tone.messages[-1].position))
+    assert tone['frequency'] == pytest.approx(1.6, rel=0.01)
+    before, before_peak = graph.energy_per_oscillation(3.5, 6.0)
+    enabled_at = graph.enable()
+    graph.until(enabled_at + 4.0)
+    series = graph.stiffness_series()
+    after_enable = series[series[:, 0] >= enabled_at]
+    outside = after_enable[np.abs(after_enable[:, 1] / K_TARGET - 1.0) > 0.02]
+    settle = (outside[-1, 0] - enabled_at) if len(outside) else 0.0
+    after, after_peak = graph.energy_per_oscillation(enabled_at + 1.5, enabled_at + 4.0)
+    print(f'settled in {settle:.3f} s; energy per oscillation {before:.3f} J -> {after:.4f} J; '
+          f'power amplitude {before_peak:.2f} W -> {after_peak:.2f} W')
+    assert settle <= 0.625
+    assert after <= 0.08
+    assert after <= 0.2 * before
+
+
+def _amplitude_at(signal, frequency, rate=1000.0):
+    t = np.arange(len(signal)) / rate
+    basis = np.column_stack([np.ones_like(t), np.cos(2 * math.pi * frequency * t),
+                             np.sin(2 * math.pi * frequency * t)])
+    coefficients = np.linalg.lstsq(basis, signal - np.mean(signal), rcond=None)[0]
+    return float(np.hypot(coefficients[1], coefficients[2]))
+
+
+def test_figure_10_dual_sine_selects_1_6_hz_and_the_drive_moves_at_0_8_hz(ros):
+    graph = FullGraph(ros)
+    graph.send({'components': [{'amplitude_deg': 10, 'frequency': 1.6},
+                               {'amplitude_deg': 5, 'frequency': 0.8}], 'ramp': 1.0})
+    graph.until(6.0)
+    enabled_at = graph.enable()
+    graph.until(enabled_at + 5.0)
+    tone = dict(zip(graph.tone.messages[-1].name, graph.tone.messages[-1].position))
+    assert tone['frequency'] == pytest.approx(1.6, rel=0.01)
+    assert 15.0 / graph.truth.messages[-1].position[2] == pytest.approx(K_TARGET, rel=0.02)
+    window = [m for m in graph.truth.messages if stamp(m) >= (enabled_at + 2.5) * 1000]
+    link = np.array([m.position[0] for m in window])
+    drive = np.array([m.position[1] for m in window])
+    # the 1.6 Hz component is removed from the drive motion, the 0.8 Hz one passes
+    assert _amplitude_at(drive, 1.6) <= 0.1 * _amplitude_at(link, 1.6)
+    assert _amplitude_at(drive, 0.8) >= 0.5 * _amplitude_at(link, 0.8)

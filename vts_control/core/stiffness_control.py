@@ -1,0 +1,100 @@
+"""
+Stiffness control: the dominant tone -> K_s,d (eq. (2)) -> q_s,d (eq. (11)) -> PID on the slider.
+
+``stiffness_target`` picks the stiffness for a tone: ``antiresonance`` uses eq. (2) (the paper);
+``loss_aware`` minimises the all-losses energy per oscillation of the inverse-dynamics model
+(friction + electrical, :mod:`vts_control.core.energy_map`) over the rod's range. Both
+saturate at the rod's end stops and say so; below sqrt(m g l / I_l) no positive stiffness has
+its antiresonance there (0.807 Hz with Table 1): the softest stiffness is used and reported.
+"""
+
+from dataclasses import dataclass
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from vts_control.core.energy_map import compute_energy_map
+from vts_control.core.natural_dynamics import min_antiresonance_frequency
+from vts_control.core.rod import stiffness_range
+
+MODES = ('antiresonance', 'loss_aware')
+
+
+class StiffnessTarget(NamedTuple):
+    """Desired stiffness (N*m/rad), active length (m) and why it is limited, if it is."""
+
+    stiffness: float
+    length: float
+    saturation: str        # '', 'below_antiresonance_band', 'soft_end', 'stiff_end'
+
+
+def stiffness_target(tone, model, rod, mode='antiresonance', calibration=None):
+    """Return the :class:`StiffnessTarget` for a tone (frequency Hz, amplitude rad)."""
+    k_min, k_max = stiffness_range(rod)
+    omega = 2.0 * math.pi * tone.frequency
+    saturation = ''
+    if mode == 'loss_aware':
+        grid = np.linspace(k_min, k_max, 400)
+        energy = compute_energy_map(model, grid, np.array([tone.frequency]),
+                                    max(tone.amplitude, 1e-3), cases=('all',)).energy['all'][0]
+        stiffness = float(grid[int(np.argmin(energy))])
+    elif omega <= min_antiresonance_frequency(model):
+        stiffness, saturation = k_min, 'below_antiresonance_band'
+    else:
+        stiffness = model.link_inertia * omega ** 2 - model.gravity_stiffness
+    if stiffness < k_min:
+        stiffness, saturation = k_min, saturation or 'soft_end'
+    elif stiffness > k_max:
+        stiffness, saturation = k_max, 'stiff_end'
+    length = (calibration.length_for(stiffness) if calibration is not None
+              else rod.torsional_rigidity / stiffness)
+    return StiffnessTarget(stiffness, length, saturation)
+
+
+@dataclass
+class PidGains:
+    """PID on the slider position: gains (N/m, N/(m s), N s/m) and limits."""
+
+    kp: float = 20000.0
+    ki: float = 30000.0
+    kd: float = 900.0
+    output_limit: float = 230.0          # N
+    rate_limit: float = 0.4              # m/s, on the setpoint
+    derivative_filter: float = 50.0      # Hz
+
+
+class SliderPid:
+    """PID with derivative on measurement, clamping anti-windup and a setpoint rate limit."""
+
+    def __init__(self, gains, period):
+        """Start idle; :meth:`reset` sets the initial setpoint."""
+        self.gains, self.period = gains, period
+        self.alpha = 1.0 - math.exp(-2.0 * math.pi * gains.derivative_filter * period)
+        self.setpoint = None
+        self.integral = 0.0
+        self.rate = 0.0
+        self.last = None
+
+    def reset(self, position):
+        """Hold ``position`` from now on (bumpless: no integral, no derivative kick)."""
+        self.setpoint, self.integral, self.rate, self.last = position, 0.0, 0.0, position
+
+    def update(self, target, position):
+        """Return (force N, saturated) moving the rate-limited setpoint toward ``target``."""
+        g, dt = self.gains, self.period
+        if self.setpoint is None:
+            self.reset(position)
+        step = g.rate_limit * dt
+        self.setpoint += max(-step, min(step, target - self.setpoint))
+        self.rate += self.alpha * ((position - self.last) / dt - self.rate)
+        self.last = position
+        error = self.setpoint - position
+        unsaturated = g.kp * error + self.integral - g.kd * self.rate
+        saturated = abs(unsaturated) > g.output_limit
+        # clamping anti-windup: integrate only while not pushing further into the limit
+        if not saturated or unsaturated * error < 0.0:
+            self.integral += g.ki * error * dt
+        force = g.kp * error + self.integral - g.kd * self.rate
+        force = max(-g.output_limit, min(g.output_limit, force))
+        return force, saturated
