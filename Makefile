@@ -49,7 +49,7 @@ $(STAMP): setup.py setup.cfg package.xml Makefile
 venv: $(STAMP)
 
 demo: $(STAMP)
-	$(VENV)/bin/vts map --out $(OUT)
+	$(VENV)/bin/vts demo --out $(OUT)
 
 test: $(STAMP)
 	$(PY) -m pytest test -q -ra

@@ -25,7 +25,7 @@ setup(
     version='0.1.0',
     packages=find_packages(exclude=['test', 'test.*', 'bench']),
     data_files=_data_files(),
-    install_requires=['setuptools', 'numpy', 'scipy', 'pyyaml'],
+    install_requires=['setuptools', 'numpy', 'scipy', 'pyyaml', 'matplotlib', 'rosbags'],
     zip_safe=True,
     maintainer='vts_control developers',
     maintainer_email='vts-control@example.org',
@@ -40,6 +40,7 @@ setup(
             'link_controller = vts_control.nodes.link_controller:main',
             'tone_estimator = vts_control.nodes.tone_estimator:main',
             'stiffness_controller = vts_control.nodes.stiffness_controller:main',
+            'vts_recorder = vts_control.nodes.recorder:main',
         ],
     },
 )

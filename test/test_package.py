@@ -17,7 +17,8 @@ PROVIDERS = {'rclpy': 'rclpy', 'numpy': 'python3-numpy', 'scipy': 'python3-scipy
              'diagnostic_msgs': 'diagnostic_msgs', 'rosgraph_msgs': 'rosgraph_msgs',
              'builtin_interfaces': 'builtin_interfaces', 'trajectory_msgs': 'trajectory_msgs',
              'std_srvs': 'std_srvs', 'rcl_interfaces': 'rcl_interfaces',
-             'ament_index_python': 'ament_index_python', 'rosbags': 'rosbags', 'mcap': 'mcap'}
+             'ament_index_python': 'ament_index_python', 'rosbags': 'python3-rosbags-pip',
+             'mcap': 'python3-mcap-pip'}
 
 
 def _imported_top_level_modules():

@@ -79,3 +79,34 @@ def plot_rod_map(length, frequency, path, measured=None):
     axes.grid(True, alpha=0.3)
     axes.legend()
     return _save(figure, path)
+
+
+def plot_run(data, path, title=''):
+    """Paper-style run figure (Figures 6, 9, 10): angles, counter bearing, mechanical power."""
+    figure, axes = plt.subplots(3, 1, figsize=(8.0, 7.5), sharex=True)
+    times, names, position, velocity, effort = data['/vts/joint_states']
+    axes[0].plot(times, np.degrees(position[:, names.index('link')]), color='tab:blue',
+                 label='link $q_l$')
+    axes[0].plot(times, np.degrees(position[:, names.index('drive')]), color='tab:red',
+                 label='actuator $q_a$')
+    axes[0].set_ylabel('angle [deg]')
+    axes[0].legend(loc='upper right', fontsize=8)
+    state = data.get('/vts/stiffness/state')
+    if state is not None:
+        ts, sn, sp, _, _ = state
+        axes[1].plot(ts, 1e3 * sp[:, sn.index('desired_length')], color='tab:red',
+                     label='desired $q_{s,d}$')
+        axes[1].plot(ts, 1e3 * sp[:, sn.index('length')], color='tab:blue', label='actual $q_s$')
+    else:
+        axes[1].plot(times, 1e3 * position[:, names.index('bearing')], color='tab:blue',
+                     label='actual $q_s$')
+    axes[1].set_ylabel('counter bearing [mm]')
+    axes[1].legend(loc='upper right', fontsize=8)
+    power = effort[:, names.index('drive')] * velocity[:, names.index('drive')]
+    axes[2].plot(times, power, color='tab:blue', linewidth=0.7)
+    axes[2].set_ylabel('mechanical power [W]')
+    axes[2].set_xlabel('time [s]')
+    axes[0].set_title(title)
+    for axis in axes:
+        axis.grid(True, alpha=0.3)
+    return _save(figure, path)

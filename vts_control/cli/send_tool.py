@@ -114,8 +114,16 @@ def run(args):
             publisher = node.create_publisher(String, '/vts/trajectory/multisine', qos)
             message = String(data=payload if isinstance(payload, str) else json.dumps(payload))
         matched = Future()
-        node.create_timer(0.02, lambda: publisher.get_subscription_count() > 0
-                          and not matched.done() and matched.set_result(True))
+        topic = publisher.topic_name
+
+        def check_matched():
+            # every known subscriber (the recorder too) matched, the controller among them
+            infos = node.get_subscriptions_info_by_topic(topic)
+            if (any(i.node_name == 'link_controller' for i in infos)
+                    and publisher.get_subscription_count() >= len(infos)
+                    and not matched.done()):
+                matched.set_result(True)
+        node.create_timer(0.02, check_matched)
         if not spin_until(executor, matched, args.timeout):
             print('vts send: no link controller is listening (is the graph up?)')
             return 1

@@ -1,0 +1,107 @@
+"""Recorder round trip (rosbags and mcap readers) and ``vts energy`` on a recorded run."""
+
+import json
+import os
+import subprocess
+import sys
+
+from mcap.reader import make_reader
+from rosbags.highlevel import AnyReader
+from rosbags.typesys import get_typestore, Stores
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+
+from vts_control.bag.errors import BagError
+from vts_control.bag.reader import read_joint_topics
+from vts_control.nodes.link_controller import LinkControllerNode
+from vts_control.nodes.recorder import RecorderNode
+from vts_control.nodes.stiffness_controller import StiffnessControllerNode
+from vts_control.nodes.tone_estimator import ToneEstimatorNode
+from vts_sim_node.node import VtsSimNode
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+def stamp(msg):
+    return round(msg.header.stamp.sec * 1000 + msg.header.stamp.nanosec / 1e6)
+
+
+def record_run(ros, bag, seconds=4.0):
+    """Run the graph in lock-step with a recorder; return the publishers' message counts."""
+    recorder = ros.add(RecorderNode, output=str(bag), use_sim_time=True)
+    ros.add(VtsSimNode, **{'initial.slider_position': 15.0 / 56.3})
+    ros.add(LinkControllerNode)
+    ros.add(ToneEstimatorNode)
+    ros.add(StiffnessControllerNode)
+    truth = ros.probe(JointState, '/vts/ground_truth')
+    states = ros.probe(JointState, '/vts/joint_states')
+    command = ros.probe_node.create_publisher(String, '/vts/trajectory/multisine', 10)
+    assert truth.wait_count(5, timeout=20.0)
+    command.publish(String(data='{"components": [{"amplitude_deg": 5, "frequency": 1.6}]}'))
+    assert truth.wait_for(lambda m: stamp(m[-1]) >= seconds * 1000, timeout=120.0)
+    ros.remove(recorder)         # closes the bag while the graph is still connected
+    return {'/vts/joint_states': len(states.messages), '/vts/ground_truth': len(truth.messages)}
+
+
+def test_recorded_bag_round_trips_through_rosbags_and_mcap(ros, tmp_path):
+    bag = tmp_path / 'run'
+    published = record_run(ros, bag)
+    typestore = get_typestore(Stores.ROS2_JAZZY)
+    with AnyReader([bag], default_typestore=typestore) as reader:
+        counts = {c.topic: c.msgcount for c in reader.connections}
+        for connection, _, raw in reader.messages():
+            reader.deserialize(raw, connection.msgtype)      # every message deserializes
+    assert {'/vts/joint_states', '/vts/motor_state', '/vts/ground_truth', '/vts/drive/command',
+            '/vts/bearing/command', '/vts/link_reference', '/diagnostics'} <= set(counts)
+    # nothing lost: every 1 kHz topic holds every step, without a gap, from the first stamp
+    # it recorded to the last (the recorder may subscribe a few steps after the clock starts)
+    stamps = {}
+    with AnyReader([bag], default_typestore=typestore) as reader:
+        for connection, _, raw in reader.messages():
+            msg = reader.deserialize(raw, connection.msgtype)
+            if connection.topic in published or connection.topic.endswith('/command'):
+                stamps.setdefault(connection.topic, []).append(stamp(msg))
+    for topic, values in stamps.items():
+        values = sorted(values)
+        assert values == list(range(values[0], values[0] + len(values))), topic
+        assert values[0] <= 500 and len(values) >= 3000, topic
+    mcap_files = list(bag.glob('*.mcap'))
+    with open(mcap_files[0], 'rb') as stream:
+        reader = make_reader(stream)
+        assert reader.get_header().profile == 'ros2'
+        summary = reader.get_summary()
+        assert {s.encoding for s in summary.schemas.values()} == {'ros2msg'}
+        assert {c.message_encoding for c in summary.channels.values()} == {'cdr'}
+    assert (bag / 'metadata.yaml').exists()
+
+
+def test_vts_energy_on_a_recorded_bag_agrees_with_the_ground_truth(ros, tmp_path):
+    bag = tmp_path / 'run'
+    record_run(ros, bag, seconds=6.0)
+    result = subprocess.run([sys.executable, '-m', 'vts_control.cli.main', 'energy', str(bag),
+                             '--period', '0.625', '--json'], capture_output=True, text=True,
+                            env={**os.environ, 'PYTHONPATH': ROOT}, timeout=120)
+    assert result.returncode == 0, result.stderr
+    oscillations = json.loads(result.stdout)['oscillations'][4:]
+    assert len(oscillations) >= 4
+    for o in oscillations:
+        assert abs(o['mechanical'] / o['true_mechanical'] - 1.0) < 0.05
+        assert abs(o['electrical'] / o['true_electrical'] - 1.0) < 0.05
+
+
+def test_bad_bags_give_one_line_errors(tmp_path):
+    for path, needle in ((tmp_path / 'missing', 'no such bag'),
+                         (tmp_path, 'empty')):
+        try:
+            read_joint_topics(path)
+        except BagError as error:
+            assert needle in str(error)
+        else:
+            raise AssertionError('no error')
+    (tmp_path / 'x').mkdir()
+    (tmp_path / 'x' / 'data.mcap').write_bytes(b'\x89MCAP0\r\n garbage')
+    result = subprocess.run([sys.executable, '-m', 'vts_control.cli.main', 'energy',
+                             str(tmp_path / 'x')], capture_output=True, text=True,
+                            env={**os.environ, 'PYTHONPATH': ROOT}, timeout=60)
+    assert result.returncode == 2
+    assert len(result.stderr.strip().splitlines()) == 1 and 'vts bag recover' in result.stderr

@@ -1,0 +1,115 @@
+"""
+Energy per oscillation from *measured* data in a bag: eq. (7) and eq. (10).
+
+Mechanical power: the drive torque from the measured current (``/vts/joint_states`` effort of
+``drive``, eq. (8)) times the encoder-based drive velocity. Electrical power: ``U I`` of the
+drive motor from ``/vts/motor_state``. Power is integrated over consecutive windows of one
+period of the dominant frequency (from ``/vts/dominant_tone``, or given), with the convention
+``abs`` (default), ``positive`` or ``net``. Where ``/vts/ground_truth`` is present the true
+mechanical and electrical energy of the same windows is reported next to it.
+"""
+
+from dataclasses import dataclass, field
+from typing import Dict, List, Optional
+
+import numpy as np
+from vts_control.core.energy import check_convention, reduce_power
+
+
+@dataclass
+class Oscillation:
+    """One window of one dominant period: start time (s) and energies (J)."""
+
+    start: float
+    mechanical: float
+    electrical: float
+    true_mechanical: Optional[float] = None
+    true_electrical: Optional[float] = None
+    peak_power: float = 0.0
+
+
+@dataclass
+class EnergyReport:
+    """Per-oscillation energies and the before/after summary around the adaptation."""
+
+    period: float
+    convention: str
+    oscillations: List[Oscillation] = field(default_factory=list)
+    enabled_at: Optional[float] = None
+    summary: Dict[str, Dict[str, float]] = field(default_factory=dict)
+
+
+def _column(topic_data, name, kind):
+    times, names, position, velocity, effort = topic_data
+    index = names.index(name)
+    return times, {'position': position, 'velocity': velocity, 'effort': effort}[kind][:, index]
+
+
+def _window_energy(times, power, start, end, convention):
+    inside = (times >= start) & (times < end)
+    if np.count_nonzero(inside) < 2:
+        return float('nan')
+    dt = np.median(np.diff(times[inside]))
+    return float(np.sum(reduce_power(power[inside], convention)) * dt)
+
+
+def dominant_period(data, default=None):
+    """Return the period (s) of the median dominant frequency in the bag, else ``default``."""
+    tone = data.get('/vts/dominant_tone')
+    if tone is not None:
+        times, names, position, _, _ = tone
+        valid = position[:, names.index('valid')] > 0.5
+        if np.any(valid):
+            return 1.0 / float(np.median(position[valid, names.index('frequency')]))
+    if default is None:
+        raise ValueError('no /vts/dominant_tone in the bag: give the period')
+    return default
+
+
+def analyse(data, convention='abs', period=None, settle=1.5, span=4.0):
+    """Energy per oscillation over the whole bag and before/after the adaptation."""
+    check_convention(convention)
+    period = period if period is not None else dominant_period(data)
+    t, torque = _column(data['/vts/joint_states'], 'drive', 'effort')
+    _, speed = _column(data['/vts/joint_states'], 'drive', 'velocity')
+    mechanical = torque * speed
+    electrical = None
+    if '/vts/motor_state' in data:
+        te, electrical = _column(data['/vts/motor_state'], 'drive', 'effort')
+    truth = data.get('/vts/ground_truth')
+    report = EnergyReport(period, convention)
+    start = t[0]
+    while start + period <= t[-1]:
+        end = start + period
+        osc = Oscillation(start, _window_energy(t, mechanical, start, end, convention),
+                          _window_energy(te, electrical, start, end, convention)
+                          if electrical is not None else float('nan'))
+        inside = (t >= start) & (t < end)
+        osc.peak_power = float(np.max(np.abs(mechanical[inside]))) if inside.any() else 0.0
+        if truth is not None:
+            tt, true_mech = _column(truth, 'drive_power', 'position')
+            _, true_el = _column(truth, 'drive_motor', 'effort')
+            osc.true_mechanical = _window_energy(tt, true_mech, start, end, convention)
+            osc.true_electrical = _window_energy(tt, true_el, start, end, convention)
+        report.oscillations.append(osc)
+        start = end
+    state = data.get('/vts/stiffness/state')
+    if state is not None:
+        ts, enabled = _column(state, 'enabled', 'position')
+        switched = np.nonzero(np.diff((enabled > 0.5).astype(int)) == 1)[0]
+        if switched.size:
+            report.enabled_at = float(ts[switched[0] + 1])
+    if report.enabled_at is not None:
+        before = [o for o in report.oscillations
+                  if report.enabled_at - span <= o.start and o.start + period <= report.enabled_at]
+        after = [o for o in report.oscillations
+                 if report.enabled_at + settle <= o.start <= report.enabled_at + settle + span]
+        for label, group in (('before', before), ('after', after)):
+            if group:
+                report.summary[label] = {
+                    key: float(np.mean([getattr(o, key) for o in group]))
+                    for key in ('mechanical', 'electrical', 'true_mechanical',
+                                'true_electrical', 'peak_power')
+                    if all(getattr(o, key) is not None for o in group)}
+                report.summary[label]['oscillations'] = len(group)
+    return report

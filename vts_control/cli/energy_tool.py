@@ -1,0 +1,77 @@
+"""``vts energy``: energy per oscillation from the measured data in a bag, eqs. (7), (10)."""
+
+import math
+import os
+
+from vts_control.cli.common import finite_float, output_dir, print_json, UsageError
+from vts_control.core.energy import CONVENTIONS
+
+
+def add_parser(subparsers):
+    """Register ``vts energy``."""
+    parser = subparsers.add_parser(
+        'energy', help='energy per oscillation from a recorded bag (measured data)',
+        description='Mechanical (7) and electrical (10) energy per dominant period from the '
+                    'measured drive current, velocity and motor power in a rosbag2 MCAP bag; '
+                    'before/after the stiffness adaptation is enabled; the ground truth next '
+                    'to it where the bag has it.')
+    parser.add_argument('bag', help='rosbag2 directory (metadata.yaml + .mcap)')
+    parser.add_argument('--convention', choices=CONVENTIONS, default='abs')
+    parser.add_argument('--period', type=finite_float, default=None,
+                        help='dominant period in s (default: from /vts/dominant_tone)')
+    parser.add_argument('--json', action='store_true', help='print the result as JSON')
+    parser.add_argument('--plot', metavar='DIR', default=None, help='write the run figure')
+    parser.set_defaults(run=run)
+    return parser
+
+
+def report_dict(report):
+    """Return the energy report as plain data."""
+    return {'period_s': report.period, 'convention': report.convention,
+            'enabled_at_s': report.enabled_at, 'summary': report.summary,
+            'oscillations': [vars(o) for o in report.oscillations]}
+
+
+def format_summary(report):
+    """Return the before/after table as text lines."""
+    lines = [f'energy per oscillation (period {report.period:.4f} s, convention '
+             f'{report.convention}); adaptation enabled at '
+             f'{report.enabled_at if report.enabled_at is not None else "-"} s']
+    lines.append(f'{"":<8}{"mech [J]":>10}{"true [J]":>10}{"elec [J]":>10}{"true [J]":>10}'
+                 f'{"P peak [W]":>12}{"n":>4}')
+    for label in ('before', 'after'):
+        row = report.summary.get(label)
+        if row:
+            lines.append(f'{label:<8}{row["mechanical"]:>10.4f}'
+                         f'{row.get("true_mechanical", math.nan):>10.4f}'
+                         f'{row["electrical"]:>10.4f}{row.get("true_electrical", math.nan):>10.4f}'
+                         f'{row["peak_power"]:>12.3f}{row["oscillations"]:>4}')
+    if not report.summary and report.oscillations:
+        mean = sum(o.mechanical for o in report.oscillations) / len(report.oscillations)
+        lines.append(f'no adaptation switch in the bag; mean mechanical energy per oscillation '
+                     f'{mean:.4f} J over {len(report.oscillations)} oscillations')
+    if 'before' in report.summary and 'after' in report.summary:
+        b, a = report.summary['before']['mechanical'], report.summary['after']['mechanical']
+        lines.append(f'mechanical energy per oscillation reduced by {100 * (1 - a / b):.1f} %')
+    return lines
+
+
+def run(args):
+    """Analyse the bag and print (or write) the results."""
+    from vts_control.analysis.bag_energy import analyse
+    from vts_control.bag.reader import read_joint_topics
+    if args.period is not None and args.period <= 0:
+        raise UsageError(f'period {args.period:g} s must be > 0')
+    data = read_joint_topics(args.bag)
+    try:
+        report = analyse(data, args.convention, args.period)
+    except ValueError as error:
+        raise UsageError(f'{args.bag}: {error}') from None
+    if args.plot:
+        from vts_control.analysis.figures import plot_run
+        plot_run(data, os.path.join(output_dir(args.plot), 'run.png'), str(args.bag))
+    if args.json:
+        print_json(report_dict(report))
+    else:
+        print('\n'.join(format_summary(report)))
+    return 0

@@ -1,0 +1,33 @@
+"""``vts record``: the CLI face of ``vts_recorder`` (record the graph to an MCAP bag)."""
+
+import os
+
+from vts_control.cli.common import UsageError
+
+
+def add_parser(subparsers):
+    """Register ``vts record``."""
+    parser = subparsers.add_parser(
+        'record', help='record /vts/* and /diagnostics to a rosbag2 MCAP bag until Ctrl-C',
+        description='Run the vts_recorder node: raw CDR bytes, MCAP ros2 profile, finalised '
+                    'on SIGINT/SIGTERM. Never overwrites an existing bag.')
+    parser.add_argument('bag', help='bag directory to create')
+    parser.add_argument('--topics', nargs='+', default=None, help='only these topics')
+    parser.add_argument('--sim-time', action='store_true',
+                        help='stamp with /clock (use with a lock-step graph)')
+    parser.set_defaults(run=run)
+    return parser
+
+
+def run(args):
+    """Record until a signal arrives."""
+    if os.path.exists(args.bag):
+        raise UsageError(f'{args.bag} already exists: the recorder never overwrites a bag')
+    from vts_control.nodes.recorder import RecorderNode
+    from vts_control.nodes.runner import run_node
+    ros_args = ['--ros-args', '-p', f'output:={args.bag}',
+                '-p', f'use_sim_time:={"true" if args.sim_time else "false"}']
+    if args.topics:
+        ros_args += ['-p', 'topics:=[' + ','.join(f"'{t}'" for t in args.topics) + ']']
+    run_node(RecorderNode, ['vts_record'] + ros_args)
+    return 0
