@@ -66,6 +66,8 @@ class VtsSimNode(Node):
         self.wait_started = 0.0
         self.wall_start = time.monotonic()
         self.last_energy = (0.0, 0.0, 0.0)
+        self.last_published = 0
+        self.measurement = None
         self.lockstep = self.settings.mode == 'lockstep'
         self.listened = (True, True)
         self.diag_every = max(1, int(round(self.settings.diagnostics_period
@@ -196,6 +198,10 @@ class VtsSimNode(Node):
         self.plant.step(currents[0], currents[1], self.substeps)
         self.step += 1
         self.counts['steps'] += 1
+        s = self.plant.state
+        # sample the encoders every period, also for catch-up steps that are not published
+        # (the driver's velocity is a per-period difference)
+        self.measurement = self.encoders.measure(s.q_l, s.q_a, s.q_s)
         self.counts['saturated_steps'] += self.plant.state.saturated
         self.counts['end_stop_steps'] += self.plant.state.end_stop != 0
         if publish:
@@ -209,7 +215,9 @@ class VtsSimNode(Node):
         if self.clock_pub is not None:
             self.clock_msg.clock = stamp
             self.clock_pub.publish(self.clock_msg)
-        positions, velocities = self.encoders.measure(s.q_l, s.q_a, s.q_s)
+        if self.measurement is None:
+            self.measurement = self.encoders.measure(s.q_l, s.q_a, s.q_s)
+        positions, velocities = self.measurement
         torque = self.plant.drive_torque()
         force = self.plant.force_for_current(s.i_s)
         joint, motor, truth = self.joint_msg, self.motor_msg, self.truth_msg
@@ -222,8 +230,9 @@ class VtsSimNode(Node):
                              self.truth_pub.get_subscription_count() > 0)
         ledger = s.energy
         energy = (ledger.electrical_drive, ledger.electrical_bearing, ledger.mechanical_drive)
-        power = [(a - b) / self.period for a, b in zip(energy, self.last_energy)]
-        self.last_energy = energy
+        elapsed = max(1, self.step - self.last_published) * self.period
+        power = [(a - b) / elapsed for a, b in zip(energy, self.last_energy)]
+        self.last_energy, self.last_published = energy, self.step
         if self.listened[0]:
             motor.position, motor.velocity = [s.i_a, s.i_s], [s.u_a, s.u_s]
             motor.effort = power[:2]
