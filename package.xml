@@ -26,6 +26,7 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <!-- from PyPI (rosdep pip keys): rosbag2 MCAP bags without rosbag2 -->
   <exec_depend>python3-rosbags-pip</exec_depend>
+  <exec_depend>python3-mcap-pip</exec_depend>
 
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>

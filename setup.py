@@ -25,7 +25,7 @@ setup(
     version='0.1.0',
     packages=find_packages(exclude=['test', 'test.*', 'bench']),
     data_files=_data_files(),
-    install_requires=['setuptools', 'numpy', 'scipy', 'pyyaml', 'matplotlib', 'rosbags'],
+    install_requires=['setuptools', 'numpy', 'scipy', 'pyyaml', 'matplotlib', 'rosbags', 'mcap'],
     zip_safe=True,
     maintainer='vts_control developers',
     maintainer_email='vts-control@example.org',

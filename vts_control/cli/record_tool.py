@@ -15,6 +15,8 @@ def add_parser(subparsers):
     parser.add_argument('--topics', nargs='+', default=None, help='only these topics')
     parser.add_argument('--sim-time', action='store_true',
                         help='stamp with /clock (use with a lock-step graph)')
+    parser.add_argument('--report-every', type=int, default=0, metavar='N',
+                        help='log the total every N messages')
     parser.set_defaults(run=run)
     return parser
 
@@ -26,7 +28,8 @@ def run(args):
     from vts_control.nodes.recorder import RecorderNode
     from vts_control.nodes.runner import run_node
     ros_args = ['--ros-args', '-p', f'output:={args.bag}',
-                '-p', f'use_sim_time:={"true" if args.sim_time else "false"}']
+                '-p', f'use_sim_time:={"true" if args.sim_time else "false"}',
+                '-p', f'report_every:={max(0, args.report_every)}']
     if args.topics:
         ros_args += ['-p', 'topics:=[' + ','.join(f"'{t}'" for t in args.topics) + ']']
     run_node(RecorderNode, ['vts_record'] + ros_args)

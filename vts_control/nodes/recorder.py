@@ -39,6 +39,9 @@ class RecorderNode(Node):
         self.topics = list(declare(self, 'topics', [''], 'topics to record ([""]: every '
                                    '/vts/* topic and /diagnostics)'))
         self.topics = [t for t in self.topics if t]
+        self.report_every = int(declare(self, 'report_every', 0,
+                                        'log the total every N messages (0: never)'))
+        self.total = 0
         self.bag = BagWriter(output)
         self.subscriptions_ = {}
         self.status_pub = self.create_publisher(String, '~/status', 10)
@@ -67,8 +70,14 @@ class RecorderNode(Node):
             self.bag.add_topic(topic, types[0])
             self.subscriptions_[topic] = self.create_subscription(
                 message_class(types[0]), topic,
-                lambda data, topic=topic: self.bag.write(
-                    topic, self.get_clock().now().nanoseconds, data), qos, raw=True)
+                lambda data, topic=topic: self.record(topic, data), qos, raw=True)
+
+    def record(self, topic, data):
+        """Write one message's bytes at the node clock's time."""
+        self.bag.write(topic, self.get_clock().now().nanoseconds, data)
+        self.total += 1
+        if self.report_every and self.total % self.report_every == 0:
+            self.get_logger().info(f'recorded {self.total} messages')
 
     def destroy_node(self):
         """Close the bag (metadata.yaml is written) and report the counts."""
