@@ -23,18 +23,27 @@ from vts_sim_node.plant import Plant, PlantConfig, PlantState  # noqa: E402
 from vts_sim_node.sensors import EncoderConfig, Encoders  # noqa: E402
 
 
-def closed_loop(mismatch, seconds=6.0, stiffness=70.8):
-    """Return (RMS error deg, max error deg, per-step controller times in s)."""
+def closed_loop(mismatch, seconds=6.0, stiffness=70.8, physics_step=1e-4, amplitude_deg=10.0,
+                result=None):
+    """
+    Return (RMS error deg, max error deg, per-step controller times in s).
+
+    ``result`` (a dict), when given, also receives the link angle series and the mechanical
+    drive energy per oscillation of the last three periods (abs convention).
+    """
     nominal = ModelParameters()
     factor = 1.0 + mismatch
     true = nominal.scaled(link_inertia=factor, link_mass=factor, link_coulomb_friction=factor,
                           drive_coulomb_friction=factor, drive_stribeck_friction=factor)
     slider = 15.0 / stiffness
-    plant = Plant(PlantConfig(model=true), PlantState(0.0, 0.0, slider))
+    plant = Plant(PlantConfig(model=true, physics_step=physics_step),
+                  PlantState(0.0, 0.0, slider))
+    substeps = int(round(1e-3 / physics_step))
     encoders = Encoders(EncoderConfig(), 1e-3)
     controller = LinkController(nominal, RodParameters())
-    reference = Blend(Hold(0.0), Shifted(Multisine.sine(math.radians(10), 1.6), 0.0), 0.0, 1.0)
-    errors, times = [], []
+    reference = Blend(Hold(0.0), Shifted(Multisine.sine(math.radians(amplitude_deg), 1.6), 0.0),
+                      0.0, 1.0)
+    errors, times, angles, power = [], [], [], []
     for k in range(int(seconds * 1000)):
         t = k * 1e-3
         s = plant.state
@@ -47,7 +56,13 @@ def closed_loop(mismatch, seconds=6.0, stiffness=70.8):
         hold = 2e4 * (slider - position[2]) - 500.0 * velocity[2]
         if t >= 3.0:
             errors.append(desired[0] - s.q_l)
-        plant.step(plant.current_for_torque(out.torque), plant.current_for_force(hold), 10)
+        before = plant.state.energy.mechanical_drive
+        plant.step(plant.current_for_torque(out.torque), plant.current_for_force(hold), substeps)
+        angles.append(plant.state.q_l)
+        power.append((plant.state.energy.mechanical_drive - before) / 1e-3)
+    if result is not None:
+        result['angles'] = np.array(angles)
+        result['energy'] = float(np.sum(np.abs(power[-1875:])) * 1e-3 / 3.0)
     errors = np.degrees(errors)
     return float(np.sqrt(np.mean(errors ** 2))), float(np.max(np.abs(errors))), times
 

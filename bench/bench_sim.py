@@ -19,6 +19,7 @@ import numpy as np
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 os.environ.setdefault('ROS_DOMAIN_ID', str(201 + os.getpid() % 30))
 
@@ -27,6 +28,22 @@ from vts_control.core.inverse_dynamics import actuator_motion, actuator_torque  
 from vts_control.core.parameters import ModelParameters  # noqa: E402
 from vts_control.core.trajectory import Multisine  # noqa: E402
 from vts_sim_node.plant import Plant, PlantConfig, PlantState  # noqa: E402
+
+
+def closed_loop_accuracy():
+    """Rows (K_s, dt, link error deg, E, E_ref, relative error) with the link controller."""
+    from bench_link_controller import closed_loop
+    rows = []
+    for stiffness in (56.3, 70.8):
+        reference = {}
+        closed_loop(0.0, 5.0, stiffness, 1e-5, 5.0, reference)
+        for step in (1e-4, 2e-4):
+            run = {}
+            closed_loop(0.0, 5.0, stiffness, step, 5.0, run)
+            error = math.degrees(float(np.max(np.abs(run['angles'] - reference['angles']))))
+            rows.append((stiffness, step, error, run['energy'], reference['energy'],
+                         abs(run['energy'] / reference['energy'] - 1.0)))
+    return rows
 
 
 def plant_speed(seconds=5.0):
@@ -191,6 +208,9 @@ def main():
     for k, dt, err, e, ref, rel, cost in accuracy():
         print(f'  {k:>6.1f} {dt:>7.0e} {err:>15.5f} {e:>9.5f} {ref:>10.5f} {100 * rel:>6.2f}% '
               f'{cost:>11.1f}')
+    print('integration accuracy in closed loop (link controller, 5 deg at 1.6 Hz):')
+    for k, dt, err, e, ref, rel in closed_loop_accuracy():
+        print(f'  {k:>6.1f} {dt:>7.0e} {err:>15.5f} {e:>9.5f} {ref:>10.5f} {100 * rel:>6.2f}%')
     composed = lockstep_composed()
     print(f'lock-step, composed (sim + hold controller): {composed:.0f} steps/s '
           f'(target >= 3000: {"met" if composed >= 3000 else "MISSED"})')
