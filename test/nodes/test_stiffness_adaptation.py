@@ -118,3 +118,29 @@ def test_figure_10_dual_sine_selects_1_6_hz_and_the_drive_moves_at_0_8_hz(ros):
     # the 1.6 Hz component is removed from the drive motion, the 0.8 Hz one passes
     assert _amplitude_at(drive, 1.6) <= 0.1 * _amplitude_at(link, 1.6)
     assert _amplitude_at(drive, 0.8) >= 0.5 * _amplitude_at(link, 0.8)
+
+
+def test_frequency_step_1_6_to_2_0_hz_latency_and_settling(ros):
+    graph = FullGraph(ros)
+    graph.send({'components': [{'amplitude_deg': 5, 'frequency': 1.6}], 'ramp': 1.0})
+    graph.until(6.0)
+    graph.enable()
+    graph.until(8.0)
+    step_at = stamp(graph.truth.messages[-1]) / 1000.0
+    graph.send({'components': [{'amplitude_deg': 5, 'frequency': 2.0}], 'ramp': 0.5})
+    graph.until(step_at + 6.0)
+    tones = [(stamp(m) / 1000.0, dict(zip(m.name, m.position))['frequency'])
+             for m in graph.tone.messages if stamp(m) >= step_at * 1000]
+    # latency: from the step until the estimate stays within 1 % of 2.0 Hz (K_s ~ f^2, so
+    # that is the 2 % band of the stiffness)
+    latency = max(t for t, f in tones if not abs(f / 2.0 - 1.0) <= 0.01) - step_at
+    k_target = 0.94 * (2 * math.pi * 2.0) ** 2 - 6.81 * 9.81 * 0.362
+    series = graph.stiffness_series()
+    after = series[series[:, 0] >= step_at]
+    outside = after[np.abs(after[:, 1] / k_target - 1.0) > 0.02]
+    settling = outside[-1, 0] - step_at
+    print(f'frequency step 1.6 -> 2.0 Hz: estimator stays within 1 % after {latency:.2f} s, '
+          f'stiffness within 2 % of {k_target:.1f} N*m/rad after {settling:.2f} s')
+    # the 4 s window (plus the 0.5 s blend) refills with the new tone; the slider follows
+    assert latency <= 4.5 + 0.1
+    assert settling <= latency + 0.625
