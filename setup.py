@@ -41,6 +41,7 @@ setup(
             'tone_estimator = vts_control.nodes.tone_estimator:main',
             'stiffness_controller = vts_control.nodes.stiffness_controller:main',
             'vts_recorder = vts_control.nodes.recorder:main',
+            'calibrator = vts_control.nodes.calibrator:main',
         ],
     },
 )

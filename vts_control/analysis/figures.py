@@ -73,7 +73,8 @@ def plot_rod_map(length, frequency, path, measured=None):
     figure, axes = plt.subplots(figsize=(6.0, 4.0))
     axes.plot(length * 1e3, frequency, color='tab:blue', label='eq. (2) with eq. (11)')
     if measured is not None:
-        axes.plot(measured[0] * 1e3, measured[1], 'o', color='tab:red', label='measured')
+        axes.plot(measured[0] * 1e3, measured[1], 'o', color='tab:red',
+                  label='measured (free oscillation)')
     axes.set_xlabel('active length $q_s$ [mm]')
     axes.set_ylabel('antiresonance frequency [Hz]')
     axes.grid(True, alpha=0.3)

@@ -17,6 +17,7 @@ from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from std_srvs.srv import SetBool
+from vts_control.core.calibration import load_calibration
 from vts_control.core.parameters import MODEL_SPEC, ModelParameters, ROD_SPEC, RodParameters
 from vts_control.core.stiffness_control import (
     MODES, PidGains, SliderPid, stiffness_target)
@@ -43,6 +44,9 @@ class StiffnessControllerNode(Node):
                              f'{", ".join(MODES)}')
         self.enabled = declare(self, 'enabled', False, 'adapt the stiffness from the start',
                                read_only=False)
+        calibration_file = declare(self, 'calibration_file', '',
+                                   'YAML from vts calibrate ("" : use eq. (11))')
+        self.calibration = load_calibration(calibration_file) if calibration_file else None
         self.min_confidence = declare(self, 'min_confidence', 0.5,
                                       'ignore tone estimates explaining less of the signal')
         gains = PidGains(**{name: declare(self, f'pid.{name}', float(getattr(PidGains, name)),
@@ -74,7 +78,8 @@ class StiffnessControllerNode(Node):
             return
         self.tone = Tone(values['frequency'], values['amplitude'], values['phase'],
                          values['power_share'])
-        self.target = stiffness_target(self.tone, self.model, self.rod, self.mode)
+        self.target = stiffness_target(self.tone, self.model, self.rod, self.mode,
+                                       self.calibration)
         if self.target.saturation != self.saturation:
             self.saturation = self.target.saturation
             text = (f'tone {self.tone.frequency:.3f} Hz: stiffness limited '

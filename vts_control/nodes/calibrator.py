@@ -1,0 +1,115 @@
+"""
+``calibrator``: the Figure 4 experiment through the actuator's topics (sim or hardware).
+
+It is the only controller while it runs: it answers every ``/vts/joint_states`` with a drive
+and a bearing command. For each slider position it moves the slider there (PID), holds the
+drive with a stiff PD (the "locked" drive), deflects the link by moving the drive's hold
+point, releases it by stepping the hold point back, and records the free oscillation of the
+link. The oscillation frequency gives K_s through eq. (2), corrected for the PD's series
+compliance (K = K_eff k_p / (k_p - K_eff)); :mod:`vts_control.core.calibration` fits the map.
+"""
+
+import math
+
+import numpy as np
+from rclpy.node import Node
+from rclpy.qos import QoSProfile
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+from vts_control.core.calibration import (
+    Calibration, oscillation_frequency, stiffness_from_frequency)
+from vts_control.core.parameters import MODEL_SPEC, ModelParameters, ROD_SPEC, RodParameters
+from vts_control.core.stiffness_control import PidGains, SliderPid
+from vts_control.nodes.ros_params import build, declare
+
+QOS = QoSProfile(depth=10)
+DRIVE_KP, DRIVE_KD = 50000.0, 300.0        # N*m/rad, N*m*s/rad: the "locked" drive
+PHASES = (('move', 1.0), ('deflect', 1.0), ('release', 0.3), ('record', 3.0))
+
+
+class CalibratorNode(Node):
+    """Run the calibration; ``done`` is set and ``result`` filled when it is finished."""
+
+    def __init__(self, **kwargs):
+        """Declare the positions and the experiment; wire the topics."""
+        super().__init__('calibrator', **kwargs)
+        self.model = build(ModelParameters, self, 'model', MODEL_SPEC)
+        self.rod = build(RodParameters, self, 'rod', ROD_SPEC)
+        count = int(declare(self, 'positions', 5, 'number of slider positions'))
+        if not 3 <= count <= 50:
+            raise ValueError(f'parameter positions = {count}: allowed range is [3, 50]')
+        margin = 0.1 * (self.rod.max_active_length - self.rod.min_active_length)
+        self.lengths = list(np.linspace(self.rod.min_active_length + margin,
+                                        self.rod.max_active_length - margin, count))
+        self.deflection = math.radians(declare(self, 'deflection_deg', 5.0,
+                                               'drive offset that deflects the link [deg]'))
+        self.pid = SliderPid(PidGains(), 1e-3)
+        self.index, self.phase, self.phase_start = 0, 0, None
+        self.samples, self.frequencies = [], []
+        self.done, self.result = False, None
+        self.drive_pub = self.create_publisher(JointState, '/vts/drive/command', QOS)
+        self.bearing_pub = self.create_publisher(JointState, '/vts/bearing/command', QOS)
+        self.status_pub = self.create_publisher(String, '~/status', 10)
+        self.create_subscription(JointState, '/vts/joint_states', self.on_state, QOS)
+
+    def say(self, text):
+        """Log and publish progress."""
+        self.get_logger().info(text)
+        self.status_pub.publish(String(data=text))
+
+    def on_state(self, msg):
+        """Advance the experiment by one state and answer it with both commands."""
+        names = list(msg.name)
+        p, v = msg.position, msg.velocity
+        link, drive, bearing = (names.index(n) for n in ('link', 'drive', 'bearing'))
+        now = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        if self.phase_start is None:
+            self.phase_start = now
+            self.pid.reset(p[bearing])
+        target = self.lengths[min(self.index, len(self.lengths) - 1)]
+        name, duration = PHASES[self.phase]
+        hold = self.deflection if name == 'deflect' else 0.0
+        if not self.done and now - self.phase_start >= duration:
+            self.next_phase(now)
+        if name == 'record' and not self.done:
+            self.samples.append(p[link])
+        force, _ = self.pid.update(target, p[bearing])
+        torque = DRIVE_KP * (hold - p[drive]) - DRIVE_KD * v[drive]
+        for publisher, joint, value in ((self.drive_pub, 'drive', torque),
+                                        (self.bearing_pub, 'bearing', force)):
+            publisher.publish(JointState(header=msg.header, name=[joint], effort=[value]))
+
+    def next_phase(self, now):
+        """Finish the current phase; after recording, measure and go to the next position."""
+        if PHASES[self.phase][0] == 'record':
+            frequency = oscillation_frequency(self.samples, 1000.0)
+            self.frequencies.append(frequency)
+            self.say(f'q_s = {1e3 * self.lengths[self.index]:.1f} mm: free oscillation '
+                     f'{frequency:.4f} Hz')
+            self.samples = []
+            self.index += 1
+            if self.index == len(self.lengths):
+                self.finish()
+        self.phase = (self.phase + 1) % len(PHASES)
+        self.phase_start = now
+
+    def finish(self):
+        """Turn the frequencies into the calibration table."""
+        stiffness = []
+        for frequency in self.frequencies:
+            effective = stiffness_from_frequency(frequency, self.model)
+            stiffness.append(effective * DRIVE_KP / (DRIVE_KP - effective))
+        self.result = (Calibration(tuple(self.lengths), tuple(stiffness)), self.frequencies)
+        self.done = True
+        self.say(f'done: G I_t = {self.result[0].torsional_rigidity:.4f} N*m^2 from '
+                 f'{len(stiffness)} positions')
+
+
+def main(args=None):
+    """Run the calibrator node alone (``vts calibrate`` also writes the table and PNG)."""
+    from vts_control.nodes.runner import run_node
+    run_node(CalibratorNode, args)
+
+
+if __name__ == '__main__':
+    main()
