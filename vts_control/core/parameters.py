@@ -201,15 +201,19 @@ def load_config(path):
     return config_from_mapping(_section(document, path), where=path)
 
 
-def default_config_path():
-    """Return the installed ``config/vts_params.yaml`` (or the source tree's copy)."""
+def package_config_path(relative):
+    """Return ``config/<relative>`` of the source tree, or of the installed package share."""
     here = os.path.dirname(os.path.abspath(__file__))
-    source = os.path.normpath(os.path.join(here, '..', '..', 'config', 'vts_params.yaml'))
+    source = os.path.normpath(os.path.join(here, '..', '..', 'config', relative))
     if os.path.exists(source):
         return source
     try:
         from ament_index_python.packages import get_package_share_directory
-        return os.path.join(get_package_share_directory('vts_control'), 'config',
-                            'vts_params.yaml')
+        return os.path.join(get_package_share_directory('vts_control'), 'config', relative)
     except (ImportError, LookupError):
         return source
+
+
+def default_config_path():
+    """Return the installed ``config/vts_params.yaml`` (or the source tree's copy)."""
+    return package_config_path('vts_params.yaml')
