@@ -62,6 +62,7 @@ class VtsSimNode(Node):
         self.step = 0
         self.received = set()
         self.started = False
+        self.start_requested = False
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.wait_started = 0.0
         self.wall_start = time.monotonic()
@@ -112,15 +113,23 @@ class VtsSimNode(Node):
             for a in self.settings.required_commands)
 
     def check_start(self):
-        """Start stepping when allowed (autostart) and the graph is connected."""
-        if not self.started and self.settings.autostart and self.graph_connected():
+        """Start stepping when asked (autostart or ~/start) and its own endpoints are matched."""
+        if not self.started and (self.settings.autostart or self.start_requested) and (
+                self.graph_connected()):
             self.begin()
 
     def on_start(self, request, response):
-        """Service ``~/start``: begin stepping now (used by ``vts up``)."""
-        if not self.started:
-            self.begin()
-        response.success, response.message = True, f'stepping from step {self.step}'
+        """
+        Service ``~/start`` (used by ``vts up``): step as soon as the node's own endpoints match.
+
+        The caller's view of the graph can be ahead of this node's matching; starting before
+        the state publisher matches the controllers would lose step 0.
+        """
+        self.start_requested = True
+        self.check_start()
+        response.success = True
+        response.message = (f'stepping from step {self.step}' if self.started else
+                            'starting once the state and command topics are matched')
         return response
 
     def begin(self):

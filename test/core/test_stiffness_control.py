@@ -45,3 +45,25 @@ def test_pid_rate_limit_antiwindup_and_output_limit():
     for _ in range(1000):
         pid.update(0.3, 0.2)
     assert pid.integral == integral                    # no wind-up while saturated
+
+
+def test_invalid_calibration_tables_are_refused(tmp_path):
+    from vts_control.core.calibration import load_calibration
+    from vts_control.core.errors import ConfigFileError
+    cases = {
+        'few': 'calibration: {points: [{length: 0.1, stiffness: 150}, '
+               '{length: 0.2, stiffness: 75}]}',
+        'monotonic': 'calibration: {points: [{length: 0.1, stiffness: 150}, '
+                     '{length: 0.2, stiffness: 160}, {length: 0.3, stiffness: 50}]}',
+        'units': 'calibration: {units: {length: mm, stiffness: N*m/rad}, points: '
+                 '[{length: 100, stiffness: 150}, {length: 200, stiffness: 75}, '
+                 '{length: 300, stiffness: 50}]}',
+        'shape': 'points: []',
+    }
+    needles = {'few': 'at least 3', 'monotonic': 'decrease', 'units': 'units',
+               'shape': 'not a calibration table'}
+    for name, text in cases.items():
+        path = tmp_path / f'{name}.yaml'
+        path.write_text(text)
+        with pytest.raises(ConfigFileError, match=needles[name]):
+            load_calibration(path)

@@ -63,6 +63,7 @@ class LinkControllerNode(Node):
         self.create_subscription(JointTrajectory, '/vts/trajectory', self.on_trajectory, 10)
         self.create_timer(0.05, self.check_stale)
         self.now = None
+        self.pending = None
 
     def on_state(self, msg):
         """Compute and publish the drive command for one joint state."""
@@ -82,6 +83,9 @@ class LinkControllerNode(Node):
         if not self.reference.started:
             self.reference.start(link_motion_estimate(measured, self.controller.model,
                                                       self.controller.rod), now)
+            if self.pending is not None:
+                self.reference.apply(self.pending[0], now)
+                self.pending = None
         reference = self.reference.derivatives(now)
         out = self.controller.command(reference, measured)
         self.command_msg.header.stamp = msg.header.stamp
@@ -112,8 +116,9 @@ class LinkControllerNode(Node):
         self.status_pub.publish(String(data=line))
 
     def _apply(self, command, what):
-        if self.now is None:
-            self.respond(False, f'{what}: no joint state received yet, nothing to blend from')
+        if self.now is None:      # before the first state: applied when it arrives
+            self.pending = (command, what)
+            self.respond(True, f'{what} (queued until the first joint state)')
             return
         self.reference.apply(command, self.now)
         self.respond(True, what)
