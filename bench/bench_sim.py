@@ -125,13 +125,28 @@ def _probe_clock(seconds, topic='/clock'):
     return np.array(arrivals)
 
 
-def lockstep_composed(seconds=5.0):
-    """Steps/s of the composed lock-step graph (sim + controller, one EventsExecutor)."""
+def lockstep_composed(seconds=5.0, full=True):
+    """
+    Steps/s of the composed lock-step graph on one EventsExecutor.
+
+    ``full``: the whole node set; otherwise the simulator, the link controller and a
+    bearing hold (the graph of the simulated-hardware issue).
+    """
     import rclpy
     from rclpy.task import Future
     from vts_control.bringup.composed import ComposedGraph
+    from vts_control.bringup.graph import EDGES, NodeSpec, NODES
     from vts_control.nodes.runner import spin_until
-    graph = ComposedGraph(lockstep=True, context=rclpy.Context())
+    if full:
+        specs, edges = NODES, EDGES
+    else:
+        specs = NODES[:2] + (NodeSpec('hold_controller', 'hold_controller',
+                                      'vts_control.nodes.hold_controller', 'HoldController',
+                                      True),)
+        edges = tuple(e for e in EDGES if e.topic != '/vts/bearing/command' and
+                      'tone' not in e.topic and 'reference' not in e.topic)
+    graph = ComposedGraph(lockstep=True, context=rclpy.Context(), specs=specs, edges=edges,
+                          overrides={'hold_controller': {'axes': ['bearing']}})
     try:
         graph.connect()
         sim = graph.nodes['vts_sim_node']
@@ -211,14 +226,16 @@ def main():
     print('integration accuracy in closed loop (link controller, 5 deg at 1.6 Hz):')
     for k, dt, err, e, ref, rel in closed_loop_accuracy():
         print(f'  {k:>6.1f} {dt:>7.0e} {err:>15.5f} {e:>9.5f} {ref:>10.5f} {100 * rel:>6.2f}%')
-    composed = lockstep_composed()
-    print(f'lock-step, composed (sim + hold controller): {composed:.0f} steps/s '
-          f'(target >= 3000: {"met" if composed >= 3000 else "MISSED"})')
+    composed = lockstep_composed(full=False)
+    print(f'lock-step, composed (sim + link controller + bearing hold): {composed:.0f} '
+          f'steps/s (target >= 3000: {"met" if composed >= 3000 else "MISSED"})')
+    print(f'lock-step, composed, the full node set: {lockstep_composed(full=True):.0f} steps/s')
     processes = lockstep_processes()
-    print(f'lock-step, one process per node: {processes:.0f} steps/s '
+    print(f'lock-step, one process per node (full node set): {processes:.0f} steps/s '
           f'(target >= 1000: {"met" if processes >= 1000 else "MISSED"})')
     on_time, p50, p99, cpu, rate = realtime()
-    print(f'real time at 1 kHz: {rate:.0f} states/s received, {100 * on_time:.1f} % of periods '
+    print(f'real time at 1 kHz, processes, full node set: {rate:.0f} states/s received, '
+          f'{100 * on_time:.1f} % of periods '
           f'within 0.5 ms, jitter p50 {p50:.3f} ms, p99 {p99:.3f} ms')
     print('  CPU per node: ' + ', '.join(f'{n} {100 * c:.0f} %' for n, c in cpu.items()))
 

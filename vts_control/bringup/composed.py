@@ -8,7 +8,7 @@ from rclpy.experimental import EventsExecutor
 from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
-from vts_control.bringup.graph import node_parameters, NODES, unmatched_edges
+from vts_control.bringup.graph import EDGES, node_parameters, NODES, unmatched_edges
 from vts_control.nodes.runner import install_stop_signals, spin_until, spin_until_stopped
 
 
@@ -19,15 +19,16 @@ def _ros_args(params_file):
 class ComposedGraph:
     """Create the node set in one context; ``connect()`` then ``run()``."""
 
-    def __init__(self, lockstep=True, params_file=None, overrides=None, context=None):
-        """Create every node of :data:`NODES` with the bring-up's parameters."""
+    def __init__(self, lockstep=True, params_file=None, overrides=None, context=None,
+                 specs=NODES, edges=EDGES):
+        """Create each node of ``specs`` (default :data:`NODES`) with the bring-up's parameters."""
         self.context = context or rclpy.Context()
         if not self.context.ok():
             rclpy.init(args=_ros_args(params_file), context=self.context,
                        signal_handler_options=SignalHandlerOptions.NO)
         self.executor = EventsExecutor(context=self.context)
-        self.nodes = {}
-        for spec in NODES:
+        self.nodes, self.edges = {}, edges
+        for spec in specs:
             values = {**node_parameters(spec, lockstep), **(overrides or {}).get(spec.name, {})}
             node = spec.load()(context=self.context, parameter_overrides=[
                 Parameter(k, value=v) for k, v in values.items()])
@@ -40,12 +41,12 @@ class ComposedGraph:
         done = Future()
 
         def check():
-            if not unmatched_edges(monitor):
+            if not unmatched_edges(monitor, self.edges) and not done.done():
                 done.set_result(True)
         timer = monitor.create_timer(0.01, check)
         self.executor.spin_until_future_complete(done, timeout_sec=timeout)
         monitor.destroy_timer(timer)
-        return unmatched_edges(monitor)
+        return unmatched_edges(monitor, self.edges)
 
     def start_clock(self):
         """Let the simulator start stepping."""

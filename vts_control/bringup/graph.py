@@ -58,7 +58,7 @@ def node_parameters(spec, lockstep):
     return values
 
 
-def unmatched_edges(node):
+def unmatched_edges(node, edges=EDGES):
     """Return the edges that ``node``'s view of the graph does not show connected yet."""
-    return [edge for edge in EDGES
+    return [edge for edge in edges
             if node.count_publishers(edge.topic) == 0 or node.count_subscribers(edge.topic) == 0]
