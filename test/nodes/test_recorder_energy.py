@@ -105,3 +105,30 @@ def test_bad_bags_give_one_line_errors(tmp_path):
                             env={**os.environ, 'PYTHONPATH': ROOT}, timeout=60)
     assert result.returncode == 2
     assert len(result.stderr.strip().splitlines()) == 1 and 'vts bag recover' in result.stderr
+
+
+def test_vts_play_feeds_a_recorded_reference_to_the_tone_estimator(ros, tmp_path):
+    from ros_harness import RosHarness
+    bag = tmp_path / 'run'
+    record_run(ros, bag, seconds=6.0)
+    ros.close()                              # only the estimator listens from here on
+    listener = RosHarness()
+    try:
+        listener.add(ToneEstimatorNode, window=3.0)
+        tones = listener.probe(JointState, '/vts/dominant_tone')
+        player = subprocess.Popen(
+            [sys.executable, '-m', 'vts_control.cli.main', 'play', str(bag), '--topics',
+             '/vts/link_reference', '--start', '1.0', '--rate', '2',
+             '--wait-for-subscribers', '10'],
+            env={**os.environ, 'PYTHONPATH': ROOT, 'ROS_DOMAIN_ID': str(listener.domain_id)},
+            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        assert tones.wait_for(lambda m: any(
+            dict(zip(t.name, t.position))['valid'] > 0.5 for t in m), timeout=60.0)
+        output, _ = player.communicate(timeout=60)
+        assert player.returncode == 0, output
+        assert 'published /vts/link_reference' in output
+        valid = [dict(zip(t.name, t.position)) for t in tones.messages]
+        valid = [v for v in valid if v['valid'] > 0.5]
+        assert abs(valid[-1]['frequency'] - 1.6) < 0.02
+    finally:
+        listener.close()
