@@ -144,3 +144,19 @@ def test_frequency_step_1_6_to_2_0_hz_latency_and_settling(ros):
     # the 4 s window (plus the 0.5 s blend) refills with the new tone; the slider follows
     assert latency <= 4.5 + 0.1
     assert settling <= latency + 0.625
+
+
+@pytest.mark.parametrize('second', [(5, 0.8), (5, 2.4), (10, 0.8), (10, 2.4)])
+def test_figure_7_antiresonance_held_at_1_6_hz(ros, second):
+    amplitude, frequency = second
+    graph = FullGraph(ros, stiffness=K_TARGET)      # adaptation off: the slider holds
+    graph.send({'components': [{'amplitude_deg': 10, 'frequency': 1.6},
+                               {'amplitude_deg': amplitude, 'frequency': frequency}],
+                'ramp': 1.0})
+    graph.until(6.3)
+    window = [m for m in graph.truth.messages if 1250 <= stamp(m) < 6250]   # whole periods
+    link = np.array([m.position[0] for m in window])
+    drive = np.array([m.position[1] for m in window])
+    assert _amplitude_at(drive, 1.6) <= 0.1 * _amplitude_at(link, 1.6)
+    # the other tone passes through to the drive (eq. (5): about 1x at 0.8 Hz, 1.7x at 2.4)
+    assert _amplitude_at(drive, frequency) >= 0.3 * _amplitude_at(link, frequency)
