@@ -26,10 +26,12 @@ from vts_control.analysis.bag_energy import analyse  # noqa: E402
 from vts_control.bag.reader import read_joint_topics  # noqa: E402
 from vts_control.bag.writer import BagWriter  # noqa: E402
 
-TOPICS = {'/vts/joint_states': ['link', 'drive', 'bearing'],
-          '/vts/motor_state': ['drive', 'bearing'],
-          '/vts/ground_truth': ['link', 'drive', 'bearing', 'drive_motor', 'bearing_motor',
-                               'drive_power']}
+TOPICS = {
+    '/vts/joint_states': ['link', 'drive', 'bearing'],
+    '/vts/motor_state': ['drive', 'bearing'],
+    '/vts/ground_truth': ['link', 'drive', 'bearing', 'drive_motor', 'bearing_motor',
+                          'drive_power'],
+}
 
 
 def write_bag(path, minutes):
