@@ -19,11 +19,12 @@ Integration (one step of ``dt``, semi-implicit):
 Everything is scalar ``math`` for speed (numpy scalars are ~10x slower per operation).
 """
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 import math
 
 from vts_control.core.errors import ParameterError
-from vts_control.core.parameters import ModelParameters, ParameterSpec, RodParameters
+from vts_control.core.parameters import (
+    ModelParameters, ParameterSpec, RodParameters, validate_fields)
 
 AXIS_SPEC = {
     'slider_mass': ParameterSpec(0.5, 'kg', 1e-4, 100.0, 'mass of the brass slider + nut'),
@@ -45,17 +46,6 @@ DRIVE_SPEC = {
 }
 
 
-def _validated(instance, spec):
-    for field in fields(instance):
-        value = getattr(instance, field.name)
-        rule = spec[field.name]
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not (
-                math.isfinite(value) and rule.low <= value <= rule.high):
-            raise ParameterError(field.name, value,
-                                 f'allowed range is [{rule.low:g}, {rule.high:g}] {rule.unit}')
-        object.__setattr__(instance, field.name, float(value))
-
-
 @dataclass(frozen=True)
 class BearingAxis:
     """Counter-bearing axis: motor, ball screw and slider (see :data:`AXIS_SPEC`)."""
@@ -71,7 +61,7 @@ class BearingAxis:
 
     def __post_init__(self):
         """Validate against :data:`AXIS_SPEC`."""
-        _validated(self, AXIS_SPEC)
+        validate_fields(self, AXIS_SPEC)
 
     @property
     def transmission(self):
@@ -95,7 +85,7 @@ class DriveLimits:
 
     def __post_init__(self):
         """Validate against :data:`DRIVE_SPEC`."""
-        _validated(self, DRIVE_SPEC)
+        validate_fields(self, DRIVE_SPEC)
 
 
 @dataclass(frozen=True)

@@ -7,12 +7,11 @@ motor driver reports: the backward difference of the quantised positions over th
 period, smoothed by a first-order low-pass filter.
 """
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 import math
 import random
 
-from vts_control.core.errors import ParameterError
-from vts_control.core.parameters import ParameterSpec
+from vts_control.core.parameters import ParameterSpec, validate_fields
 
 ENCODER_SPEC = {
     'link_counts_per_rev': ParameterSpec(65536.0, 'counts/rev', 4.0, 1e9,
@@ -40,14 +39,7 @@ class EncoderConfig:
 
     def __post_init__(self):
         """Validate against :data:`ENCODER_SPEC`."""
-        for field in fields(self):
-            if field.name == 'seed':
-                continue
-            value, rule = getattr(self, field.name), ENCODER_SPEC[field.name]
-            if not (isinstance(value, (int, float)) and math.isfinite(value)
-                    and rule.low <= value <= rule.high):
-                raise ParameterError(field.name, value, f'allowed range is [{rule.low:g}, '
-                                     f'{rule.high:g}] {rule.unit}')
+        validate_fields(self, ENCODER_SPEC, skip=('seed',))
 
     @property
     def steps(self):

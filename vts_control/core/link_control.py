@@ -16,16 +16,15 @@ noise-free) with explicit smoothing widths, ``tanh(v / width)``. At antiresonanc
 barely moves, so a ``sign()`` on the measured drive speed would chatter between +-tau_coul.
 """
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 import math
 from typing import NamedTuple
 
 import numpy as np
 
-from vts_control.core.errors import ParameterError
 from vts_control.core.friction import drive_friction, link_friction, smooth_sign, smooth_sign_rates
 from vts_control.core.inverse_dynamics import link_load_torque
-from vts_control.core.parameters import ParameterSpec
+from vts_control.core.parameters import ParameterSpec, validate_fields
 
 GAIN_SPEC = {
     'link_bandwidth': ParameterSpec(3.0, 'Hz', 0.01, 50.0, 'outer link loop bandwidth'),
@@ -59,12 +58,7 @@ class LinkControlGains:
 
     def __post_init__(self):
         """Validate against :data:`GAIN_SPEC`."""
-        for field in fields(self):
-            value, rule = getattr(self, field.name), GAIN_SPEC[field.name]
-            if not (isinstance(value, (int, float)) and math.isfinite(value)
-                    and rule.low <= value <= rule.high):
-                raise ParameterError(field.name, value, f'allowed range is [{rule.low:g}, '
-                                     f'{rule.high:g}] {rule.unit}')
+        validate_fields(self, GAIN_SPEC)
 
 
 class Measurement(NamedTuple):

@@ -85,6 +85,26 @@ def _check_value(name, value, spec):
     return value
 
 
+def validate_fields(instance, spec, skip=()):
+    """Check every field of a frozen dataclass against its :class:`ParameterSpec`; store floats."""
+    for field in fields(instance):
+        if field.name not in skip:
+            object.__setattr__(instance, field.name, _check_value(
+                field.name, getattr(instance, field.name), spec[field.name]))
+
+
+def read_yaml(path, what):
+    """Load a YAML file; a missing/unreadable file or bad YAML becomes a one-line error."""
+    path = os.fspath(path)
+    try:
+        with open(path, encoding='utf-8') as stream:
+            return yaml.safe_load(stream)
+    except OSError as error:
+        raise ConfigFileError(f'{path}: cannot read {what} ({error.strerror})') from None
+    except yaml.YAMLError as error:
+        raise ConfigFileError(f'{path}: not valid YAML ({error})'.replace('\n', ' ')) from None
+
+
 @dataclass(frozen=True)
 class ModelParameters:
     """Table 1 of the paper in SI units (radians, N*m, kg*m^2)."""
@@ -108,9 +128,7 @@ class ModelParameters:
 
     def __post_init__(self):
         """Validate every field against :data:`MODEL_SPEC`."""
-        for field in fields(self):
-            object.__setattr__(self, field.name, _check_value(
-                field.name, getattr(self, field.name), MODEL_SPEC[field.name]))
+        validate_fields(self, MODEL_SPEC)
 
     @property
     def gravity_stiffness(self):
@@ -137,9 +155,7 @@ class RodParameters:
 
     def __post_init__(self):
         """Validate every field and that the length range is not inverted."""
-        for field in fields(self):
-            object.__setattr__(self, field.name, _check_value(
-                field.name, getattr(self, field.name), ROD_SPEC[field.name]))
+        validate_fields(self, ROD_SPEC)
         if self.min_active_length >= self.max_active_length:
             raise ParameterError(
                 'min_active_length', self.min_active_length,
@@ -191,13 +207,7 @@ def config_from_mapping(params, where='ros__parameters'):
 def load_config(path):
     """Load and validate a parameter YAML file (see ``config/vts_params.yaml``)."""
     path = os.fspath(path)
-    try:
-        with open(path, encoding='utf-8') as stream:
-            document = yaml.safe_load(stream)
-    except OSError as error:
-        raise ConfigFileError(f'{path}: cannot read parameter file ({error.strerror})') from None
-    except yaml.YAMLError as error:
-        raise ConfigFileError(f'{path}: not valid YAML ({error})'.replace('\n', ' ')) from None
+    document = read_yaml(path, 'parameter file')
     return config_from_mapping(_section(document, path), where=path)
 
 

@@ -14,8 +14,8 @@ import os
 from typing import Optional, Tuple
 
 from vts_control.core.errors import ConfigFileError
+from vts_control.core.parameters import read_yaml
 from vts_control.core.trajectory_commands import CommandRejected, parse_multisine
-import yaml
 
 
 @dataclass(frozen=True)
@@ -41,13 +41,7 @@ class Scenario:
 def load_scenario(path):
     """Read and validate a scenario YAML file."""
     where = os.fspath(path)
-    try:
-        with open(where, encoding='utf-8') as stream:
-            document = yaml.safe_load(stream)
-    except OSError as error:
-        raise ConfigFileError(f'{where}: cannot read scenario ({error.strerror})') from None
-    except yaml.YAMLError as error:
-        raise ConfigFileError(f'{where}: not valid YAML ({error})'.replace('\n', ' ')) from None
+    document = read_yaml(where, 'scenario')
     if not isinstance(document, dict):
         raise ConfigFileError(f'{where}: a scenario must be a mapping')
     stiffness = document.get('initial', {}).get('stiffness')
