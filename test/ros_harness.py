@@ -111,3 +111,42 @@ class RosHarness:
             node.destroy_node()
         self.nodes.clear()
         self.context.try_shutdown()
+
+
+def stamp_ms(msg):
+    """Return a message's header stamp in whole milliseconds (lock-step steps)."""
+    return round(msg.header.stamp.sec * 1000 + msg.header.stamp.nanosec / 1e6)
+
+
+class GraphDriver:
+    """
+    Drive a lock-step graph in a test: wait for sim time, send multisine documents.
+
+    Subclasses create their nodes, then call :meth:`attach` to get the ground-truth probe,
+    the link controller's answers and the command publisher.
+    """
+
+    def attach(self, harness):
+        """Create the probes and the publisher; wait for the first states."""
+        from sensor_msgs.msg import JointState
+        from std_msgs.msg import String
+        self.harness = harness
+        self.truth = harness.probe(JointState, '/vts/ground_truth')
+        self.status = harness.probe(String, '/link_controller/status')
+        self.publisher = harness.probe_node.create_publisher(
+            String, '/vts/trajectory/multisine', 10)
+        assert self.truth.wait_count(10, timeout=20.0)
+
+    def until(self, seconds, timeout=180.0):
+        """Run the graph until sim time ``seconds``."""
+        assert self.truth.wait_for(lambda m: m and stamp_ms(m[-1]) >= seconds * 1000,
+                                   timeout=timeout)
+
+    def send(self, document):
+        """Send a multisine document (a dict); return the link controller's answer."""
+        import json
+        from std_msgs.msg import String
+        count = len(self.status.messages)
+        self.publisher.publish(String(data=json.dumps(document)))
+        assert self.status.wait_count(count + 1, timeout=10.0)
+        return self.status.messages[count].data

@@ -6,6 +6,7 @@ import math
 from hypothesis import given, HealthCheck, settings, strategies as st
 import numpy as np
 import pytest
+from ros_harness import GraphDriver, stamp_ms
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
@@ -14,11 +15,10 @@ from vts_control.nodes.link_controller import LinkControllerNode
 from vts_sim_node.node import VtsSimNode
 
 
-def stamp(msg):
-    return round(msg.header.stamp.sec * 1000 + msg.header.stamp.nanosec / 1e6)
+stamp = stamp_ms
 
 
-class Rig:
+class Rig(GraphDriver):
     """Sim + link controller + bearing hold in one harness, with probes."""
 
     def __init__(self, harness, stiffness=70.8, plant=None, link=None):
@@ -30,24 +30,8 @@ class Rig:
         self.link = harness.add(LinkControllerNode, **(link or {}))
         self.hold = harness.add(HoldController, axes=['bearing'],
                                 **{'bearing.target': slider})
-        self.truth = harness.probe(JointState, '/vts/ground_truth')
         self.reference = harness.probe(JointState, '/vts/link_reference')
-        self.status = harness.probe(String, '/link_controller/status')
-        self.publisher = harness.probe_node.create_publisher(
-            String, '/vts/trajectory/multisine', 10)
-        assert self.truth.wait_count(10, timeout=20.0)
-
-    def until(self, seconds):
-        """Run the lock-step graph until sim time ``seconds``."""
-        assert self.truth.wait_for(lambda m: m and stamp(m[-1]) >= seconds * 1000,
-                                   timeout=120.0)
-
-    def send(self, document):
-        """Send a multisine document; return the controller's answer."""
-        count = len(self.status.messages)
-        self.publisher.publish(String(data=json.dumps(document)))
-        assert self.status.wait_count(count + 1, timeout=10.0)
-        return self.status.messages[count].data
+        self.attach(harness)
 
     def errors_deg(self, start, end):
         """Tracking error (reference - true link angle) in degrees between sim times."""

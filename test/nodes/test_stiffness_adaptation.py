@@ -1,12 +1,11 @@
 """Online stiffness adaptation in lock-step with the full graph (paper Figures 6, 9, 10)."""
 
-import json
 import math
 
 import numpy as np
 import pytest
+from ros_harness import GraphDriver, stamp_ms
 from sensor_msgs.msg import JointState
-from std_msgs.msg import String
 from std_srvs.srv import SetBool
 
 from vts_control.nodes.link_controller import LinkControllerNode
@@ -17,11 +16,10 @@ from vts_sim_node.node import VtsSimNode
 K_TARGET = 70.817   # eq. (2) at 1.6 Hz
 
 
-def stamp(msg):
-    return round(msg.header.stamp.sec * 1000 + msg.header.stamp.nanosec / 1e6)
+stamp = stamp_ms
 
 
-class FullGraph:
+class FullGraph(GraphDriver):
     """Sim, link controller, tone estimator and stiffness controller, all in lock-step."""
 
     def __init__(self, harness, stiffness=56.3):
@@ -31,27 +29,16 @@ class FullGraph:
         harness.add(LinkControllerNode)
         harness.add(ToneEstimatorNode)
         self.stiffness = harness.add(StiffnessControllerNode)
-        self.truth = harness.probe(JointState, '/vts/ground_truth')
         self.state = harness.probe(JointState, '/vts/stiffness/state')
         self.tone = harness.probe(JointState, '/vts/dominant_tone')
-        self.status = harness.probe(String, '/link_controller/status')
-        self.publisher = harness.probe_node.create_publisher(
-            String, '/vts/trajectory/multisine', 10)
         self.enable_client = harness.probe_node.create_client(
             SetBool, '/stiffness_controller/enable')
-        assert self.truth.wait_count(10, timeout=20.0)
-
-    def until(self, seconds):
-        """Run until sim time ``seconds``."""
-        assert self.truth.wait_for(lambda m: m and stamp(m[-1]) >= seconds * 1000,
-                                   timeout=180.0)
+        self.attach(harness)
 
     def send(self, document):
         """Send a multisine document and check it was accepted."""
-        count = len(self.status.messages)
-        self.publisher.publish(String(data=json.dumps(document)))
-        assert self.status.wait_count(count + 1, timeout=10.0)
-        assert self.status.messages[count].data.startswith('accepted')
+        answer = super().send(document)
+        assert answer.startswith('accepted'), answer
 
     def enable(self, on=True):
         """Call the enable service; return the sim time (s) at which it took effect."""
