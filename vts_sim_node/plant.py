@@ -156,15 +156,6 @@ class Plant:
         q_s = self.state.q_s if slider_position is None else slider_position
         return self.config.rod.torsional_rigidity / q_s
 
-    def drive_friction_level(self, speed):
-        """Magnitude of eq. (4) without the viscous term at ``speed`` = |qdot_a| (rad/s)."""
-        m = self.config.model
-        if speed <= 0.0:
-            return m.drive_coulomb_friction
-        shape = math.exp(-math.exp(m.drive_stribeck_form_factor
-                                   * math.log(speed / m.drive_stribeck_velocity)))
-        return m.drive_coulomb_friction + self._stribeck_span * shape
-
     def _current_step(self, current, setpoint, resistance, inductance, emf, dt):
         """
         Advance one motor's current loop and electrics by ``dt``; return (I, U, saturated).

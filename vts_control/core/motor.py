@@ -13,11 +13,6 @@ def motor_current(torque, model):
     return np.asarray(torque, dtype=float) / (model.gear_ratio * model.torque_constant)
 
 
-def torque_from_current(current, model):
-    """tau_a = i_G k_t I in N*m at the gear output, inverse of eq. (8)."""
-    return np.asarray(current, dtype=float) * model.gear_ratio * model.torque_constant
-
-
 def motor_voltage(current, velocity, model, current_rate=0.0):
     """U = L dI/dt + R I + k_b i_G qdot_a in V, eq. (9); pass ``current_rate=0`` to drop L."""
     return (model.inductance * np.asarray(current_rate, dtype=float)

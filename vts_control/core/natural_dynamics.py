@@ -81,11 +81,3 @@ def natural_mode_stiffness(omega, model):
         stiffness = model.actuator_inertia * w2 * (model.link_inertia * w2 - c) / (
             (model.actuator_inertia + model.link_inertia) * w2 - c)
     return np.where(stiffness > 0.0, stiffness, np.nan)
-
-
-def require_positive(value, name, unit):
-    """Raise :class:`InfeasibleError` unless every element of ``value`` is finite and > 0."""
-    value = np.asarray(value, dtype=float)
-    if not np.all(np.isfinite(value)) or np.any(value <= 0.0):
-        raise InfeasibleError(f'{name} = {value} {unit} must be finite and > 0')
-    return value

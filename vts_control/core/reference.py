@@ -122,16 +122,12 @@ class Oscillation:
 class Shifted:
     """A multisine (or any piece) started at ``t0``: evaluates the piece at ``t - t0``."""
 
-    def __init__(self, piece, t0, end=None):
-        """Start ``piece`` at ``t0``; after ``end`` (s, absolute) evaluate it at ``end``."""
-        self.piece, self.t0, self.end = piece, float(t0), end
+    def __init__(self, piece, t0):
+        """Start ``piece`` at ``t0``."""
+        self.piece, self.t0 = piece, float(t0)
 
     def derivatives(self, t):
-        """Evaluate the piece at ``t - t0`` (frozen at rest after ``end``)."""
-        if self.end is not None and t > self.end:
-            out = np.zeros(MAX_DERIVATIVE + 1)
-            out[0] = np.asarray(self.piece.derivatives(self.end - self.t0)).reshape(-1)[0]
-            return out
+        """Evaluate the piece at ``t - t0``."""
         return np.asarray(self.piece.derivatives(t - self.t0)).reshape(MAX_DERIVATIVE + 1)
 
 
@@ -179,11 +175,6 @@ class SplineTrajectory:
         self.spline = make_interp_spline(
             self.times, np.asarray(positions, dtype=float), k=5,
             bc_type=([(1, start_velocity), (2, 0.0)], [(1, end_velocity), (2, 0.0)]))
-
-    @property
-    def end(self):
-        """Absolute time of the last point."""
-        return self.t0 + float(self.times[-1])
 
     def derivatives(self, t):
         """Return q and its derivatives 1..4 at absolute time ``t``."""
