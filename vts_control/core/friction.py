@@ -10,13 +10,23 @@ The drive law (4) is the paper's curve fit with sigma < 0 and delta < 0. With de
 Stribeck term vanishes at zero speed and grows with speed; with sigma < 0 the total drive
 friction turns negative (the model stops being passive) above about 10 rad/s — see
 :func:`drive_friction_is_passive`.
+
+Every function broadcasts over arrays; given plain Python floats it computes with
+:mod:`math` and returns a float (the controllers call them once per 1 ms step, where numpy's
+per-call overhead on scalars would dominate).
 """
+
+import math
 
 import numpy as np
 
 
 def smooth_sign(velocity, smoothing=0.0):
     """``sign(v)`` for ``smoothing == 0``, else ``tanh(v / smoothing)`` (smoothing in rad/s)."""
+    if isinstance(velocity, float):
+        if smoothing <= 0.0:
+            return float((velocity > 0.0) - (velocity < 0.0))
+        return math.tanh(velocity / smoothing)
     velocity = np.asarray(velocity, dtype=float)
     if smoothing <= 0.0:
         return np.sign(velocity)
@@ -29,7 +39,10 @@ def smooth_sign_rates(velocity, acceleration, jerk, smoothing):
 
     Eq. (5) with a smoothed link friction sign needs them for qdot_a,d and qdd_a,d.
     """
-    s = np.tanh(np.asarray(velocity, dtype=float) / smoothing)
+    if isinstance(velocity, float):
+        s = math.tanh(velocity / smoothing)
+    else:
+        s = np.tanh(np.asarray(velocity, dtype=float) / smoothing)
     sech2 = 1.0 - s ** 2
     rate = sech2 * acceleration / smoothing
     second = sech2 * (jerk / smoothing - 2.0 * s * (acceleration / smoothing) ** 2)
@@ -43,6 +56,10 @@ def link_friction(velocity, model, smoothing=0.0):
 
 def stribeck_shape(speed, model):
     """``exp(-|v/V_S|^delta)`` of eq. (4) for ``speed = |v|``, finite at zero for any delta."""
+    if isinstance(speed, float):
+        power = model.drive_stribeck_form_factor * math.log(
+            max(speed, 1e-300) / model.drive_stribeck_velocity)
+        return 0.0 if power > 700.0 else math.exp(-math.exp(power))
     speed = np.asarray(speed, dtype=float)
     ratio = np.maximum(speed, 1e-300) / model.drive_stribeck_velocity
     with np.errstate(over='ignore'):

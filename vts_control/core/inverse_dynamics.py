@@ -9,9 +9,11 @@ and eq. (6) ``tau_a,d = I_a qdd_a,d + K_s (q_a,d - q_l,d) + tau_f,a(qdot_a,d)``.
 With the exact ``sign()`` of eq. (3) the link friction term is piecewise constant: between
 link reversals it has zero derivatives, and at each reversal q_a,d steps by
 ``2 tau_f,l / K_s`` (see :mod:`vts_control.core.energy` for the work of those steps).
-Every function broadcasts over its array arguments.
+Every function broadcasts over its array arguments; :func:`link_load_torque` given a
+sequence of plain floats computes with :mod:`math` (the link controller's per-step path).
 """
 
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -40,13 +42,17 @@ def link_load_torque(link, model, friction_sign=0.0, friction_sign_rates=(0.0, 0
     """
     q, qd, qdd, q3, q4 = link[0], link[1], link[2], link[3], link[4]
     c = model.gravity_stiffness
-    sin, cos = np.sin(q), np.cos(q)
-    h = model.link_inertia * qdd + c * sin + model.link_coulomb_friction * np.asarray(
-        friction_sign)
+    if isinstance(q, float):
+        sin, cos = math.sin(q), math.cos(q)
+        sign, rate, second = friction_sign, friction_sign_rates[0], friction_sign_rates[1]
+    else:
+        sin, cos = np.sin(q), np.cos(q)
+        sign = np.asarray(friction_sign)
+        rate, second = (np.asarray(r) for r in friction_sign_rates)
     tau = model.link_coulomb_friction
-    h_dot = model.link_inertia * q3 + c * cos * qd + tau * np.asarray(friction_sign_rates[0])
-    h_ddot = (model.link_inertia * q4 + c * (cos * qdd - sin * qd ** 2)
-              + tau * np.asarray(friction_sign_rates[1]))
+    h = model.link_inertia * qdd + c * sin + tau * sign
+    h_dot = model.link_inertia * q3 + c * cos * qd + tau * rate
+    h_ddot = model.link_inertia * q4 + c * (cos * qdd - sin * qd ** 2) + tau * second
     return h, h_dot, h_ddot
 
 

@@ -20,8 +20,6 @@ from dataclasses import dataclass
 import math
 from typing import NamedTuple
 
-import numpy as np
-
 from vts_control.core.friction import drive_friction, link_friction, smooth_sign, smooth_sign_rates
 from vts_control.core.inverse_dynamics import link_load_torque
 from vts_control.core.parameters import ParameterSpec, validate_fields
@@ -96,12 +94,13 @@ def link_motion_estimate(measured, model, rod, smoothing=0.05):
     """
     stiffness = rod.torsional_rigidity / measured.bearing
     c = model.gravity_stiffness
+    measured = Measurement(*(float(x) for x in measured))
     q, v = measured.link, measured.link_velocity
     spring = stiffness * (measured.drive - q)
     acceleration = (spring - c * math.sin(q)
-                    - float(link_friction(v, model, smoothing))) / model.link_inertia
-    drive_acceleration = (measured.drive_torque - spring - float(drive_friction(
-        measured.drive_velocity, model, smoothing))) / model.actuator_inertia
+                    - link_friction(v, model, smoothing)) / model.link_inertia
+    drive_acceleration = (measured.drive_torque - spring - drive_friction(
+        measured.drive_velocity, model, smoothing)) / model.actuator_inertia
     jerk = (stiffness * (measured.drive_velocity - v) - c * math.cos(q) * v) / model.link_inertia
     snap = (stiffness * (drive_acceleration - acceleration)
             - c * (math.cos(q) * acceleration - math.sin(q) * v ** 2)) / model.link_inertia
@@ -143,25 +142,23 @@ class LinkController:
         m, g = self.model, self.gains
         stiffness = self.rod.torsional_rigidity / measured.bearing
         stiffness_rate = -stiffness * measured.bearing_velocity / measured.bearing
-        link = np.asarray(reference, dtype=float).reshape(5, 1)
+        link = [float(x) for x in reference]     # floats: the math path of the helpers
         sign = smooth_sign(link[1], g.link_friction_smoothing)
         rates = smooth_sign_rates(link[1], link[2], link[3], g.link_friction_smoothing)
-        h, h_dot, h_ddot = (float(v[0]) for v in link_load_torque(link, m, sign, rates))
+        h, h_dot, h_ddot = link_load_torque(link, m, sign, rates)
         # eq. (5) with K_s(t): q_a,d = q_l,d + h / K_s
-        q_a_d = float(link[0, 0]) + h / stiffness
-        v_a_d = float(link[1, 0]) + h_dot / stiffness - h * stiffness_rate / stiffness ** 2
-        a_a_d = float(link[2, 0]) + h_ddot / stiffness - 2.0 * h_dot * stiffness_rate / (
-            stiffness ** 2)
-        friction_ff = float(drive_friction(v_a_d, m, g.drive_friction_smoothing))
-        feed_forward = m.actuator_inertia * a_a_d + stiffness * (q_a_d - float(link[0, 0])) + (
-            friction_ff)
+        q_a_d = link[0] + h / stiffness
+        v_a_d = link[1] + h_dot / stiffness - h * stiffness_rate / stiffness ** 2
+        a_a_d = link[2] + h_ddot / stiffness - 2.0 * h_dot * stiffness_rate / stiffness ** 2
+        friction_ff = drive_friction(v_a_d, m, g.drive_friction_smoothing)
+        feed_forward = m.actuator_inertia * a_a_d + stiffness * (q_a_d - link[0]) + friction_ff
         # outer link loop -> actuator position reference
         link_rate, drive_rate = self.filter_velocity_errors(
-            float(link[1, 0]) - measured.link_velocity, v_a_d - measured.drive_velocity)
-        error = float(link[0, 0]) - measured.link
-        a_cmd = float(link[2, 0]) + self.kd_link * link_rate + self.kp_link * error
+            link[1] - measured.link_velocity, v_a_d - measured.drive_velocity)
+        error = link[0] - measured.link
+        a_cmd = link[2] + self.kd_link * link_rate + self.kp_link * error
         h_ref = m.link_inertia * a_cmd + m.gravity_stiffness * math.sin(measured.link) + (
-            m.link_coulomb_friction * float(sign[0]))
+            m.link_coulomb_friction * sign)
         q_a_ref = measured.link + h_ref / stiffness
         torque = (m.actuator_inertia * a_a_d + stiffness * (measured.drive - measured.link)
                   + friction_ff + self.kp_drive * (q_a_ref - measured.drive)

@@ -1,32 +1,65 @@
 """
 The link reference the controller tracks: trajectories, smooth blends and holds.
 
-Every piece returns q_l,d and its derivatives 0..4 (eq. (5) feeds eq. (6)). A new command
+Every piece returns q_l,d and its derivatives 0..4 (eq. (5) feeds eq. (6)) at one time as a
+tuple of floats, computed in plain Python: the link controller evaluates it every 1 ms
+step, where numpy's per-call overhead on five numbers would cost more than the maths. A new
+command
 blends in over a ramp with the smooth step ``s(u) = 126u^5 - 420u^6 + 540u^7 - 315u^8 +
 70u^9`` (zero derivatives 1..4 at both ends), so position and velocity, and the derivatives
 up to the 4th, never jump.
 """
 
+import bisect
 import math
 from math import comb
 
 import numpy as np
-from scipy.interpolate import make_interp_spline
+from scipy.interpolate import make_interp_spline, PPoly
 
 from vts_control.core.trajectory import MAX_DERIVATIVE, sine_derivatives
 
-SMOOTHSTEP = np.array([0, 0, 0, 0, 0, 126, -420, 540, -315, 70], dtype=float)
+ORDERS = range(MAX_DERIVATIVE + 1)
+BINOMIAL = tuple(tuple(comb(k, j) for j in range(k + 1)) for k in ORDERS)
+
+
+def _falling(i, k):
+    """Return i (i-1) ... (i-k+1), the factor of the k-th derivative of tau^i."""
+    result = 1
+    for m in range(k):
+        result *= i - m
+    return result
+
+
+def derivative_coefficients(coefficients):
+    """
+    Coefficient lists (ascending powers) of a polynomial and its derivatives 1..4.
+
+    ``coefficients[i]`` multiplies tau^i; entry k of the result holds
+    ``falling(i, k) * coefficients[i]`` for i >= k, the k-th derivative.
+    """
+    return tuple(tuple(_falling(i, k) * float(c) for i, c in enumerate(coefficients) if i >= k)
+                 for k in ORDERS)
+
+
+def evaluate(stack, tau):
+    """Evaluate each polynomial of a :func:`derivative_coefficients` stack at ``tau`` (Horner)."""
+    out = []
+    for coefficients in stack:
+        value = 0.0
+        for c in reversed(coefficients):
+            value = value * tau + c
+        out.append(value)
+    return out
+
+
+# s(u) = 126u^5 - 420u^6 + 540u^7 - 315u^8 + 70u^9 and its derivatives
+SMOOTHSTEP = derivative_coefficients((0, 0, 0, 0, 0, 126, -420, 540, -315, 70))
 
 
 def smoothstep(u):
     """Return s(u) and its u-derivatives 0..4 for u in [0, 1] (clamped outside)."""
-    u = min(max(u, 0.0), 1.0)
-    out = np.zeros(MAX_DERIVATIVE + 1)
-    poly = SMOOTHSTEP
-    for k in range(MAX_DERIVATIVE + 1):
-        out[k] = np.polyval(poly[::-1], u)
-        poly = np.array([i * poly[i] for i in range(1, len(poly))])
-    return out
+    return evaluate(SMOOTHSTEP, min(max(u, 0.0), 1.0))
 
 
 class Hold:
@@ -38,9 +71,7 @@ class Hold:
 
     def derivatives(self, t):
         """Return (q, 0, 0, 0, 0)."""
-        out = np.zeros(MAX_DERIVATIVE + 1)
-        out[0] = self.position
-        return out
+        return (self.position, 0.0, 0.0, 0.0, 0.0)
 
 
 class Braking:
@@ -65,25 +96,13 @@ class Braking:
         rhs = -np.array([sum(_falling(i, k) * given[i] * span ** (i - k)
                              for i in range(k, n)) for k in range(1, MAX_DERIVATIVE + 1)])
         self.coefficients = np.concatenate([given, np.linalg.solve(matrix, rhs)])
+        self.stack = derivative_coefficients(self.coefficients)
 
     def derivatives(self, t):
         """Return the polynomial's q..q^(4) at ``t`` (at rest after the end)."""
-        tau = min(max(t - self.t0, 0.0), self.duration)
-        out = np.zeros(MAX_DERIVATIVE + 1)
-        for k in range(MAX_DERIVATIVE + 1):
-            out[k] = sum(_falling(i, k) * c * tau ** (i - k)
-                         for i, c in enumerate(self.coefficients) if i >= k)
         if t - self.t0 > self.duration:
-            out[1:] = 0.0
-        return out
-
-
-def _falling(i, k):
-    """Return i (i-1) ... (i-k+1), the factor of the k-th derivative of tau^i."""
-    result = 1
-    for m in range(k):
-        result *= i - m
-    return result
+            return (evaluate(self.stack[:1], self.duration)[0], 0.0, 0.0, 0.0, 0.0)
+        return tuple(evaluate(self.stack, max(t - self.t0, 0.0)))
 
 
 class Oscillation:
@@ -114,21 +133,21 @@ class Oscillation:
     def derivatives(self, t):
         """Return q..q^(4) at ``t``."""
         out = sine_derivatives(self.amplitude, self.omega,
-                               self.omega * (t - self.t0) + self.phase)
+                               self.omega * (float(t) - self.t0) + self.phase)
         out[0] += self.centre
-        return out
+        return tuple(out)
 
 
 class Shifted:
-    """A multisine (or any piece) started at ``t0``: evaluates the piece at ``t - t0``."""
+    """A multisine started at ``t0``: evaluates it at ``t - t0``."""
 
     def __init__(self, piece, t0):
-        """Start ``piece`` at ``t0``."""
+        """Start the multisine ``piece`` at ``t0``."""
         self.piece, self.t0 = piece, float(t0)
 
     def derivatives(self, t):
-        """Evaluate the piece at ``t - t0``."""
-        return np.asarray(self.piece.derivatives(t - self.t0)).reshape(MAX_DERIVATIVE + 1)
+        """Evaluate the multisine at ``t - t0``."""
+        return self.piece.at(t - self.t0)
 
 
 class Blend:
@@ -151,12 +170,11 @@ class Blend:
         if t <= self.t0:
             return old
         step = smoothstep((t - self.t0) / self.duration)
-        step[1:] /= self.duration ** np.arange(1, MAX_DERIVATIVE + 1)
-        difference = new - old
-        out = old.copy()
-        for k in range(MAX_DERIVATIVE + 1):
-            out[k] += sum(comb(k, j) * step[j] * difference[k - j] for j in range(k + 1))
-        return out
+        rate = 1.0 / self.duration
+        step = [s * rate ** k for k, s in enumerate(step)]      # d^k s / dt^k
+        difference = [b - a for a, b in zip(old, new)]
+        return tuple(old[k] + sum(BINOMIAL[k][j] * step[j] * difference[k - j]
+                                  for j in range(k + 1)) for k in ORDERS)
 
 
 class SplineTrajectory:
@@ -175,14 +193,24 @@ class SplineTrajectory:
         self.spline = make_interp_spline(
             self.times, np.asarray(positions, dtype=float), k=5,
             bc_type=([(1, start_velocity), (2, 0.0)], [(1, end_velocity), (2, 0.0)]))
+        # per interval i: the local polynomial in (t - x_i) and its derivatives
+        pieces = PPoly.from_spline(self.spline)
+        self.breaks = [float(x) for x in pieces.x]
+        self.stacks = [derivative_coefficients(pieces.c[::-1, i])
+                       for i in range(pieces.c.shape[1])]
 
     def derivatives(self, t):
-        """Return q and its derivatives 1..4 at absolute time ``t``."""
-        local = min(max(t - self.t0, self.times[0]), self.times[-1])
-        out = np.array([float(self.spline(local, nu=k)) for k in range(MAX_DERIVATIVE + 1)])
-        if t - self.t0 < self.times[0] or t - self.t0 > self.times[-1]:
-            out[1:] = 0.0
-        return out
+        """Return q and its derivatives 1..4 at absolute time ``t`` (holds outside)."""
+        local = t - self.t0
+        first, last = float(self.times[0]), float(self.times[-1])
+        clamped = min(max(local, first), last)
+        i = min(max(bisect.bisect_right(self.breaks, clamped) - 1, 0), len(self.stacks) - 1)
+        while i > 0 and self.breaks[i] == self.breaks[i + 1]:    # skip empty intervals
+            i -= 1
+        out = evaluate(self.stacks[i], clamped - self.breaks[i])
+        if local < first or local > last:
+            return (out[0], 0.0, 0.0, 0.0, 0.0)
+        return tuple(out)
 
     def sample(self, count=2000):
         """Return (t, derivatives) on a grid over the whole trajectory (for validation)."""

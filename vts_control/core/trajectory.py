@@ -23,8 +23,13 @@ def sine_derivatives(amplitude, omega, angle, order=MAX_DERIVATIVE):
     Stack of d^k/dt^k [A sin(angle(t))] for k = 0..order with angle = omega t + phase.
 
     Broadcasts over ``amplitude``, ``omega`` and ``angle``; the first axis of the result is k.
-    Uses d^k/dt^k sin(wt + p) = w^k sin(wt + p + k pi/2).
+    Uses d^k/dt^k sin(wt + p) = w^k sin(wt + p + k pi/2). A float ``angle`` gives a list of
+    floats, computed with :mod:`math`.
     """
+    if isinstance(angle, float):
+        sin, cos = math.sin(angle), math.cos(angle)
+        cycle = (sin, cos, -sin, -cos)
+        return [amplitude * omega ** k * cycle[k % 4] for k in range(order + 1)]
     sin, cos = np.sin(angle), np.cos(angle)
     cycle = (sin, cos, -sin, -cos)
     return np.stack([amplitude * omega ** k * cycle[k % 4] for k in range(order + 1)])
@@ -86,6 +91,17 @@ class Multisine:
             out += sine_derivatives(component.amplitude, component.omega,
                                     component.omega * t + component.phase, order)
         return out
+
+    def at(self, t):
+        """Return (q, qdot, ..., q^(4)) at one time ``t`` (s) as floats (the per-step path)."""
+        out = [self.offset, 0.0, 0.0, 0.0, 0.0]
+        for component in self.components:
+            omega = component.omega
+            values = sine_derivatives(component.amplitude, omega,
+                                      omega * float(t) + component.phase)
+            for k in range(MAX_DERIVATIVE + 1):
+                out[k] += values[k]
+        return tuple(out)
 
     @property
     def dominant(self):
