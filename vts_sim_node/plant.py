@@ -156,24 +156,6 @@ class Plant:
         q_s = self.state.q_s if slider_position is None else slider_position
         return self.config.rod.torsional_rigidity / q_s
 
-    def _current_step(self, current, setpoint, resistance, inductance, emf, dt):
-        """
-        Advance one motor's current loop and electrics by ``dt``; return (I, U, saturated).
-
-        The loop is a first-order closed loop of the configured bandwidth (exact
-        discretisation); if the voltage it needs exceeds the supply, the voltage saturates
-        and eq. (9) is integrated implicitly with that voltage.
-        """
-        target = setpoint + (current - setpoint) * self._lag
-        voltage = inductance * (target - current) / dt + resistance * target + emf
-        supply = self.config.limits.supply_voltage
-        if -supply <= voltage <= supply:
-            return target, voltage, False
-        voltage = supply if voltage > 0.0 else -supply
-        target = (current + dt / inductance * (voltage - emf)) / (1.0 + dt * resistance
-                                                                  / inductance)
-        return target, voltage, True
-
     def step(self, drive_current, bearing_current, steps=1):
         """
         Advance ``steps`` physics steps holding the two current setpoints (A).
@@ -202,6 +184,8 @@ class Plant:
         set_s = max(-limit_s, min(limit_s, bearing_current))
         lag, supply, emf_a = self._lag, lim.supply_voltage, self._drive_emf
         res_a, ind_a = m.resistance, m.inductance
+        res_s, ind_s = axis.resistance, axis.inductance
+        dt_l, dt_a, dt_s = dt / inertia_l, dt / inertia_a, dt / mass_s
         emf_s = axis.torque_constant * transmission
         q_l, v_l, q_a, v_a, q_s, v_s = s.q_l, s.v_l, s.q_a, s.v_a, s.q_s, s.v_s
         i_a, i_s, brake = s.i_a, s.i_s, s.brake
@@ -210,7 +194,9 @@ class Plant:
         for _ in range(steps):
             # 1. electrics: each current follows its loop; U I enters the motor
             i_a0, i_s0 = i_a, i_s
-            # (the loop of _current_step, inlined for the drive: the hottest line here)
+            # each current loop is first order with the configured bandwidth (exact
+            # discretisation); if it needs more than the supply voltage, the voltage
+            # saturates and eq. (9) is integrated implicitly with it (inlined for speed)
             emf = emf_a * v_a
             i_a = set_a + (i_a - set_a) * lag
             u_a = ind_a * (i_a - i_a0) / dt + res_a * i_a + emf
@@ -218,20 +204,24 @@ class Plant:
                 u_a = supply if u_a > 0.0 else -supply
                 i_a = (i_a0 + dt / ind_a * (u_a - emf)) / (1.0 + dt * res_a / ind_a)
                 saturated = True
-            i_s, u_s, sat_s = self._current_step(i_s, set_s, axis.resistance, axis.inductance,
-                                                 emf_s * v_s, dt)
-            saturated = saturated or sat_s
+            emf = emf_s * v_s                 # the same loop for the bearing motor
+            i_s = set_s + (i_s - set_s) * lag
+            u_s = ind_s * (i_s - i_s0) / dt + res_s * i_s + emf
+            if not -supply <= u_s <= supply:
+                u_s = supply if u_s > 0.0 else -supply
+                i_s = (i_s0 + dt / ind_s * (u_s - emf)) / (1.0 + dt * res_s / ind_s)
+                saturated = True
             i_a_mid, i_s_mid = 0.5 * (i_a0 + i_a), 0.5 * (i_s0 + i_s)
             e_el_a += u_a * i_a_mid
             e_el_s += u_s * i_s_mid
-            e_cu += m.resistance * i_a_mid * i_a_mid + axis.resistance * i_s_mid * i_s_mid
+            e_cu += res_a * i_a_mid * i_a_mid + res_s * i_s_mid * i_s_mid
 
             # 2. velocities with Coulomb friction at velocity level (stick if it can stop)
             twist = q_a - q_l
             spring = gk / q_s * twist
             torque = drive_gain * i_a
             v_l0, v_a0, v_s0 = v_l, v_a, v_s
-            free = v_l + dt * (spring - c * sin(q_l)) / inertia_l
+            free = v_l + dt_l * (spring - c * sin(q_l))
             v_l = 0.0 if abs(free) <= fric_l else (free - fric_l if free > 0.0 else
                                                    free + fric_l)
             friction_l = (v_l - free) * inertia_l / dt
@@ -243,15 +233,15 @@ class Plant:
                 speed = abs(v_a0)
                 level = coul_a + span * exp(-exp(form * log(speed * inv_vs))) if speed > 0.0 \
                     else coul_a
-                free = v_a0 + dt * (torque - spring - sigma * v_a0) / inertia_a
-                step_a = dt * level / inertia_a
+                free = v_a0 + dt_a * (torque - spring - sigma * v_a0)
+                step_a = dt_a * level
                 v_a = 0.0 if abs(free) <= step_a else (free - step_a if free > 0.0 else
                                                        free + step_a)
                 friction_a = (v_a - free) * inertia_a / dt - sigma * v_a0
             # the twisted rod pushes the slider toward the soft end: -dE/dq_s of
             # E = G I_t (q_a - q_l)^2 / (2 q_s), so moving it under load costs work
             force = force_gain * i_s + 0.5 * spring * twist / q_s
-            free = v_s0 + dt * (force - visc_s * v_s0) / mass_s
+            free = v_s0 + dt_s * (force - visc_s * v_s0)
             v_s = 0.0 if abs(free) <= fric_s else (free - fric_s if free > 0.0 else
                                                    free + fric_s)
             friction_s = (v_s - free) * mass_s / dt - visc_s * v_s0
