@@ -125,12 +125,14 @@ def _probe_clock(seconds, topic='/clock'):
     return np.array(arrivals)
 
 
-def lockstep_composed(seconds=5.0, full=True):
+def lockstep_composed(seconds=5.0, full=True, controller='link', sim_time=False):
     """
     Steps/s of the composed lock-step graph on one EventsExecutor.
 
-    ``full``: the whole node set; otherwise the simulator, the link controller and a
-    bearing hold (the graph of the simulated-hardware issue).
+    ``full``: the whole node set; otherwise the simulator, a drive controller (``link``:
+    the link controller, ``hold``: a PD hold) and a bearing hold (the graph of the
+    simulated-hardware issue). ``sim_time``: every node on /clock (the default graph
+    runs only the clock readers on it).
     """
     import rclpy
     from rclpy.task import Future
@@ -140,13 +142,21 @@ def lockstep_composed(seconds=5.0, full=True):
     if full:
         specs, edges = NODES, EDGES
     else:
-        specs = NODES[:2] + (NodeSpec('hold_controller', 'hold_controller',
-                                      'vts_control.nodes.hold_controller', 'HoldController',
-                                      True),)
-        edges = tuple(e for e in EDGES if e.topic != '/vts/bearing/command' and
-                      'tone' not in e.topic and 'reference' not in e.topic)
+        hold = NodeSpec('hold_controller', 'hold_controller',
+                        'vts_control.nodes.hold_controller', 'HoldController', False)
+        specs = NODES[:2] + (hold,) if controller == 'link' else (NODES[0], hold)
+        edges = tuple(e for e in EDGES if e.topic in ('/vts/joint_states', '/vts/drive/command'))
+        edges = tuple(e._replace(subscriber='hold_controller') if controller == 'hold' and
+                      e.subscriber == 'link_controller' else
+                      e._replace(publisher='hold_controller') if controller == 'hold' and
+                      e.publisher == 'link_controller' else e for e in edges)
+    overrides = {'hold_controller': {'axes': ['bearing'] if controller == 'link' or full
+                                     else ['drive', 'bearing']}}
+    if sim_time:
+        for spec in specs[1:]:
+            overrides.setdefault(spec.name, {})['use_sim_time'] = True
     graph = ComposedGraph(lockstep=True, context=rclpy.Context(), specs=specs, edges=edges,
-                          overrides={'hold_controller': {'axes': ['bearing']}})
+                          overrides=overrides)
     try:
         graph.connect()
         sim = graph.nodes['vts_sim_node']
@@ -229,6 +239,10 @@ def main():
     composed = lockstep_composed(full=False)
     print(f'lock-step, composed (sim + link controller + bearing hold): {composed:.0f} '
           f'steps/s (target >= 3000: {"met" if composed >= 3000 else "MISSED"})')
+    print(f'  the same with every node on /clock (use_sim_time): '
+          f'{lockstep_composed(full=False, sim_time=True):.0f} steps/s')
+    print(f'  sim + PD hold of both axes: '
+          f'{lockstep_composed(full=False, controller="hold"):.0f} steps/s')
     print(f'lock-step, composed, the full node set: {lockstep_composed(full=True):.0f} steps/s')
     processes = lockstep_processes()
     print(f'lock-step, one process per node (full node set): {processes:.0f} steps/s '

@@ -9,7 +9,9 @@ power), ``/clock`` in lock-step, ``/diagnostics`` and ``~/status`` (rejected com
 
 Lock-step: publish the state of step k, wait until every required command stamped with step
 k's time has arrived (bounded by ``lockstep.wait_timeout`` of wall time, then a counted
-timeout), advance. Purely message-driven; no sim-time timer.
+timeout), advance. Purely message-driven; no sim-time timer. ``lockstep.pause_at`` (sim s)
+holds the clock at that step until the parameter moves on: a scenario driver applies its
+events there, at an exact step, so a run repeats bit for bit.
 """
 
 from dataclasses import replace
@@ -17,16 +19,17 @@ import math
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
-from rcl_interfaces.msg import SetParametersResult
+from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rosgraph_msgs.msg import Clock as ClockMsg
-from sensor_msgs.msg import JointState
 from std_msgs.msg import Header, String
 from std_srvs.srv import Trigger
+from vts_control.nodes.cdr import encode_clock
 from vts_control.nodes.messages import (
-    diagnostic_status, NANOSECONDS, stamp_from_ns, stamp_to_ns)
+    diagnostic_status, JointStatePublisher, NANOSECONDS, stamp_from_ns,
+    subscribe_joint_states)
 from vts_control.nodes.runner import run_node
 from vts_sim_node.commands import CommandError, parse_command, Watchdog
 from vts_sim_node.plant import Plant, PlantState
@@ -71,25 +74,30 @@ class VtsSimNode(Node):
         self.measurement = None
         self.lockstep = self.settings.mode == 'lockstep'
         self.listened = (True, True)
+        self.pause_step = None
+        self.set_pause(self.declare_parameter(
+            'lockstep.pause_at', -1.0, ParameterDescriptor(
+                description='lock-step: hold the clock once the sim time reaches this value '
+                            '[s]; negative: never')).value)
         self.diag_every = max(1, int(round(self.settings.diagnostics_period
                                            / self.period)))
 
-        # messages are built once and refilled each step (construction dominates the cost)
-        self.joint_msg = JointState(name=['link', 'drive', 'bearing'])
-        self.motor_msg = JointState(name=['drive', 'bearing'])
-        self.truth_msg = JointState(name=['link', 'drive', 'bearing', 'drive_motor',
-                                          'bearing_motor', 'drive_power'])
-        self.clock_msg = ClockMsg()
-        self.joint_pub = self.create_publisher(JointState, '/vts/joint_states', STATE_QOS)
-        self.motor_pub = self.create_publisher(JointState, '/vts/motor_state', STATE_QOS)
-        self.truth_pub = self.create_publisher(JointState, '/vts/ground_truth', STATE_QOS)
+        # the 1 kHz topics go out as CDR bytes (vts_control.nodes.cdr: rclpy's message
+        # conversion would dominate the lock-step cost)
+        self.joint_pub = JointStatePublisher(self, '/vts/joint_states',
+                                             ['link', 'drive', 'bearing'], STATE_QOS)
+        self.motor_pub = JointStatePublisher(self, '/vts/motor_state', ['drive', 'bearing'],
+                                             STATE_QOS)
+        self.truth_pub = JointStatePublisher(
+            self, '/vts/ground_truth', ['link', 'drive', 'bearing', 'drive_motor',
+                                        'bearing_motor', 'drive_power'], STATE_QOS)
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self.status_pub = self.create_publisher(String, '~/status', 10)
         self.clock_pub = (self.create_publisher(ClockMsg, '/clock', 10)
                           if self.lockstep else None)
         self.command_subs = {
-            axis: self.create_subscription(
-                JointState, f'/vts/{axis}/command',
+            axis: subscribe_joint_states(
+                self, f'/vts/{axis}/command',
                 lambda msg, axis=axis: self.on_command(axis, msg), STATE_QOS)
             for axis in AXES}
         self.create_service(Trigger, '~/start', self.on_start)
@@ -141,7 +149,7 @@ class VtsSimNode(Node):
 
     # --- commands -----------------------------------------------------------------------
     def on_command(self, axis, msg):
-        """Validate a command; in lock-step, advance once every required one arrived."""
+        """Validate a command (JointStateData); in lock-step, advance once all arrived."""
         limit, unit = self.limits[axis]
         try:
             value, clamped = parse_command(msg.name, msg.position, msg.velocity, msg.effort,
@@ -158,14 +166,26 @@ class VtsSimNode(Node):
             self.commands[axis] = value
             # freshness: in lock-step the time of the state the command answers (its stamp,
             # deterministic), in real time the time it arrived
-            self.watchdogs[axis].feed(min(stamp_to_ns(msg.header.stamp) / NANOSECONDS,
+            self.watchdogs[axis].feed(min(msg.stamp_ns / NANOSECONDS,
                                           self.step * self.period) if self.lockstep
                                       else self.step * self.period)
-        if self.lockstep and self.started and stamp_to_ns(msg.header.stamp) == (
-                self.step * self.period_ns):
+        if self.lockstep and self.started and msg.stamp_ns == self.step * self.period_ns:
             self.received.add(axis)
-            if self.received.issuperset(self.settings.required_commands):
+            if self.answered() and not self.paused:
                 self.advance()
+
+    def answered(self):
+        """Tell whether every required command of the current step has arrived."""
+        return self.received.issuperset(self.settings.required_commands)
+
+    @property
+    def paused(self):
+        """Tell whether ``lockstep.pause_at`` holds the clock at the current step."""
+        return self.pause_step is not None and self.step >= self.pause_step
+
+    def set_pause(self, seconds):
+        """Hold the clock at ``seconds`` of sim time (negative: run on)."""
+        self.pause_step = (int(round(seconds / self.period)) if seconds >= 0.0 else None)
 
     def report(self, text):
         """Log a problem (throttled) and publish it on ``~/status``."""
@@ -175,8 +195,8 @@ class VtsSimNode(Node):
     # --- stepping -----------------------------------------------------------------------
     def check_wait(self):
         """Lock-step: if the commands of this step did not come in time, advance anyway."""
-        if self.started and (time.monotonic() - self.wait_started
-                             > self.settings.wait_timeout):
+        if self.started and not self.paused and (time.monotonic() - self.wait_started
+                                                 > self.settings.wait_timeout):
             self.counts['lockstep_timeouts'] += 1
             self.advance()
 
@@ -219,21 +239,16 @@ class VtsSimNode(Node):
     def publish_state(self):
         """Publish /clock, the measured state, the electrics and the ground truth."""
         s = self.plant.state
-        stamp = (stamp_from_ns(self.step * self.period_ns) if self.lockstep
-                 else self.get_clock().now().to_msg())
+        stamp = (self.step * self.period_ns if self.lockstep
+                 else self.get_clock().now().nanoseconds)
         if self.clock_pub is not None:
-            self.clock_msg.clock = stamp
-            self.clock_pub.publish(self.clock_msg)
+            self.clock_pub.publish(encode_clock(stamp))
         if self.measurement is None:
             self.measurement = self.encoders.measure(s.q_l, s.q_a, s.q_s)
         positions, velocities = self.measurement
         torque = self.plant.drive_torque()
         force = self.plant.force_for_current(s.i_s)
-        joint, motor, truth = self.joint_msg, self.motor_msg, self.truth_msg
-        joint.header.stamp = motor.header.stamp = truth.header.stamp = stamp
-        joint.position, joint.velocity = positions, velocities
-        joint.effort = [math.nan, torque, force]
-        self.joint_pub.publish(joint)
+        self.joint_pub.publish(stamp, positions, velocities, (math.nan, torque, force))
         if self.step % 100 == 0:     # publish the optional topics only to listeners
             self.listened = (self.motor_pub.get_subscription_count() > 0,
                              self.truth_pub.get_subscription_count() > 0)
@@ -243,17 +258,14 @@ class VtsSimNode(Node):
         power = [(a - b) / elapsed for a, b in zip(energy, self.last_energy)]
         self.last_energy, self.last_published = energy, self.step
         if self.listened[0]:
-            motor.position, motor.velocity = [s.i_a, s.i_s], [s.u_a, s.u_s]
-            motor.effort = power[:2]
-            self.motor_pub.publish(motor)
+            self.motor_pub.publish(stamp, (s.i_a, s.i_s), (s.u_a, s.u_s), power[:2])
         if self.listened[1]:
             spring = self.plant.stiffness() * (s.q_a - s.q_l)
-            truth.position = [s.q_l, s.q_a, s.q_s, s.i_a, s.i_s, power[2]]
-            truth.velocity = [s.v_l, s.v_a, s.v_s, s.u_a, s.u_s, 0.0]
-            truth.effort = [spring, torque, force, power[0], power[1], 0.0]
-            self.truth_pub.publish(truth)
+            self.truth_pub.publish(stamp, (s.q_l, s.q_a, s.q_s, s.i_a, s.i_s, power[2]),
+                                   (s.v_l, s.v_a, s.v_s, s.u_a, s.u_s, 0.0),
+                                   (spring, torque, force, power[0], power[1], 0.0))
         if self.step % self.diag_every == 0:
-            self.publish_diagnostics(stamp)
+            self.publish_diagnostics(stamp_from_ns(stamp))
         self.received.clear()
         self.wait_started = time.monotonic()
 
@@ -269,6 +281,7 @@ class VtsSimNode(Node):
         elif self.plant.state.saturated or self.plant.state.end_stop:
             level, message = 'WARN', 'saturated or at an end stop'
         values = {'mode': self.settings.mode, 'sim_time': f'{self.step * self.period:.3f}',
+                  'paused': self.paused,
                   'steps_per_wall_second': f'{self.step / elapsed:.1f}',
                   'stiffness': f'{self.plant.stiffness():.3f}',
                   'end_stop': self.plant.state.end_stop,
@@ -286,6 +299,11 @@ class VtsSimNode(Node):
                     watchdog.timeout = parameter.value
             elif parameter.name == 'lockstep.wait_timeout':
                 self.settings = replace(self.settings, wait_timeout=parameter.value)
+            elif parameter.name == 'lockstep.pause_at':
+                self.set_pause(parameter.value)
+                self.wait_started = time.monotonic()
+                if self.started and self.lockstep and not self.paused and self.answered():
+                    self.advance()
         return SetParametersResult(successful=True)
 
 

@@ -16,7 +16,7 @@ class NodeSpec(NamedTuple):
     executable: str
     module: str
     cls: str
-    sim_time: bool        # runs on /clock in lock-step mode
+    sim_time: bool        # runs on /clock in lock-step mode (only nodes that read their clock)
 
     def load(self):
         """Import and return the node class."""
@@ -34,12 +34,16 @@ class Edge(NamedTuple):
 NODES: Tuple[NodeSpec, ...] = (
     NodeSpec('vts_sim_node', 'vts_sim_node', 'vts_sim_node.node', 'VtsSimNode', False),
     NodeSpec('link_controller', 'link_controller', 'vts_control.nodes.link_controller',
-             'LinkControllerNode', True),
+             'LinkControllerNode', False),
     NodeSpec('tone_estimator', 'tone_estimator', 'vts_control.nodes.tone_estimator',
-             'ToneEstimatorNode', True),
+             'ToneEstimatorNode', False),
     NodeSpec('stiffness_controller', 'stiffness_controller',
-             'vts_control.nodes.stiffness_controller', 'StiffnessControllerNode', True),
+             'vts_control.nodes.stiffness_controller', 'StiffnessControllerNode', False),
 )
+# The controllers and the estimator take their time from the stamps of the states they
+# answer, so they need no /clock: in rclpy every node on sim time deserialises each /clock
+# message and updates its clocks, about 45 us per node per step (`python bench/bench_sim.py`
+# prints the graph both ways). Nodes that stamp by their clock (the recorder) run on it.
 
 EDGES: Tuple[Edge, ...] = (
     Edge('/vts/joint_states', 'vts_sim_node', 'link_controller'),

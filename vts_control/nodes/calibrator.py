@@ -14,12 +14,12 @@ import math
 import numpy as np
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
-from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from vts_control.core.calibration import (
     Calibration, oscillation_frequency, stiffness_from_frequency)
 from vts_control.core.parameters import MODEL_SPEC, ModelParameters, ROD_SPEC, RodParameters
 from vts_control.core.stiffness_control import PidGains, SliderPid
+from vts_control.nodes.messages import JointStatePublisher, subscribe_joint_states
 from vts_control.nodes.ros_params import build, declare
 
 QOS = QoSProfile(depth=10)
@@ -47,10 +47,10 @@ class CalibratorNode(Node):
         self.index, self.phase, self.phase_start = 0, 0, None
         self.samples, self.frequencies = [], []
         self.done, self.result = False, None
-        self.drive_pub = self.create_publisher(JointState, '/vts/drive/command', QOS)
-        self.bearing_pub = self.create_publisher(JointState, '/vts/bearing/command', QOS)
+        self.drive_pub = JointStatePublisher(self, '/vts/drive/command', ['drive'], QOS)
+        self.bearing_pub = JointStatePublisher(self, '/vts/bearing/command', ['bearing'], QOS)
         self.status_pub = self.create_publisher(String, '~/status', 10)
-        self.create_subscription(JointState, '/vts/joint_states', self.on_state, QOS)
+        subscribe_joint_states(self, '/vts/joint_states', self.on_state, QOS)
 
     def say(self, text):
         """Log and publish progress."""
@@ -62,7 +62,7 @@ class CalibratorNode(Node):
         names = list(msg.name)
         p, v = msg.position, msg.velocity
         link, drive, bearing = (names.index(n) for n in ('link', 'drive', 'bearing'))
-        now = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        now = msg.stamp_ns * 1e-9
         if self.phase_start is None:
             self.phase_start = now
             self.pid.reset(p[bearing])
@@ -75,9 +75,8 @@ class CalibratorNode(Node):
             self.samples.append(p[link])
         force, _ = self.pid.update(target, p[bearing])
         torque = DRIVE_KP * (hold - p[drive]) - DRIVE_KD * v[drive]
-        for publisher, joint, value in ((self.drive_pub, 'drive', torque),
-                                        (self.bearing_pub, 'bearing', force)):
-            publisher.publish(JointState(header=msg.header, name=[joint], effort=[value]))
+        self.drive_pub.publish(msg.stamp_ns, effort=(torque,))
+        self.bearing_pub.publish(msg.stamp_ns, effort=(force,))
 
     def next_phase(self, now):
         """Finish the current phase; after recording, measure and go to the next position."""

@@ -10,7 +10,7 @@ until the stiffness controller exists; the link controller commands the drive.
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
-from sensor_msgs.msg import JointState
+from vts_control.nodes.messages import JointStatePublisher, subscribe_joint_states
 from vts_control.nodes.ros_params import declare
 from vts_control.nodes.runner import run_node
 
@@ -39,10 +39,9 @@ class HoldController(Node):
                              f'drive, bearing')
         self.gains = {a: g for a, g in self.gains.items() if a in axes}
         self.add_on_set_parameters_callback(self.on_parameters)
-        self.publishers_ = {axis: self.create_publisher(JointState, f'/vts/{axis}/command', QOS)
+        self.publishers_ = {axis: JointStatePublisher(self, f'/vts/{axis}/command', [axis], QOS)
                             for axis in self.gains}
-        self.messages = {axis: JointState(name=[axis], effort=[0.0]) for axis in self.gains}
-        self.create_subscription(JointState, '/vts/joint_states', self.on_state, QOS)
+        subscribe_joint_states(self, '/vts/joint_states', self.on_state, QOS)
 
     def on_state(self, msg):
         """Answer one state with one command per axis, stamped with the state's time."""
@@ -51,10 +50,8 @@ class HoldController(Node):
             i = index.get(axis)
             if i is None:
                 continue
-            command = self.messages[axis]
-            command.header.stamp = msg.header.stamp
-            command.effort = [kp * (target - msg.position[i]) - kd * msg.velocity[i]]
-            self.publishers_[axis].publish(command)
+            self.publishers_[axis].publish(
+                msg.stamp_ns, effort=(kp * (target - msg.position[i]) - kd * msg.velocity[i],))
 
     def on_parameters(self, parameters):
         """Accept new targets and gains at run time."""

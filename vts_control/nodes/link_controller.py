@@ -12,10 +12,10 @@ The control law is :mod:`vts_control.core.link_control`.
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
-from sensor_msgs.msg import JointState
-from std_msgs.msg import String
+from std_msgs.msg import Header, String
 from trajectory_msgs.msg import JointTrajectory
 from vts_control.core.link_control import (
     GAIN_SPEC, link_motion_estimate, LinkControlGains, LinkController, Measurement)
@@ -23,7 +23,8 @@ from vts_control.core.parameters import MODEL_SPEC, ModelParameters, ROD_SPEC, R
 from vts_control.core.reference_generator import ReferenceGenerator
 from vts_control.core.trajectory_commands import (
     CommandLimits, CommandRejected, parse_multisine, parse_sampled)
-from vts_control.nodes.messages import diagnostic_status, NANOSECONDS, stamp_to_ns
+from vts_control.nodes.messages import (
+    diagnostic_status, JointStatePublisher, NANOSECONDS, stamp_from_ns, subscribe_joint_states)
 from vts_control.nodes.ros_params import build, declare
 from vts_control.nodes.runner import run_node
 
@@ -50,18 +51,17 @@ class LinkControllerNode(Node):
         self.last_state_wall = None
         self.stale = False
         self.count = 0
-        self.command_pub = self.create_publisher(JointState, '/vts/drive/command', QOS)
-        self.reference_pub = self.create_publisher(JointState, '/vts/link_reference', QOS)
-        self.state_pub = self.create_publisher(JointState, '~/state', QOS)
+        self.command_pub = JointStatePublisher(self, '/vts/drive/command', ['drive'], QOS)
+        self.reference_pub = JointStatePublisher(self, '/vts/link_reference', ['link'], QOS)
+        self.state_pub = JointStatePublisher(self, '~/state', STATE_NAMES, QOS)
         self.status_pub = self.create_publisher(String, '~/status', 10)
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        self.command_msg = JointState(name=['drive'], effort=[0.0])
-        self.reference_msg = JointState(name=['link'])
-        self.state_msg = JointState(name=STATE_NAMES)
-        self.create_subscription(JointState, '/vts/joint_states', self.on_state, QOS)
+        self.listened = (True, True)     # (link_reference, ~/state) have subscribers
+        self.last_stamp = 0
+        subscribe_joint_states(self, '/vts/joint_states', self.on_state, QOS)
         self.create_subscription(String, '/vts/trajectory/multisine', self.on_multisine, 10)
         self.create_subscription(JointTrajectory, '/vts/trajectory', self.on_trajectory, 10)
-        self.create_timer(0.05, self.check_stale)
+        self.create_timer(0.05, self.check_stale, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.now = None
         self.pending = None
 
@@ -78,8 +78,8 @@ class LinkControllerNode(Node):
             measured = Measurement(p[i], v[i], p[j], v[j], p[k], v[k], msg.effort[j])
         except (KeyError, IndexError):
             return
-        now = stamp_to_ns(msg.header.stamp) / NANOSECONDS
-        self.now = now
+        now = msg.stamp_ns / NANOSECONDS
+        self.now, self.last_stamp = now, msg.stamp_ns
         if not self.reference.started:
             self.reference.start(link_motion_estimate(measured, self.controller.model,
                                                       self.controller.rod), now)
@@ -88,18 +88,17 @@ class LinkControllerNode(Node):
                 self.pending = None
         reference = self.reference.derivatives(now)
         out = self.controller.command(reference, measured)
-        self.command_msg.header.stamp = msg.header.stamp
-        self.command_msg.effort = [out.torque]
-        self.command_pub.publish(self.command_msg)
-        self.reference_msg.header.stamp = msg.header.stamp
-        self.reference_msg.position = [float(reference[0])]
-        self.reference_msg.velocity = [float(reference[1])]
-        self.reference_msg.effort = [float(reference[2])]
-        self.reference_pub.publish(self.reference_msg)
-        self.state_msg.header.stamp = msg.header.stamp
-        self.state_msg.position = [out.tracking_error, out.torque, out.feed_forward,
-                                   out.feedback, float(out.saturated), out.stiffness, 0.0]
-        self.state_pub.publish(self.state_msg)
+        self.command_pub.publish(msg.stamp_ns, effort=(out.torque,))
+        if self.count % 100 == 0:      # the optional topics go only to listeners
+            self.listened = (self.reference_pub.get_subscription_count() > 0,
+                             self.state_pub.get_subscription_count() > 0)
+        if self.listened[0]:
+            self.reference_pub.publish(msg.stamp_ns, (reference[0],), (reference[1],),
+                                       (reference[2],))
+        if self.listened[1]:
+            self.state_pub.publish(msg.stamp_ns, (
+                out.tracking_error, out.torque, out.feed_forward, out.feedback,
+                float(out.saturated), out.stiffness, 0.0))
         self.count += 1
         if self.count % 1000 == 0:
             self.report_diagnostics('WARN' if out.saturated else 'OK',
@@ -152,23 +151,26 @@ class LinkControllerNode(Node):
         self._apply(command, f'trajectory of {len(command.times)} points')
 
     def check_stale(self):
-        """Real time: joint states older than ``state_timeout`` stop the torque."""
-        if self.last_state_wall is None or self.stale:
+        """
+        Real time: joint states older than ``state_timeout`` (wall) stop the torque.
+
+        Off while a ``/clock`` publisher exists: simulated time may pause (lock-step waits
+        for the slowest node) and a zero torque sent then would overwrite this step's answer.
+        """
+        if self.last_state_wall is None or self.stale or self.count_publishers('/clock'):
             return
         if time.monotonic() - self.last_state_wall > self.state_timeout:
             self.stale = True
-            self.command_msg.header.stamp = self.get_clock().now().to_msg()
-            self.command_msg.effort = [0.0]
-            self.command_pub.publish(self.command_msg)
-            self.state_msg.position = [0.0] * (len(STATE_NAMES) - 1) + [1.0]
-            self.state_pub.publish(self.state_msg)
+            self.command_pub.publish(self.get_clock().now().nanoseconds, effort=(0.0,))
+            self.state_pub.publish(self.get_clock().now().nanoseconds,
+                                   (0.0,) * (len(STATE_NAMES) - 1) + (1.0,))
             self.report_diagnostics('ERROR', f'joint states older than {self.state_timeout:g} '
                                     f's: torque command set to zero')
 
     def report_diagnostics(self, level, message):
         """Publish one status on /diagnostics."""
         self.diag_pub.publish(DiagnosticArray(
-            header=self.command_msg.header, status=[diagnostic_status(
+            header=Header(stamp=stamp_from_ns(self.last_stamp)), status=[diagnostic_status(
                 'link_controller', 'vts', level, message,
                 {'states': self.count, 'reference': self.reference.description})]))
 

@@ -1,7 +1,9 @@
-"""Small message helpers shared by the nodes: stamps, JointState arrays, diagnostics."""
+"""Small message helpers shared by the nodes: stamps, JointState topics, diagnostics."""
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+from sensor_msgs.msg import JointState
+from vts_control.nodes.cdr import CdrError, JointStateDecoder, JointStateEncoder
 
 NANOSECONDS = 1_000_000_000
 
@@ -24,3 +26,44 @@ def diagnostic_status(name, hardware_id, level, message, values):
     return DiagnosticStatus(
         level=LEVELS[level], name=name, hardware_id=hardware_id, message=message,
         values=[KeyValue(key=str(k), value=str(v)) for k, v in values.items()])
+
+
+class JointStatePublisher:
+    """
+    A JointState publisher with fixed joint names that sends CDR bytes (:mod:`.cdr`).
+
+    ``publish(stamp_ns, position, velocity, effort)`` takes plain sequences of floats; the
+    subscribers see an ordinary ``sensor_msgs/JointState``.
+    """
+
+    def __init__(self, node, topic, names, qos):
+        """Create the publisher on ``node``."""
+        self.publisher = node.create_publisher(JointState, topic, qos)
+        self.encoder = JointStateEncoder(names)
+
+    def publish(self, stamp_ns, position=(), velocity=(), effort=()):
+        """Publish one state stamped ``stamp_ns`` (integer ns)."""
+        self.publisher.publish(self.encoder.encode(stamp_ns, position, velocity, effort))
+
+    def get_subscription_count(self):
+        """Return the number of matched subscriptions."""
+        return self.publisher.get_subscription_count()
+
+
+def subscribe_joint_states(node, topic, callback, qos):
+    """
+    Subscribe ``callback(JointStateData)`` to ``topic``, decoding the CDR bytes (:mod:`.cdr`).
+
+    A message that does not decode is logged (throttled) and dropped.
+    """
+    decoder = JointStateDecoder()
+
+    def on_bytes(data):
+        try:
+            state = decoder.decode(data)
+        except CdrError as error:
+            node.get_logger().warn(f'{topic}: dropped a message: {error}',
+                                   throttle_duration_sec=1.0)
+            return
+        callback(state)
+    return node.create_subscription(JointState, topic, on_bytes, qos, raw=True)

@@ -22,6 +22,7 @@ from vts_control.core.parameters import MODEL_SPEC, ModelParameters, ROD_SPEC, R
 from vts_control.core.stiffness_control import (
     MODES, PidGains, SliderPid, stiffness_target)
 from vts_control.core.tone_estimation import Tone
+from vts_control.nodes.messages import JointStatePublisher, subscribe_joint_states
 from vts_control.nodes.ros_params import build, declare
 from vts_control.nodes.runner import run_node
 
@@ -62,13 +63,11 @@ class StiffnessControllerNode(Node):
         self.tone = None
         self.hold = None
         self.saturation = ''
-        self.command_pub = self.create_publisher(JointState, '/vts/bearing/command', QOS)
-        self.state_pub = self.create_publisher(JointState, '/vts/stiffness/state', QOS)
+        self.command_pub = JointStatePublisher(self, '/vts/bearing/command', ['bearing'], QOS)
+        self.state_pub = JointStatePublisher(self, '/vts/stiffness/state', STATE_NAMES, QOS)
         self.status_pub = self.create_publisher(String, '~/status', 10)
-        self.command_msg = JointState(name=['bearing'], effort=[0.0])
-        self.state_msg = JointState(name=STATE_NAMES)
         self.create_subscription(JointState, '/vts/dominant_tone', self.on_tone, 10)
-        self.create_subscription(JointState, '/vts/joint_states', self.on_state, QOS)
+        subscribe_joint_states(self, '/vts/joint_states', self.on_state, QOS)
         self.create_service(SetBool, '~/enable', self.on_enable)
 
     def on_tone(self, msg):
@@ -112,16 +111,12 @@ class StiffnessControllerNode(Node):
         setpoint = (self.target.length if self.enabled and self.target is not None
                     else self.hold)
         force, saturated = self.pid.update(setpoint, position)
-        self.command_msg.header.stamp = msg.header.stamp
-        self.command_msg.effort = [force]
-        self.command_pub.publish(self.command_msg)
+        self.command_pub.publish(msg.stamp_ns, effort=(force,))
         desired = self.rod.torsional_rigidity / setpoint
-        self.state_msg.header.stamp = msg.header.stamp
-        self.state_msg.position = [
+        self.state_pub.publish(msg.stamp_ns, (
             desired, self.rod.torsional_rigidity / position, setpoint, position,
             self.tone.frequency if self.tone else math.nan,
-            float(saturated or bool(self.saturation)), float(self.enabled)]
-        self.state_pub.publish(self.state_msg)
+            float(saturated or bool(self.saturation)), float(self.enabled)))
 
 
 def main(args=None):

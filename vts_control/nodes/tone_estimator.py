@@ -17,6 +17,7 @@ from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from vts_control.core.tone_estimation import ToneEstimator
+from vts_control.nodes.messages import stamp_from_ns, subscribe_joint_states
 from vts_control.nodes.ros_params import declare
 from vts_control.nodes.runner import run_node
 
@@ -52,8 +53,8 @@ class ToneEstimatorNode(Node):
         self.tone_pub = self.create_publisher(JointState, '/vts/dominant_tone', 10)
         self.status_pub = self.create_publisher(String, '~/status', 10)
         self.msg = JointState(name=TONE_NAMES)
-        self.create_subscription(JointState, '/vts/link_reference', self.on_reference,
-                                 QoSProfile(depth=100))
+        subscribe_joint_states(self, '/vts/link_reference', self.on_reference,
+                               QoSProfile(depth=100))
 
     def on_reference(self, msg):
         """Store the sample; every ``update_period`` of samples publish an estimate."""
@@ -65,7 +66,7 @@ class ToneEstimatorNode(Node):
             return
         estimate = self.estimator.estimate(self.samples)
         tone = estimate.tone
-        self.msg.header.stamp = msg.header.stamp
+        self.msg.header.stamp = stamp_from_ns(msg.stamp_ns)
         self.msg.position = ([tone.frequency, tone.amplitude, tone.phase, tone.power_share,
                               estimate.confidence, 1.0] if tone is not None
                              else [math.nan, math.nan, math.nan, 0.0, 0.0, 0.0])
