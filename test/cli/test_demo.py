@@ -29,3 +29,57 @@ def test_demo_runs_records_and_reports(tmp_path):
     assert after['mechanical'] <= 0.08                      # the paper's 0.08 J
     assert after['mechanical'] <= 0.2 * before['mechanical']
     assert 'reduced by' in (tmp_path / 'report.md').read_text()
+
+
+SHORT_SCENARIO = '''
+name: short
+description: 5 deg at 1.6 Hz, adaptation at 3 s, the dual sine at 4.5 s.
+initial:
+  stiffness: 56.3
+duration: 6.0
+events:
+  - at: 0.05
+    multisine: {components: [{amplitude_deg: 5, frequency: 1.6}], ramp: 1.0}
+  - at: 3.0
+    adaptation: true
+  - at: 4.5
+    multisine: {components: [{amplitude_deg: 5, frequency: 1.6},
+                             {amplitude_deg: 2.5, frequency: 0.8}], ramp: 1.0}
+'''
+
+
+def _messages(bag):
+    """Return {topic: [(log time, bytes)]} of every MCAP file of ``bag``."""
+    from mcap.reader import make_reader
+    messages = {}
+    for path in sorted(bag.glob('*.mcap')):
+        with open(path, 'rb') as stream:
+            for _, channel, message in make_reader(stream).iter_messages():
+                messages.setdefault(channel.topic, []).append((message.log_time, message.data))
+    return messages
+
+
+def test_demo_repeats_bit_for_bit_and_records_from_step_0(tmp_path):
+    from ros_harness import next_domain_id
+    scenario = tmp_path / 'short.yaml'
+    scenario.write_text(SHORT_SCENARIO)
+    runs = []
+    for name in ('first', 'second'):
+        env = {**os.environ, 'PYTHONPATH': ROOT, 'ROS_DOMAIN_ID': str(next_domain_id())}
+        result = subprocess.run(
+            [sys.executable, '-m', 'vts_control.cli.main', 'demo', '--out',
+             str(tmp_path / name), '--scenario', str(scenario)],
+            env=env, capture_output=True, text=True, timeout=300)
+        assert result.returncode == 0, result.stdout[-2000:] + result.stderr[-2000:]
+        runs.append(_messages(tmp_path / name / 'bag'))
+    first, second = runs
+    # /diagnostics carries wall-clock rates; everything else is the simulation's data
+    topics = sorted(t for t in first if t.startswith('/vts/'))
+    assert set(topics) >= {'/vts/joint_states', '/vts/drive/command', '/vts/bearing/command',
+                           '/vts/ground_truth', '/vts/link_reference',
+                           '/vts/stiffness/state', '/vts/trajectory/multisine'}
+    for topic in topics:
+        assert first[topic] == second[topic], topic
+    states = first['/vts/joint_states']
+    assert len(states) == 6001 and states[0][0] == 0            # steps 0..6000, none missed
+    assert len(first['/vts/trajectory/multisine']) == 2         # both events recorded

@@ -35,18 +35,27 @@ class ComposedGraph:
             self.nodes[spec.name] = node
             self.executor.add_node(node)
 
-    def connect(self, timeout=10.0):
-        """Spin until every edge is matched; return the edges still missing (empty: ok)."""
+    def connect(self, timeout=10.0, ready=None):
+        """
+        Spin until every edge is matched; return the edges still missing (empty: ok).
+
+        ``ready``: a further condition to wait for (such as a recorder that has matched
+        every publisher), so that nothing misses the first step.
+        """
         monitor = self.nodes['vts_sim_node']
         done = Future()
 
         def check():
-            if not unmatched_edges(monitor, self.edges) and not done.done():
+            if not unmatched_edges(monitor, self.edges) and (ready is None or ready()) and (
+                    not done.done()):
                 done.set_result(True)
         timer = monitor.create_timer(0.01, check)
         self.executor.spin_until_future_complete(done, timeout_sec=timeout)
         monitor.destroy_timer(timer)
-        return unmatched_edges(monitor, self.edges)
+        missing = unmatched_edges(monitor, self.edges)
+        if not missing and ready is not None and not ready():
+            missing = ['the ready condition (every recorded publisher matched)']
+        return missing
 
     def start_clock(self):
         """Let the simulator start stepping."""

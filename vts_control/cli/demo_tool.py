@@ -29,13 +29,19 @@ def add_parser(subparsers):
     return parser
 
 
-def _play(scenario, graph, driver, log):
-    """Play the scenario's events against the running graph, in sim time."""
+def _play(scenario, graph, driver, publisher, log):
+    """
+    Play the scenario's events against the running graph at exact steps of sim time.
+
+    The simulator holds its clock at each event (``lockstep.pause_at``); the event is
+    applied and answered while the graph stands still, then the clock runs on to the next
+    one. So every event lands on the same step and a run repeats bit for bit.
+    """
+    from rclpy.parameter import Parameter
     from rclpy.task import Future
     from std_msgs.msg import String
     from std_srvs.srv import SetBool
     from vts_control.nodes.runner import spin_until
-    publisher = driver.create_publisher(String, '/vts/trajectory/multisine', 10)
     client = driver.create_client(SetBool, '/stiffness_controller/enable')
     answers = []
     driver.create_subscription(String, '/link_controller/status',
@@ -49,6 +55,7 @@ def _play(scenario, graph, driver, log):
                                     and done.set_result(True))
         spin_until(graph.executor, done, timeout)
         driver.destroy_timer(timer)
+        return done.done()
 
     def reach(seconds):
         last = [0.0]
@@ -60,7 +67,9 @@ def _play(scenario, graph, driver, log):
                 log(f'  sim time {now:5.1f} s / {scenario.duration:g} s  '
                     f'({time.monotonic() - started:5.1f} s wall)')
         progress = driver.create_timer(0.2, report)
-        wait_for(lambda: sim.step * 1e-3 >= seconds, 600.0)
+        sim.set_parameters([Parameter('lockstep.pause_at', value=float(seconds))])
+        if not wait_for(lambda: sim.paused and sim.answered(), 600.0):
+            raise UsageError(f'the graph did not reach {seconds:g} s of sim time')
         driver.destroy_timer(progress)
 
     for event in scenario.events:
@@ -76,14 +85,16 @@ def _play(scenario, graph, driver, log):
             log(f'  t = {sim.step * 1e-3:5.2f} s: stiffness adaptation '
                 f'{"on" if event.adaptation else "off"}')
     reach(scenario.duration)
+    spin_until(graph.executor, Future(), 0.3)      # the recorder takes the last messages
 
 
 def run(args):
     """Run the scenario, record, analyse and report."""
     import rclpy
     from vts_control.bringup.composed import ComposedGraph
-    from vts_control.nodes.recorder import RecorderNode
     from rclpy.parameter import Parameter
+    from std_msgs.msg import String
+    from vts_control.nodes.recorder import RecorderNode
 
     from vts_control.core.parameters import package_config_path
     from vts_control.core.scenario import load_scenario
@@ -107,11 +118,13 @@ def run(args):
     graph.executor.add_node(recorder)
     driver = rclpy.create_node('vts_demo', context=graph.context)
     graph.executor.add_node(driver)
+    # created before the start gate, so that the recorder has it matched
+    publisher = driver.create_publisher(String, '/vts/trajectory/multisine', 10)
     try:
-        if graph.connect():
+        if graph.connect(ready=recorder.caught_up):
             raise UsageError('the node graph did not connect')
         graph.start_clock()
-        _play(scenario, graph, driver, log)
+        _play(scenario, graph, driver, publisher, log)
     finally:
         recorder.destroy_node()
         driver.destroy_node()

@@ -5,7 +5,8 @@ Subscribes with ``raw=True`` (the exact CDR bytes) to the chosen topics — by d
 ``/vts/*`` topic and ``/diagnostics``, discovered as they appear — with the publishers'
 reliability, and writes them with the node clock's time (sim time in lock-step, where the
 bring-up sets ``use_sim_time``). Counts per topic are logged and published on ``~/status``
-when the bag is closed (on SIGINT/SIGTERM or node destruction).
+when the bag is closed (on SIGINT/SIGTERM or node destruction). ``max_bag_size`` (bytes) and
+``max_bag_duration`` (s) split the bag into several MCAP files, as ``ros2 bag record -b/-d``.
 """
 
 import importlib
@@ -42,7 +43,15 @@ class RecorderNode(Node):
         self.report_every = int(declare(self, 'report_every', 0,
                                         'log the total every N messages (0: never)'))
         self.total = 0
-        self.bag = BagWriter(output)
+        limits = {name: declare(self, name, 0.0, f'{text} (0: no splitting)')
+                  for name, text in (('max_bag_size', 'split the bag past this size [bytes]'),
+                                     ('max_bag_duration', 'split the bag past this span [s]'))}
+        for name, value in limits.items():
+            if not 0.0 <= value < 1e15:
+                raise ValueError(f'parameter {name} = {value!r}: allowed range is [0, 1e15) '
+                                 f'(0: no splitting)')
+        self.bag = BagWriter(output, max_bytes=limits['max_bag_size'],
+                             max_duration_ns=limits['max_bag_duration'] * 1e9)
         self.subscriptions_ = {}
         self.status_pub = self.create_publisher(String, '~/status', 10)
         self.discover()
@@ -71,6 +80,18 @@ class RecorderNode(Node):
             self.subscriptions_[topic] = self.create_subscription(
                 message_class(types[0]), topic,
                 lambda data, topic=topic: self.record(topic, data), qos, raw=True)
+
+    def caught_up(self):
+        """Tell whether every wanted topic with publishers is subscribed and matched to all."""
+        self.discover()
+        for topic, types in self.get_topic_names_and_types():
+            if not types or not self.wanted(topic):
+                continue
+            count = self.count_publishers(topic)
+            subscription = self.subscriptions_.get(topic)
+            if count and (subscription is None or subscription.get_publisher_count() < count):
+                return False
+        return True
 
     def record(self, topic, data):
         """Write one message's bytes at the node clock's time."""
