@@ -132,3 +132,32 @@ def test_vts_play_feeds_a_recorded_reference_to_the_tone_estimator(ros, tmp_path
         assert abs(valid[-1]['frequency'] - 1.6) < 0.02
     finally:
         listener.close()
+
+
+def test_recorder_splits_by_duration_without_losing_a_step(ros, tmp_path):
+    from vts_control.nodes.hold_controller import HoldController
+    bag = tmp_path / 'split'
+    recorder = ros.add(RecorderNode, output=str(bag), use_sim_time=True,
+                       topics=['/vts/joint_states', '/vts/drive/command'],
+                       max_bag_duration=1.0)
+    ros.add(VtsSimNode)
+    ros.add(HoldController)
+    states = ros.probe(JointState, '/vts/joint_states')
+    assert states.wait_for(lambda m: m and stamp(m[-1]) >= 3500, timeout=120.0)
+    ros.remove(recorder)
+    files = sorted(p.name for p in bag.glob('*.mcap'))
+    assert files[:4] == ['split_0.mcap', 'split_1.mcap', 'split_2.mcap', 'split_3.mcap']
+    import yaml
+    info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    assert info['relative_file_paths'] == files
+    with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
+        steps = sorted(stamp(reader.deserialize(raw, c.msgtype))
+                       for c, _, raw in reader.messages() if c.topic == '/vts/joint_states')
+    # (here the sim starts on its own: the recorder joins a few hundred steps in)
+    assert steps == list(range(steps[0], steps[0] + len(steps))) and len(steps) >= 3000
+
+
+def test_recorder_refuses_a_negative_split_limit(ros, tmp_path):
+    import pytest
+    with pytest.raises(ValueError, match='max_bag_size = -1.0'):
+        ros.add(RecorderNode, output=str(tmp_path / 'x'), max_bag_size=-1.0)

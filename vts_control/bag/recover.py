@@ -20,7 +20,8 @@ def recover(path, output=None):
     path = Path(os.fspath(path))
     if not path.exists():
         raise BagError(f'{path}: no such bag')
-    files = sorted(path.glob('*.mcap')) if path.is_dir() else [path]
+    # a split bag holds finished parts at the top and the open one in NAME_i/
+    files = sorted(path.glob('**/*.mcap')) if path.is_dir() else [path]
     if not files:
         raise BagError(f'{path}: no .mcap file to recover')
     output = Path(output) if output else path.with_name(path.stem + '_recovered')

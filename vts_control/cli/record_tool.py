@@ -17,6 +17,10 @@ def add_parser(subparsers):
                         help='stamp with /clock (use with a lock-step graph)')
     parser.add_argument('--report-every', type=int, default=0, metavar='N',
                         help='log the total every N messages')
+    parser.add_argument('-b', '--max-bag-size', type=float, default=0.0, metavar='BYTES',
+                        help='split into a new MCAP file past this size (0: never)')
+    parser.add_argument('-d', '--max-bag-duration', type=float, default=0.0, metavar='S',
+                        help='split into a new MCAP file past this many seconds (0: never)')
     parser.set_defaults(run=run)
     return parser
 
@@ -29,7 +33,9 @@ def run(args):
     from vts_control.nodes.runner import run_node
     ros_args = ['--ros-args', '-p', f'output:={args.bag}',
                 '-p', f'use_sim_time:={"true" if args.sim_time else "false"}',
-                '-p', f'report_every:={max(0, args.report_every)}']
+                '-p', f'report_every:={max(0, args.report_every)}',
+                '-p', f'max_bag_size:={float(args.max_bag_size)}',
+                '-p', f'max_bag_duration:={float(args.max_bag_duration)}']
     if args.topics:
         ros_args += ['-p', 'topics:=[' + ','.join(f"'{t}'" for t in args.topics) + ']']
     run_node(RecorderNode, ['vts_record'] + ros_args)
