@@ -31,7 +31,7 @@ def test_demo_runs_records_and_reports(tmp_path):
     assert 'reduced by' in (tmp_path / 'report.md').read_text()
 
 
-SHORT_SCENARIO = '''
+SHORT_SCENARIO = """
 name: short
 description: 5 deg at 1.6 Hz, adaptation at 3 s, the dual sine at 4.5 s.
 initial:
@@ -45,7 +45,7 @@ events:
   - at: 4.5
     multisine: {components: [{amplitude_deg: 5, frequency: 1.6},
                              {amplitude_deg: 2.5, frequency: 0.8}], ramp: 1.0}
-'''
+"""
 
 
 def _messages(bag):
