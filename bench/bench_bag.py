@@ -6,12 +6,19 @@ Writes a synthetic bag of the graph's 1 kHz topics (``/vts/joint_states``,
 times (1) rosbags AnyReader reading and deserializing every message, (2) the energy
 analysis (:func:`vts_control.bag.reader.read_joint_topics` + ``analyse``) of the same bag,
 in the same run. Target: analysis <= 1.5 x the pure read.
+
+Then the recorder's CPU share at 1 kHz: the node set runs in real time, one process per
+node, and ``vts record`` records every /vts/* topic and /diagnostics beside it; the CPU
+time of each process over the same window is printed (``--record-seconds``, 10).
 """
 
 import argparse
 import math
 import os
 from pathlib import Path
+import re
+import signal
+import subprocess
 import sys
 import tempfile
 import time
@@ -19,6 +26,9 @@ import time
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+os.environ.setdefault('ROS_DOMAIN_ID', str(171 + os.getpid() % 30))
 
 from rosbags.highlevel import AnyReader  # noqa: E402
 from rosbags.typesys import get_typestore, Stores  # noqa: E402
@@ -57,10 +67,45 @@ def write_bag(path, minutes):
     return count * len(TOPICS)
 
 
+def recorder_cpu(directory, seconds):
+    """Real-time graph + ``vts record``: (CPU share per process, messages/s recorded)."""
+    from bench_sim import _cpu_seconds, _pids, _vts_up, ROOT
+    up = _vts_up()
+    recorder = None
+    try:
+        pids = _pids(up)
+        recorder = subprocess.Popen(
+            [sys.executable, '-m', 'vts_control.cli.main', 'record',
+             str(Path(directory) / 'recorded'), '--report-every', '1000'], stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT, text=True, env={**os.environ, 'PYTHONPATH': ROOT})
+        pids['vts_recorder'] = recorder.pid
+        time.sleep(3.0)                      # discovery and the first subscriptions
+        cpu0 = {name: _cpu_seconds(pid) for name, pid in pids.items()}
+        started = time.time()
+        time.sleep(seconds)
+        cpu = {name: (_cpu_seconds(pid) - cpu0[name]) / seconds for name, pid in pids.items()}
+        recorder.send_signal(signal.SIGINT)
+        output = recorder.communicate(timeout=60)[0]
+    finally:
+        if recorder is not None and recorder.poll() is None:
+            recorder.kill()
+        up.send_signal(signal.SIGINT)
+        up.communicate(timeout=30)
+    # the recorder logs its total every 1000 messages: the rate inside the CPU window
+    totals = [(float(t), int(n)) for t, n in re.findall(
+        r'\[(\d+\.\d+)\] \[vts_recorder\]: recorded (\d+) messages', output)]
+    window = [(t, n) for t, n in totals if started <= t <= started + seconds]
+    rate = ((window[-1][1] - window[0][1]) / (window[-1][0] - window[0][0])
+            if len(window) > 1 else 0.0)
+    topics = len(re.findall(r': \d+(?:,|$)', output.split('closed ')[-1]))
+    return cpu, rate, topics
+
+
 def main():
     """Write the bag, time both readers, print the comparison."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--minutes', type=float, default=10.0)
+    parser.add_argument('--record-seconds', type=float, default=10.0)
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as directory:
         bag = Path(directory) / 'bench'
@@ -81,6 +126,11 @@ def main():
           f'({len(report.oscillations)} oscillations)')
     ratio = energy / pure
     print(f'ratio {ratio:.2f} x (target <= 1.5 x: {"met" if ratio <= 1.5 else "MISSED"})')
+    with tempfile.TemporaryDirectory() as directory:
+        cpu, rate, topics = recorder_cpu(directory, args.record_seconds)
+    print(f'recorder at 1 kHz, real time: {rate:.0f} msg/s on {topics} topics, CPU '
+          f'{100 * cpu["vts_recorder"]:.0f} % of one core; beside it: '
+          + ', '.join(f'{n} {100 * c:.0f} %' for n, c in cpu.items() if n != 'vts_recorder'))
 
 
 if __name__ == '__main__':

@@ -24,12 +24,12 @@ from vts_sim_node.sensors import EncoderConfig, Encoders  # noqa: E402
 
 
 def closed_loop(mismatch, seconds=6.0, stiffness=70.8, physics_step=1e-4, amplitude_deg=10.0,
-                result=None):
+                result=None, periods=3, encoders=EncoderConfig()):
     """
     Return (RMS error deg, max error deg, per-step controller times in s).
 
     ``result`` (a dict), when given, also receives the link angle series and the mechanical
-    drive energy per oscillation of the last three periods (abs convention).
+    drive energy per oscillation averaged over the last ``periods`` periods (abs convention).
     """
     nominal = ModelParameters()
     factor = 1.0 + mismatch
@@ -39,7 +39,7 @@ def closed_loop(mismatch, seconds=6.0, stiffness=70.8, physics_step=1e-4, amplit
     plant = Plant(PlantConfig(model=true, physics_step=physics_step),
                   PlantState(0.0, 0.0, slider))
     substeps = int(round(1e-3 / physics_step))
-    encoders = Encoders(EncoderConfig(), 1e-3)
+    encoders = Encoders(encoders, 1e-3)
     controller = LinkController(nominal, RodParameters())
     reference = Blend(Hold(0.0), Shifted(Multisine.sine(math.radians(amplitude_deg), 1.6), 0.0),
                       0.0, 1.0)
@@ -62,7 +62,7 @@ def closed_loop(mismatch, seconds=6.0, stiffness=70.8, physics_step=1e-4, amplit
         power.append((plant.state.energy.mechanical_drive - before) / 1e-3)
     if result is not None:
         result['angles'] = np.array(angles)
-        result['energy'] = float(np.sum(np.abs(power[-1875:])) * 1e-3 / 3.0)
+        result['energy'] = float(np.sum(np.abs(power[-625 * periods:])) * 1e-3 / periods)
     errors = np.degrees(errors)
     return float(np.sqrt(np.mean(errors ** 2))), float(np.max(np.abs(errors))), times
 

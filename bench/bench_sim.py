@@ -30,20 +30,43 @@ from vts_control.core.trajectory import Multisine  # noqa: E402
 from vts_sim_node.plant import Plant, PlantConfig, PlantState  # noqa: E402
 
 
+IDEAL_ENCODERS = {'link_counts_per_rev': 1e9, 'drive_counts_per_rev': 1e9,
+                  'slider_resolution': 1e-9}
+
+
 def closed_loop_accuracy():
-    """Rows (K_s, dt, link error deg, E, E_ref, relative error) with the link controller."""
+    """
+    Rows (K_s, dt, link error deg, E, E_ref, relative error) with the link controller.
+
+    The sensors are ideal here (no quantisation): this measures the integrator. With the
+    default encoders the closed loop is sensitive to the rounding of every sample, so two
+    physics steps drift apart whatever their size (see :func:`quantised_spread`).
+    """
     from bench_link_controller import closed_loop
+    from vts_sim_node.sensors import EncoderConfig
+    ideal = EncoderConfig(**IDEAL_ENCODERS)
     rows = []
     for stiffness in (56.3, 70.8):
         reference = {}
-        closed_loop(0.0, 5.0, stiffness, 1e-5, 5.0, reference)
+        closed_loop(0.0, 5.0, stiffness, 1e-5, 5.0, reference, encoders=ideal)
         for step in (1e-4, 2e-4):
             run = {}
-            closed_loop(0.0, 5.0, stiffness, step, 5.0, run)
+            closed_loop(0.0, 5.0, stiffness, step, 5.0, run, encoders=ideal)
             error = math.degrees(float(np.max(np.abs(run['angles'] - reference['angles']))))
             rows.append((stiffness, step, error, run['energy'], reference['energy'],
                          abs(run['energy'] / reference['energy'] - 1.0)))
     return rows
+
+
+def quantised_spread(steps=(1e-4, 2e-5, 1e-5), seconds=20.0, periods=25):
+    """Energy per oscillation at antiresonance, default encoders, mean of 25 periods per dt."""
+    from bench_link_controller import closed_loop
+    energies = {}
+    for step in steps:
+        run = {}
+        closed_loop(0.0, seconds, 70.8, step, 5.0, run, periods=periods)
+        energies[step] = run['energy']
+    return energies
 
 
 def plant_speed(seconds=5.0):
@@ -233,9 +256,16 @@ def main():
     for k, dt, err, e, ref, rel, cost in accuracy():
         print(f'  {k:>6.1f} {dt:>7.0e} {err:>15.5f} {e:>9.5f} {ref:>10.5f} {100 * rel:>6.2f}% '
               f'{cost:>11.1f}')
-    print('integration accuracy in closed loop (link controller, 5 deg at 1.6 Hz):')
+    print('integration accuracy in closed loop (link controller, 5 deg at 1.6 Hz, ideal '
+          'sensors; target 1 % and 0.01 deg at the default step):')
     for k, dt, err, e, ref, rel in closed_loop_accuracy():
-        print(f'  {k:>6.1f} {dt:>7.0e} {err:>15.5f} {e:>9.5f} {ref:>10.5f} {100 * rel:>6.2f}%')
+        verdict = ('met' if rel <= 0.01 and err <= 0.01 else 'MISSED') if dt == step else ''
+        print(f'  {k:>6.1f} {dt:>7.0e} {err:>15.5f} {e:>9.5f} {ref:>10.5f} {100 * rel:>6.2f}% '
+              f'{verdict}')
+    spread = quantised_spread()
+    print('with the default encoders at antiresonance (70.8 N*m/rad), mean of 25 periods: '
+          + ', '.join(f'dt {dt:.0e}: {e:.4f} J' for dt, e in spread.items())
+          + ' (no step converges: the loop follows the rounding of each sample)')
     composed = lockstep_composed(full=False)
     print(f'lock-step, composed (sim + link controller + bearing hold): {composed:.0f} '
           f'steps/s (target >= 3000: {"met" if composed >= 3000 else "MISSED"})')

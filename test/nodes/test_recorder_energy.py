@@ -78,15 +78,26 @@ def test_recorded_bag_round_trips_through_rosbags_and_mcap(ros, tmp_path):
 def test_vts_energy_on_a_recorded_bag_agrees_with_the_ground_truth(ros, tmp_path):
     bag = tmp_path / 'run'
     record_run(ros, bag, seconds=6.0)
-    result = subprocess.run([sys.executable, '-m', 'vts_control.cli.main', 'energy', str(bag),
-                             '--period', '0.625', '--json'], capture_output=True, text=True,
-                            env={**os.environ, 'PYTHONPATH': ROOT}, timeout=120)
-    assert result.returncode == 0, result.stderr
-    oscillations = json.loads(result.stdout)['oscillations'][4:]
+    report = _energy(bag)
+    oscillations = report['oscillations'][4:]
     assert len(oscillations) >= 4
     for o in oscillations:
         assert abs(o['mechanical'] / o['true_mechanical'] - 1.0) < 0.05
         assert abs(o['electrical'] / o['true_electrical'] - 1.0) < 0.05
+    # the same messages as rosbag2_storage_mcap writes them (zstd chunks and plain)
+    from rosbag2_style import rewrite_like_ros2_bag_record
+    for compression in ('zstd', 'none'):
+        like = rewrite_like_ros2_bag_record(bag, tmp_path / f'ros2_bag_{compression}',
+                                            compression)
+        assert _energy(like) == report, compression
+
+
+def _energy(bag):
+    result = subprocess.run([sys.executable, '-m', 'vts_control.cli.main', 'energy', str(bag),
+                             '--period', '0.625', '--json'], capture_output=True, text=True,
+                            env={**os.environ, 'PYTHONPATH': ROOT}, timeout=120)
+    assert result.returncode == 0, result.stderr
+    return json.loads(result.stdout)
 
 
 def test_bad_bags_give_one_line_errors(tmp_path):

@@ -39,6 +39,10 @@ def read_joint_topics(path):
         reader = AnyReader([path], default_typestore=get_typestore(Stores.ROS2_JAZZY))
         reader.open()
     except Exception as error:   # rosbags raises several types for corrupt input
+        if 'hash mismatch' in str(error):
+            raise BagError(f'{path}: cannot be read ({error}): a message definition in the '
+                           f'bag does not match its type hash (a bag from another ROS '
+                           f'distribution, or an edited metadata.yaml)') from None
         raise BagError(f'{path}: cannot be read ({type(error).__name__}: {error}); if it was '
                        f'cut short, run `vts bag recover {path}`') from None
     try:
