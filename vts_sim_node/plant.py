@@ -196,7 +196,9 @@ class Plant:
             i_a0, i_s0 = i_a, i_s
             # each current loop is first order with the configured bandwidth (exact
             # discretisation); if it needs more than the supply voltage, the voltage
-            # saturates and eq. (9) is integrated implicitly with it (inlined for speed)
+            # saturates and eq. (9) is integrated implicitly with it (inlined for speed).
+            # Torque and force use the step's mean current (trapezoid): the end value made
+            # the motor's impulse, and so the energy, first order in dt.
             emf = emf_a * v_a
             i_a = set_a + (i_a - set_a) * lag
             u_a = ind_a * (i_a - i_a0) / dt + res_a * i_a + emf
@@ -219,7 +221,7 @@ class Plant:
             # 2. velocities with Coulomb friction at velocity level (stick if it can stop)
             twist = q_a - q_l
             spring = gk / q_s * twist
-            torque = drive_gain * i_a
+            torque = drive_gain * i_a_mid
             v_l0, v_a0, v_s0 = v_l, v_a, v_s
             free = v_l + dt_l * (spring - c * sin(q_l))
             v_l = 0.0 if abs(free) <= fric_l else (free - fric_l if free > 0.0 else
@@ -240,7 +242,7 @@ class Plant:
                 friction_a = (v_a - free) * inertia_a / dt - sigma * v_a0
             # the twisted rod pushes the slider toward the soft end: -dE/dq_s of
             # E = G I_t (q_a - q_l)^2 / (2 q_s), so moving it under load costs work
-            force = force_gain * i_s + 0.5 * spring * twist / q_s
+            force = force_gain * i_s_mid + 0.5 * spring * twist / q_s
             free = v_s0 + dt_s * (force - visc_s * v_s0)
             v_s = 0.0 if abs(free) <= fric_s else (free - fric_s if free > 0.0 else
                                                    free + fric_s)
