@@ -36,35 +36,40 @@ IDEAL_ENCODERS = {'link_counts_per_rev': 1e9, 'drive_counts_per_rev': 1e9,
 
 def closed_loop_accuracy():
     """
-    Rows (K_s, dt, link error deg, E, E_ref, relative error) with the link controller.
+    Rows (K_s, dt, link error deg, E, E_ref, relative error) with the link controller, detuned.
 
-    The sensors are ideal here (no quantisation): this measures the integrator. With the
-    default encoders the closed loop is sensitive to the rounding of every sample, so two
-    physics steps drift apart whatever their size (see :func:`quantised_spread`).
+    The sensors are ideal here (no quantisation): this measures the integrator. At
+    antiresonance the closed loop has no converged reference (see :func:`antiresonance_spread`).
     """
     from bench_link_controller import closed_loop
     from vts_sim_node.sensors import EncoderConfig
     ideal = EncoderConfig(**IDEAL_ENCODERS)
-    rows = []
-    for stiffness in (56.3, 70.8):
-        reference = {}
-        closed_loop(0.0, 5.0, stiffness, 1e-5, 5.0, reference, encoders=ideal)
-        for step in (1e-4, 2e-4):
-            run = {}
-            closed_loop(0.0, 5.0, stiffness, step, 5.0, run, encoders=ideal)
-            error = math.degrees(float(np.max(np.abs(run['angles'] - reference['angles']))))
-            rows.append((stiffness, step, error, run['energy'], reference['energy'],
-                         abs(run['energy'] / reference['energy'] - 1.0)))
+    rows, reference = [], {}
+    closed_loop(0.0, 5.0, 56.3, 1e-5, 5.0, reference, encoders=ideal)
+    for step in (1e-4, 2e-4):
+        run = {}
+        closed_loop(0.0, 5.0, 56.3, step, 5.0, run, encoders=ideal)
+        error = math.degrees(float(np.max(np.abs(run['angles'] - reference['angles']))))
+        rows.append((56.3, step, error, run['energy'], reference['energy'],
+                     abs(run['energy'] / reference['energy'] - 1.0)))
     return rows
 
 
-def quantised_spread(steps=(1e-4, 2e-5, 1e-5), seconds=20.0, periods=25):
-    """Energy per oscillation at antiresonance, default encoders, mean of 25 periods per dt."""
+def antiresonance_spread(ideal, steps=(1e-4, 2e-5, 1e-5), seconds=20.0, periods=25):
+    """
+    Energy per oscillation in closed loop at antiresonance (70.8), mean of 25 periods, per dt.
+
+    The drive sticks and slips under the feedback, so the run depends on where each stick
+    event falls: fine steps disagree among themselves, with ideal sensors as with the
+    default encoders (whose rounding of every sample adds its own sensitivity).
+    """
     from bench_link_controller import closed_loop
+    from vts_sim_node.sensors import EncoderConfig
+    encoders = EncoderConfig(**IDEAL_ENCODERS) if ideal else EncoderConfig()
     energies = {}
     for step in steps:
         run = {}
-        closed_loop(0.0, seconds, 70.8, step, 5.0, run, periods=periods)
+        closed_loop(0.0, seconds, 70.8, step, 5.0, run, periods=periods, encoders=encoders)
         energies[step] = run['energy']
     return energies
 
@@ -256,16 +261,21 @@ def main():
     for k, dt, err, e, ref, rel, cost in accuracy():
         print(f'  {k:>6.1f} {dt:>7.0e} {err:>15.5f} {e:>9.5f} {ref:>10.5f} {100 * rel:>6.2f}% '
               f'{cost:>11.1f}')
-    print('integration accuracy in closed loop (link controller, 5 deg at 1.6 Hz, ideal '
-          'sensors; target 1 % and 0.01 deg at the default step):')
+    print('integration accuracy in closed loop, detuned (link controller, 5 deg at 1.6 Hz, '
+          'ideal sensors; target 1 % and 0.01 deg at the default step):')
     for k, dt, err, e, ref, rel in closed_loop_accuracy():
         verdict = ('met' if rel <= 0.01 and err <= 0.01 else 'MISSED') if dt == step else ''
         print(f'  {k:>6.1f} {dt:>7.0e} {err:>15.5f} {e:>9.5f} {ref:>10.5f} {100 * rel:>6.2f}% '
               f'{verdict}')
-    spread = quantised_spread()
-    print('with the default encoders at antiresonance (70.8 N*m/rad), mean of 25 periods: '
-          + ', '.join(f'dt {dt:.0e}: {e:.4f} J' for dt, e in spread.items())
-          + ' (no step converges: the loop follows the rounding of each sample)')
+    print('closed loop at antiresonance (70.8 N*m/rad), energy per oscillation, mean of 25 '
+          'periods (no converged reference: the fine steps disagree):')
+    for ideal in (True, False):
+        spread = antiresonance_spread(ideal)
+        fine = [e for dt, e in spread.items() if dt < step]
+        print(f'  {"ideal sensors" if ideal else "default encoders":>16}: '
+              + ', '.join(f'dt {dt:.0e} {e:.4f} J' for dt, e in spread.items())
+              + f'; fine steps differ by {100 * (max(fine) / min(fine) - 1):.1f} %, the '
+              f'default step is {100 * (spread[step] / np.mean(fine) - 1):+.1f} % from their mean')
     composed = lockstep_composed(full=False)
     print(f'lock-step, composed (sim + link controller + bearing hold): {composed:.0f} '
           f'steps/s (target >= 3000: {"met" if composed >= 3000 else "MISSED"})')
