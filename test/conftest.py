@@ -1,4 +1,4 @@
-"""Suite-wide settings: DDS on loopback unless the user chose otherwise."""
+"""Suite-wide settings: DDS on loopback unless the user chose otherwise; fixed examples."""
 
 import os
 import sys
@@ -9,7 +9,12 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 if ROOT not in sys.path:
     sys.path.insert(0, ROOT)
 
+from hypothesis import settings  # noqa: E402
 import pytest  # noqa: E402
+
+# property tests draw the same examples on every run (deterministic suite, no example DB)
+settings.register_profile('vts', derandomize=True, database=None)
+settings.load_profile('vts')
 
 
 def _shared_memory_files():

@@ -151,9 +151,13 @@ def test_recorder_splits_by_duration_without_losing_a_step(ros, tmp_path):
     recorder = ros.add(RecorderNode, output=str(bag), use_sim_time=True,
                        topics=['/vts/joint_states', '/vts/drive/command'],
                        max_bag_duration=1.0)
-    ros.add(VtsSimNode)
+    sim = ros.add(VtsSimNode, autostart=False)
     ros.add(HoldController)
     states = ros.probe(JointState, '/vts/joint_states')
+    # start the clock once the recorder has matched both publishers (as vts demo does)
+    ros.probe_node.create_timer(0.02, ros.check_waits)
+    assert ros.wait_until(lambda: sim.graph_connected() and recorder.caught_up(), timeout=20.0)
+    sim.begin()
     assert states.wait_for(lambda m: m and stamp(m[-1]) >= 3500, timeout=120.0)
     ros.remove(recorder)
     files = sorted(p.name for p in bag.glob('*.mcap'))
@@ -164,8 +168,7 @@ def test_recorder_splits_by_duration_without_losing_a_step(ros, tmp_path):
     with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
         steps = sorted(stamp(reader.deserialize(raw, c.msgtype))
                        for c, _, raw in reader.messages() if c.topic == '/vts/joint_states')
-    # (here the sim starts on its own: the recorder joins a few hundred steps in)
-    assert steps == list(range(steps[0], steps[0] + len(steps))) and len(steps) >= 3000
+    assert steps == list(range(len(steps))) and len(steps) >= 3500       # from step 0
 
 
 def test_recorder_refuses_a_negative_split_limit(ros, tmp_path):
