@@ -69,7 +69,7 @@ class VtsSimNode(Node):
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.wait_started = 0.0
         self.wall_start = time.monotonic()
-        self.last_energy = (0.0, 0.0, 0.0)
+        self.last_energy = (0.0, 0.0, 0.0, 0.0)
         self.last_published = 0
         self.measurement = None
         self.lockstep = self.settings.mode == 'lockstep'
@@ -253,7 +253,8 @@ class VtsSimNode(Node):
             self.listened = (self.motor_pub.get_subscription_count() > 0,
                              self.truth_pub.get_subscription_count() > 0)
         ledger = s.energy
-        energy = (ledger.electrical_drive, ledger.electrical_bearing, ledger.mechanical_drive)
+        energy = (ledger.electrical_drive, ledger.electrical_bearing, ledger.mechanical_drive,
+                  ledger.mechanical_drive_abs)
         elapsed = max(1, self.step - self.last_published) * self.period
         power = [(a - b) / elapsed for a, b in zip(energy, self.last_energy)]
         self.last_energy, self.last_published = energy, self.step
@@ -262,7 +263,7 @@ class VtsSimNode(Node):
         if self.listened[1]:
             spring = self.plant.stiffness() * (s.q_a - s.q_l)
             self.truth_pub.publish(stamp, (s.q_l, s.q_a, s.q_s, s.i_a, s.i_s, power[2]),
-                                   (s.v_l, s.v_a, s.v_s, s.u_a, s.u_s, 0.0),
+                                   (s.v_l, s.v_a, s.v_s, s.u_a, s.u_s, power[3]),
                                    (spring, torque, force, power[0], power[1], 0.0))
         if self.step % self.diag_every == 0:
             self.publish_diagnostics(stamp_from_ns(stamp))

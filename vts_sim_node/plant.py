@@ -127,7 +127,8 @@ class EnergyLedger:
     """Integrated energy flows (J) for the energy-balance check."""
 
     __slots__ = ('electrical_drive', 'electrical_bearing', 'copper', 'friction_link',
-                 'friction_drive', 'friction_slider', 'mechanical_drive', 'brake', 'end_stop')
+                 'friction_drive', 'friction_slider', 'mechanical_drive', 'brake', 'end_stop',
+                 'mechanical_drive_abs')     # the last: integral of |tau q_a'| (eq. (7), abs)
 
     def __init__(self):
         """Start every counter at zero."""
@@ -190,6 +191,7 @@ class Plant:
         q_l, v_l, q_a, v_a, q_s, v_s = s.q_l, s.v_l, s.q_a, s.v_a, s.q_s, s.v_s
         i_a, i_s, brake = s.i_a, s.i_s, s.brake
         e_el_a = e_el_s = e_cu = e_fl = e_fa = e_fs = e_mech = e_brake = e_stop = 0.0
+        e_mech_abs = 0.0
         saturated, end_stop, u_a, u_s = sat_cmd, 0, s.u_a, s.u_s
         for _ in range(steps):
             # 1. electrics: each current follows its loop; U I enters the motor
@@ -251,6 +253,7 @@ class Plant:
             # energy flows at mid-step velocities (consistent with symplectic Euler)
             v_a_mid = 0.5 * (v_a0 + v_a)
             e_mech += torque * v_a_mid
+            e_mech_abs += abs(torque * v_a_mid)
             e_fl -= friction_l * 0.5 * (v_l0 + v_l)
             e_fa -= friction_a * v_a_mid
             e_fs -= friction_s * 0.5 * (v_s0 + v_s)
@@ -282,6 +285,7 @@ class Plant:
         ledger.friction_drive += e_fa * dt
         ledger.friction_slider += e_fs * dt
         ledger.mechanical_drive += e_mech * dt
+        ledger.mechanical_drive_abs += e_mech_abs * dt
         ledger.brake += e_brake * dt
         ledger.end_stop += e_stop
 

@@ -53,6 +53,22 @@ def _window_energy(times, power, start, end, convention):
     return float(np.sum(reduce_power(power[inside], convention)) * dt)
 
 
+def _true_mechanical(times, mean, mean_abs, start, end, convention):
+    """
+    Return the true mechanical energy of a window from the per-period means of the sim.
+
+    ``mean_abs`` is the mean of |tau q_a'| over each control period, integrated at the
+    physics step: the abs (and, as (abs + net) / 2, the positive) energy then includes the
+    sign changes inside a period, which |mean| would miss. Bags without it (zeros) use the
+    mean itself.
+    """
+    net = _window_energy(times, mean, start, end, 'net')
+    if convention == 'net' or not np.any(mean_abs):
+        return _window_energy(times, mean, start, end, convention)
+    absolute = _window_energy(times, mean_abs, start, end, 'net')
+    return absolute if convention == 'abs' else 0.5 * (absolute + net)
+
+
 def dominant_period(data, default=None):
     """Return the period (s) of the median dominant frequency in the bag, else ``default``."""
     tone = data.get('/vts/dominant_tone')
@@ -88,8 +104,10 @@ def analyse(data, convention='abs', period=None, settle=1.5, span=4.0):
         osc.peak_power = float(np.max(np.abs(mechanical[inside]))) if inside.any() else 0.0
         if truth is not None:
             tt, true_mech = _column(truth, 'drive_power', 'position')
+            _, true_abs = _column(truth, 'drive_power', 'velocity')
             _, true_el = _column(truth, 'drive_motor', 'effort')
-            osc.true_mechanical = _window_energy(tt, true_mech, start, end, convention)
+            osc.true_mechanical = _true_mechanical(tt, true_mech, true_abs, start, end,
+                                                   convention)
             osc.true_electrical = _window_energy(tt, true_el, start, end, convention)
         report.oscillations.append(osc)
         start = end
