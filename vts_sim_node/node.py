@@ -184,7 +184,10 @@ class VtsSimNode(Node):
         return self.pause_step is not None and self.step >= self.pause_step
 
     def set_pause(self, seconds):
-        """Hold the clock at ``seconds`` of sim time (negative: run on)."""
+        """Hold the clock at ``seconds`` of sim time (negative: run on); refuse non-finite."""
+        if not math.isfinite(seconds):
+            raise ValueError(f'parameter lockstep.pause_at = {seconds!r}: must be finite '
+                             f'(negative: never pause)')
         self.pause_step = (int(round(seconds / self.period)) if seconds >= 0.0 else None)
 
     def report(self, text):
@@ -291,7 +294,13 @@ class VtsSimNode(Node):
             'vts_sim_node: actuator', 'vts_sim', level, message, values)]))
 
     def on_parameters(self, parameters):
-        """Apply run-time parameter changes (brake, watchdog, lock-step wait)."""
+        """Apply run-time parameter changes (brake, watchdog, lock-step wait and pause)."""
+        for parameter in parameters:
+            if parameter.name == 'lockstep.pause_at' and not math.isfinite(parameter.value):
+                reason = (f'lockstep.pause_at = {parameter.value!r}: must be finite '
+                          f'(negative: never pause)')
+                self.report(f'refused parameter {reason}')
+                return SetParametersResult(successful=False, reason=reason)
         for parameter in parameters:
             if parameter.name == 'drive.brake':
                 self.brake = bool(parameter.value)

@@ -151,3 +151,20 @@ def test_invalid_parameters_are_refused_with_name_and_range(ros):
     assert not result.successful and 'watchdog.timeout' in result.reason or 'range' in (
         result.reason)
     assert sim.get_parameter('watchdog.timeout').value == 0.05
+
+
+def test_pause_at_holds_the_lockstep_clock_at_that_step_and_resumes(ros):
+    sim = ros.add(VtsSimNode, **{'lockstep.pause_at': 0.25})
+    ros.add(HoldController)
+    ros.probe_node.create_timer(0.02, ros.check_waits)
+    assert ros.wait_until(lambda: sim.paused and sim.answered(), timeout=30.0)
+    assert sim.step == 250
+    ros.spin_for(0.3)                        # negative check: the clock stands still
+    assert sim.step == 250
+    assert sim.set_parameters([Parameter('lockstep.pause_at', value=0.4)])[0].successful
+    assert ros.wait_until(lambda: sim.paused and sim.answered(), timeout=30.0)
+    assert sim.step == 400 and sim.counts['lockstep_timeouts'] == 0
+    result = sim.set_parameters([Parameter('lockstep.pause_at', value=float('inf'))])[0]
+    assert not result.successful and 'lockstep.pause_at = inf' in result.reason
+    sim.set_parameters([Parameter('lockstep.pause_at', value=-1.0)])
+    assert ros.wait_until(lambda: sim.step >= 600, timeout=30.0)
