@@ -45,6 +45,20 @@ def _pad(offset, size):
     return (-offset) % size
 
 
+def _sequence_layout(offset, count):
+    """
+    Struct text of one float64 sequence at body ``offset``; return it and the offset after.
+
+    The uint32 length is aligned to 4, the values (if any) to 8.
+    """
+    pad = _pad(offset, 4)
+    text, offset = f'{pad}xI', offset + pad + 4
+    if count:
+        pad = _pad(offset, 8)
+        text, offset = text + f'{pad}x{count}d', offset + pad + 8 * count
+    return text, offset
+
+
 def _string(text):
     data = text.encode() + b'\0'
     return struct.pack('<I', len(data)) + data
@@ -74,13 +88,8 @@ class JointStateEncoder:
         offset = 8 + len(self.prefix)
         layout = f'<iI{len(self.prefix)}s'
         for count in lengths:
-            pad = _pad(offset, 4)
-            layout += f'{pad}xI'
-            offset += pad + 4
-            if count:
-                pad = _pad(offset, 8)
-                layout += f'{pad}x{count}d'
-                offset += pad + 8 * count
+            text, offset = _sequence_layout(offset, count)
+            layout += text
         return struct.Struct(layout)
 
     def encode(self, stamp_ns, position=(), velocity=(), effort=()):
@@ -117,14 +126,9 @@ class JointStateDecoder:
                 _counts(layout.unpack_from(data, end), key[2]) != key[2]):
             counts, text, offset = [], order, end - 4
             for _ in range(3):
-                pad = _pad(offset, 4)
-                (count,) = struct.unpack_from(order + 'I', data, offset + 4 + pad)
-                text += f'{pad}xI'
-                offset += pad + 4
-                if count:
-                    pad = _pad(offset, 8)
-                    text += f'{pad}x{count}d'
-                    offset += pad + 8 * count
+                (count,) = struct.unpack_from(order + 'I', data, offset + 4 + _pad(offset, 4))
+                part, offset = _sequence_layout(offset, count)
+                text += part
                 counts.append(count)
             key, layout = (order, end, tuple(counts)), struct.Struct(text)
             self.layout, self.arrays = key, layout
