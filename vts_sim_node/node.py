@@ -73,7 +73,6 @@ class VtsSimNode(Node):
         self.last_published = 0
         self.measurement = None
         self.lockstep = self.settings.mode == 'lockstep'
-        self.listened = (True, True)
         self.pause_step = None
         self.set_pause(self.declare_parameter(
             'lockstep.pause_at', -1.0, ParameterDescriptor(
@@ -252,18 +251,15 @@ class VtsSimNode(Node):
         torque = self.plant.drive_torque()
         force = self.plant.force_for_current(s.i_s)
         self.joint_pub.publish(stamp, positions, velocities, (math.nan, torque, force))
-        if self.step % 100 == 0:     # publish the optional topics only to listeners
-            self.listened = (self.motor_pub.get_subscription_count() > 0,
-                             self.truth_pub.get_subscription_count() > 0)
         ledger = s.energy
         energy = (ledger.electrical_drive, ledger.electrical_bearing, ledger.mechanical_drive,
                   ledger.mechanical_drive_abs)
         elapsed = max(1, self.step - self.last_published) * self.period
         power = [(a - b) / elapsed for a, b in zip(energy, self.last_energy)]
         self.last_energy, self.last_published = energy, self.step
-        if self.listened[0]:
+        if self.motor_pub.listened():         # the optional topics go only to listeners
             self.motor_pub.publish(stamp, (s.i_a, s.i_s), (s.u_a, s.u_s), power[:2])
-        if self.listened[1]:
+        if self.truth_pub.listened():
             spring = self.plant.stiffness() * (s.q_a - s.q_l)
             self.truth_pub.publish(stamp, (s.q_l, s.q_a, s.q_s, s.i_a, s.i_s, power[2]),
                                    (s.v_l, s.v_a, s.v_s, s.u_a, s.u_s, power[3]),

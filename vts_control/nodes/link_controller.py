@@ -56,7 +56,6 @@ class LinkControllerNode(Node):
         self.state_pub = JointStatePublisher(self, '~/state', STATE_NAMES, QOS)
         self.status_pub = self.create_publisher(String, '~/status', 10)
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        self.listened = (True, True)     # (link_reference, ~/state) have subscribers
         self.last_stamp = 0
         subscribe_joint_states(self, '/vts/joint_states', self.on_state, QOS)
         self.create_subscription(String, '/vts/trajectory/multisine', self.on_multisine, 10)
@@ -89,13 +88,10 @@ class LinkControllerNode(Node):
         reference = self.reference.derivatives(now)
         out = self.controller.command(reference, measured)
         self.command_pub.publish(msg.stamp_ns, effort=(out.torque,))
-        if self.count % 100 == 0:      # the optional topics go only to listeners
-            self.listened = (self.reference_pub.get_subscription_count() > 0,
-                             self.state_pub.get_subscription_count() > 0)
-        if self.listened[0]:
+        if self.reference_pub.listened():     # the optional topics go only to listeners
             self.reference_pub.publish(msg.stamp_ns, (reference[0],), (reference[1],),
                                        (reference[2],))
-        if self.listened[1]:
+        if self.state_pub.listened():
             self.state_pub.publish(msg.stamp_ns, (
                 out.tracking_error, out.torque, out.feed_forward, out.feedback,
                 float(out.saturated), out.stiffness, 0.0))

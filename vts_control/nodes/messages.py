@@ -33,13 +33,24 @@ class JointStatePublisher:
     A JointState publisher with fixed joint names that sends CDR bytes (:mod:`.cdr`).
 
     ``publish(stamp_ns, position, velocity, effort)`` takes plain sequences of floats; the
-    subscribers see an ordinary ``sensor_msgs/JointState``.
+    subscribers see an ordinary ``sensor_msgs/JointState``. For optional 1 kHz topics,
+    ``if pub.listened(): pub.publish(...)`` skips the work while nobody subscribes.
     """
+
+    LISTENER_CHECK_EVERY = 100      # calls of listened() between two graph queries
 
     def __init__(self, node, topic, names, qos):
         """Create the publisher on ``node``."""
         self.publisher = node.create_publisher(JointState, topic, qos)
         self.encoder = JointStateEncoder(names)
+        self.calls, self.has_listeners = 0, True
+
+    def listened(self):
+        """Tell whether anyone subscribes (asked on the first call, then every 100 calls)."""
+        if self.calls % self.LISTENER_CHECK_EVERY == 0:
+            self.has_listeners = self.publisher.get_subscription_count() > 0
+        self.calls += 1
+        return self.has_listeners
 
     def publish(self, stamp_ns, position=(), velocity=(), effort=()):
         """Publish one state stamped ``stamp_ns`` (integer ns)."""
