@@ -165,7 +165,7 @@ def lockstep_composed(seconds=5.0, full=True, controller='link', sim_time=False)
     import rclpy
     from rclpy.task import Future
     from vts_control.bringup.composed import ComposedGraph
-    from vts_control.bringup.graph import EDGES, NodeSpec, NODES
+    from vts_control.bringup.graph import Edge, EDGES, NodeSpec, NODES
     from vts_control.nodes.runner import spin_until
     if full:
         specs, edges = NODES, EDGES
@@ -173,11 +173,9 @@ def lockstep_composed(seconds=5.0, full=True, controller='link', sim_time=False)
         hold = NodeSpec('hold_controller', 'hold_controller',
                         'vts_control.nodes.hold_controller', 'HoldController', False)
         specs = NODES[:2] + (hold,) if controller == 'link' else (NODES[0], hold)
-        edges = tuple(e for e in EDGES if e.topic in ('/vts/joint_states', '/vts/drive/command'))
-        edges = tuple(e._replace(subscriber='hold_controller') if controller == 'hold' and
-                      e.subscriber == 'link_controller' else
-                      e._replace(publisher='hold_controller') if controller == 'hold' and
-                      e.publisher == 'link_controller' else e for e in edges)
+        drive = 'link_controller' if controller == 'link' else 'hold_controller'
+        edges = (Edge('/vts/joint_states', 'vts_sim_node', drive),
+                 Edge('/vts/drive/command', drive, 'vts_sim_node'))
     overrides = {'hold_controller': {'axes': ['bearing'] if controller == 'link' or full
                                      else ['drive', 'bearing']}}
     if sim_time:

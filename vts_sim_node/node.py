@@ -184,9 +184,9 @@ class VtsSimNode(Node):
 
     def set_pause(self, seconds):
         """Hold the clock at ``seconds`` of sim time (negative: run on); refuse non-finite."""
-        if not math.isfinite(seconds):
-            raise ValueError(f'parameter lockstep.pause_at = {seconds!r}: must be finite '
-                             f'(negative: never pause)')
+        problem = _pause_problem(seconds)
+        if problem:
+            raise ValueError(f'parameter {problem}')
         self.pause_step = (int(round(seconds / self.period)) if seconds >= 0.0 else None)
 
     def report(self, text):
@@ -292,9 +292,8 @@ class VtsSimNode(Node):
     def on_parameters(self, parameters):
         """Apply run-time parameter changes (brake, watchdog, lock-step wait and pause)."""
         for parameter in parameters:
-            if parameter.name == 'lockstep.pause_at' and not math.isfinite(parameter.value):
-                reason = (f'lockstep.pause_at = {parameter.value!r}: must be finite '
-                          f'(negative: never pause)')
+            reason = parameter.name == 'lockstep.pause_at' and _pause_problem(parameter.value)
+            if reason:
                 self.report(f'refused parameter {reason}')
                 return SetParametersResult(successful=False, reason=reason)
         for parameter in parameters:
@@ -311,6 +310,12 @@ class VtsSimNode(Node):
                 if self.started and self.lockstep and not self.paused and self.answered():
                     self.advance()
         return SetParametersResult(successful=True)
+
+
+def _pause_problem(seconds):
+    """Return why ``lockstep.pause_at = seconds`` is refused, or '' if it is valid."""
+    return ('' if math.isfinite(seconds) else
+            f'lockstep.pause_at = {seconds!r}: must be finite (negative: never pause)')
 
 
 def _header(stamp):

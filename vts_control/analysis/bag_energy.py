@@ -62,11 +62,12 @@ def _true_mechanical(times, mean, mean_abs, start, end, convention):
     sign changes inside a period, which |mean| would miss. Bags without it (zeros) use the
     mean itself.
     """
-    net = _window_energy(times, mean, start, end, 'net')
     if convention == 'net' or not np.any(mean_abs):
         return _window_energy(times, mean, start, end, convention)
     absolute = _window_energy(times, mean_abs, start, end, 'net')
-    return absolute if convention == 'abs' else 0.5 * (absolute + net)
+    if convention == 'abs':
+        return absolute
+    return 0.5 * (absolute + _window_energy(times, mean, start, end, 'net'))
 
 
 def dominant_period(data, default=None):

@@ -157,9 +157,9 @@ class LinkControllerNode(Node):
             return
         if time.monotonic() - self.last_state_wall > self.state_timeout:
             self.stale = True
-            self.command_pub.publish(self.get_clock().now().nanoseconds, effort=(0.0,))
-            self.state_pub.publish(self.get_clock().now().nanoseconds,
-                                   (0.0,) * (len(STATE_NAMES) - 1) + (1.0,))
+            now = self.get_clock().now().nanoseconds
+            self.command_pub.publish(now, effort=(0.0,))
+            self.state_pub.publish(now, (0.0,) * (len(STATE_NAMES) - 1) + (1.0,))
             self.report_diagnostics('ERROR', f'joint states older than {self.state_timeout:g} '
                                     f's: torque command set to zero')
 
