@@ -204,7 +204,7 @@ def _vts_up(*args):
 def _pids(up):
     pids = {}
     for line in up.stdout:
-        match = re.search(r'started (\w+) \(pid (\d+)\)', line)
+        match = re.search(r'started /\w+/(\w+) \(pid (\d+)\)', line)
         if match:
             pids[match.group(1)] = int(match.group(2))
         if 'clock started' in line:

@@ -18,6 +18,7 @@ from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
 from rclpy.task import Future
 from vts_control.nodes.runner import spin_until
+from vts_control.nodes.topics import DEFAULT_NAMESPACE
 
 _DOMAINS = itertools.count()
 
@@ -61,12 +62,19 @@ class RosHarness:
         self.executor = EventsExecutor(context=self.context)
         self.nodes = []
         self._wait = None
-        self.probe_node = self.add(lambda **kw: rclpy.create_node('test_probe', **kw))
+        self.probe_node = self.add(lambda **kw: rclpy.create_node('test_probe', **kw),
+                                   namespace='/')
 
-    def add(self, factory, **parameters):
-        """Create a node in this context with parameter overrides and add it to the executor."""
+    def add(self, factory, namespace=DEFAULT_NAMESPACE, **parameters):
+        """
+        Create a node in this context with parameter overrides and add it to the executor.
+
+        Nodes go into the actuator namespace ``/vts`` unless told otherwise, as ``vts up``
+        puts them, so the tests see the topics users know.
+        """
         overrides = [Parameter(name, value=value) for name, value in parameters.items()]
-        node = factory(context=self.context, parameter_overrides=overrides)
+        node = factory(context=self.context, namespace=namespace,
+                       parameter_overrides=overrides)
         self.nodes.append(node)
         self.executor.add_node(node)
         return node
@@ -132,7 +140,7 @@ class GraphDriver:
         from std_msgs.msg import String
         self.harness = harness
         self.truth = harness.probe(JointState, '/vts/ground_truth')
-        self.status = harness.probe(String, '/link_controller/status')
+        self.status = harness.probe(String, '/vts/link_controller/status')
         self.publisher = harness.probe_node.create_publisher(
             String, '/vts/trajectory/multisine', 10)
         assert self.truth.wait_count(10, timeout=20.0)

@@ -1,11 +1,14 @@
 """Parameters of the simulator node, declared with descriptors and turned into configs."""
 
 from dataclasses import dataclass
+import math
 from typing import Tuple
 
-from rcl_interfaces.msg import FloatingPointRange
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange
 from vts_control.core.parameters import MODEL_SPEC, ModelParameters, ROD_SPEC, RodParameters
 from vts_control.nodes.ros_params import build, declare
+from vts_control.nodes.topics import normalize_namespace
+from vts_sim_node.faults import fault_plan
 from vts_sim_node.plant import AXIS_SPEC, BearingAxis, DRIVE_SPEC, DriveLimits, PlantConfig
 from vts_sim_node.sensors import ENCODER_SPEC, EncoderConfig
 
@@ -21,6 +24,10 @@ class SimSettings:
     control_rate: float
     required_commands: Tuple[str, ...]
     wait_timeout: float
+    command_delay: float
+    clock_master: bool
+    followers: Tuple[str, ...]
+    priority: int
     watchdog_timeout: float
     diagnostics_period: float
     autostart: bool
@@ -55,6 +62,15 @@ def declare_settings(node):
         wait_timeout=_positive(node, 'lockstep.wait_timeout', 0.5,
                                'longest wall-clock wait for the commands of one step [s]',
                                1e-4, 60.0, read_only=False),
+        command_delay=_delay(node),
+        clock_master=declare(node, 'lockstep.clock_master', True,
+                             'publish /clock and step the followers (false: follow /clock)'),
+        followers=tuple(normalize_namespace(n) for n in declare(
+            node, 'lockstep.followers', [''], 'namespaces of the simulated actuators that '
+            'step with this clock master ([""]: none)') if n),
+        priority=declare(node, 'realtime.priority', 0, 'SCHED_FIFO priority of the real-time '
+                         'stepping thread (0: normal scheduling; 1-99 needs rtprio rights)',
+                         integer_range=[IntegerRange(from_value=0, to_value=99)]),
         watchdog_timeout=_positive(node, 'watchdog.timeout', 0.05,
                                    'command age after which the current is zeroed [s]',
                                    1e-4, 10.0, read_only=False),
@@ -73,6 +89,52 @@ def declare_settings(node):
     return plant, encoders, settings
 
 
+def _delay(node):
+    """Declare ``lockstep.command_delay``: the command latency of the lock-step clock [s]."""
+    value = declare(node, 'lockstep.command_delay', 1e-3,
+                    'lock-step: a command stamped t takes effect at t + this delay [s] (the '
+                    'driver applies the newest command at its next tick: one period in real '
+                    'time); 0 applies it over the period it answers',
+                    floating_point_range=[FloatingPointRange(from_value=0.0, to_value=1.0)])
+    if not (math.isfinite(value) and value >= 0.0):
+        raise ValueError(f'parameter lockstep.command_delay = {value!r}: must be finite and '
+                         f'in [0, 1] s')
+    return value
+
+
 def _positive(node, name, default, description, low, high, read_only=True):
     return declare(node, name, default, description, read_only=read_only,
                    floating_point_range=[FloatingPointRange(from_value=low, to_value=high)])
+
+
+FAULT_PARAMETERS = {
+    'drop_windows': ([0.0, 0.0], 'no state is published in [start, end) [s, pairs; 0 0: none]'),
+    'drop_burst': ([0, 1], 'drop COUNT consecutive states of every EVERY [COUNT, EVERY]'),
+    'drop_probability': (0.0, 'probability that a state is lost [0, 1)'),
+    'nan_at': ([-1.0], 'sim times whose state carries a NaN link position [s; negative: none]'),
+    'ignore_windows': ([0.0, 0.0], 'commands answering states in [start, end) never reach the '
+                       'plant: a stalled controller [s, pairs]'),
+    'late_burst': ([0, 1], 'commands of COUNT of every EVERY states take effect a period later'),
+}
+
+
+def declare_faults(node):
+    """Declare the run-time ``faults.*`` parameters (none by default); return the FaultPlan."""
+    values = {name: declare(node, f'faults.{name}', default, f'fault injection: {text}',
+                            read_only=False)
+              for name, (default, text) in FAULT_PARAMETERS.items()}
+    return fault_plan(**values)
+
+
+def fault_parameter_update(node, parameters):
+    """
+    Return the FaultPlan after setting ``parameters`` (None if no ``faults.*`` among them).
+
+    Raises ValueError naming the parameter, the value and the rule if the plan is invalid.
+    """
+    changed = {p.name[len('faults.'):]: p.value for p in parameters
+               if p.name.startswith('faults.')}
+    if not changed:
+        return None
+    values = {name: node.get_parameter(f'faults.{name}').value for name in FAULT_PARAMETERS}
+    return fault_plan(**{**values, **changed})

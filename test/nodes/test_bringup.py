@@ -37,8 +37,8 @@ def test_processes_mode_all_topics_flow_and_sigint_stops_every_node(ros):
         output, _ = up.communicate(timeout=30.0)
     assert up.returncode == 0, output
     assert 'graph connected' in output and 'clock started' in output
-    assert ('stopped: vts_sim_node (0), link_controller (0), tone_estimator (0), '
-            'stiffness_controller (0)') in output
+    assert ('stopped: /vts/vts_sim_node (0), /vts/link_controller (0), /vts/tone_estimator '
+            '(0), /vts/stiffness_controller (0)') in output
 
 
 def test_composed_mode_waits_for_the_graph_then_runs_lockstep(ros):
@@ -52,7 +52,7 @@ def test_composed_mode_waits_for_the_graph_then_runs_lockstep(ros):
             msg.header.stamp.sec >= 2 and not reached.done() and reached.set_result(True)), 10)
         graph.start_clock()
         assert spin_until(graph.executor, reached, 30.0)
-        assert sim.counts['lockstep_timeouts'] == 0 and sim.step >= 2000
+        assert sim.clock.timeouts == 0 and sim.step >= 2000
     finally:
         graph.close()
 
@@ -83,14 +83,14 @@ def test_processes_mode_reports_a_dead_node_and_restarts_it():
                           stderr=subprocess.STDOUT, text=True)
     lines = []
     try:
-        started = _read_until(up.stdout, 'started stiffness_controller', lines)
+        started = _read_until(up.stdout, 'started /vts/stiffness_controller', lines)
         pid = int(started.split('pid ')[1].rstrip(')\n'))
         assert _read_until(up.stdout, 'clock started', lines)
         os.kill(pid, signal.SIGKILL)        # a process this test started (through vts up)
-        assert _read_until(up.stdout, f'stiffness_controller (pid {pid}) exited with status -9',
+        assert _read_until(up.stdout, f'/vts/stiffness_controller (pid {pid}) exited with status -9',
                            lines)
-        assert _read_until(up.stdout, 'restarting stiffness_controller (1/1)', lines)
-        assert _read_until(up.stdout, 'started stiffness_controller', lines)
+        assert _read_until(up.stdout, 'restarting /vts/stiffness_controller (1/1)', lines)
+        assert _read_until(up.stdout, 'started /vts/stiffness_controller', lines)
     finally:
         up.send_signal(signal.SIGINT)
         output, _ = up.communicate(timeout=30.0)

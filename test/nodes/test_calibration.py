@@ -11,7 +11,7 @@ from vts_sim_node.node import VtsSimNode
 def test_calibration_recovers_the_rod_map_within_one_percent(ros, tmp_path):
     ros.add(VtsSimNode)
     calibrator = ros.add(CalibratorNode, positions=4)
-    status = ros.probe(String, '/calibrator/status')
+    status = ros.probe(String, '/vts/calibrator/status')
     assert status.wait_for(lambda m: any(s.data.startswith('done') for s in m), timeout=180.0)
     table, frequencies = calibrator.result
     assert table.torsional_rigidity == pytest.approx(15.0, rel=0.01)

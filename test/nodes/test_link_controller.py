@@ -91,7 +91,7 @@ def test_stiffness_ramp_56_to_71_while_tracking(ros):
         rig.until(3.5 + 0.01 * i)
     rig.until(5.0)
     during = rig.errors_deg(3.5, 5.0)
-    assert float(rig.sim.plant.stiffness()) == pytest.approx(71.0, rel=0.03)
+    assert float(rig.sim.actuator.plant.stiffness()) == pytest.approx(71.0, rel=0.03)
     # within 2x the steady-state bound (0.05 deg RMS) and 2x the steady-state peak error
     assert np.sqrt(np.mean(during ** 2)) <= 2 * 0.05
     assert np.max(np.abs(during)) <= 2 * np.max(np.abs(steady))
@@ -122,7 +122,7 @@ def test_commands_are_answered_and_bad_ones_name_the_field(ros):
     rig.publisher.publish(String(data='{not json'))
     assert rig.status.wait_count(5, timeout=10.0)
     assert rig.status.messages[-1].data.startswith('rejected')
-    assert math.isfinite(rig.sim.plant.state.q_l)
+    assert math.isfinite(rig.sim.actuator.plant.state.q_l)
 
 
 def test_stale_joint_states_stop_the_torque(ros):

@@ -29,13 +29,18 @@ def stamp(msg):
 def record_run(ros, bag, seconds=4.0):
     """Run the graph in lock-step with a recorder; return the publishers' message counts."""
     recorder = ros.add(RecorderNode, output=str(bag), use_sim_time=True)
-    ros.add(VtsSimNode, **{'initial.slider_position': 15.0 / 56.3})
+    sim = ros.add(VtsSimNode, **{'initial.slider_position': 15.0 / 56.3, 'autostart': False})
     ros.add(LinkControllerNode)
     ros.add(ToneEstimatorNode)
     ros.add(StiffnessControllerNode)
     truth = ros.probe(JointState, '/vts/ground_truth')
     states = ros.probe(JointState, '/vts/joint_states')
     command = ros.probe_node.create_publisher(String, '/vts/trajectory/multisine', 10)
+    # the clock starts once the recorder has matched every publisher (as the demo does)
+    ros.probe_node.create_timer(0.02, ros.check_waits)
+    assert ros.wait_until(lambda: sim.graph_connected() and recorder.caught_up() and all(
+        p.get_subscription_count() for p in (sim.joint_pub, sim.truth_pub)), timeout=20.0)
+    sim.begin()
     assert truth.wait_count(5, timeout=20.0)
     command.publish(String(data='{"components": [{"amplitude_deg": 5, "frequency": 1.6}]}'))
     assert truth.wait_for(lambda m: stamp(m[-1]) >= seconds * 1000, timeout=120.0)
@@ -53,8 +58,8 @@ def test_recorded_bag_round_trips_through_rosbags_and_mcap(ros, tmp_path):
             reader.deserialize(raw, connection.msgtype)      # every message deserializes
     assert {'/vts/joint_states', '/vts/motor_state', '/vts/ground_truth', '/vts/drive/command',
             '/vts/bearing/command', '/vts/link_reference', '/diagnostics'} <= set(counts)
-    # nothing lost: every 1 kHz topic holds every step, without a gap, from the first stamp
-    # it recorded to the last (the recorder may subscribe a few steps after the clock starts)
+    # nothing lost: every 1 kHz topic holds every step, without a gap, from step 0 (the
+    # clock started once the recorder had matched every publisher)
     stamps = {}
     with AnyReader([bag], default_typestore=typestore) as reader:
         for connection, _, raw in reader.messages():
@@ -64,7 +69,7 @@ def test_recorded_bag_round_trips_through_rosbags_and_mcap(ros, tmp_path):
     for topic, values in stamps.items():
         values = sorted(values)
         assert values == list(range(values[0], values[0] + len(values))), topic
-        assert values[0] <= 500 and len(values) >= 3000, topic
+        assert values[0] <= 1 and len(values) >= 3000, topic
     mcap_files = list(bag.glob('*.mcap'))
     with open(mcap_files[0], 'rb') as stream:
         reader = make_reader(stream)

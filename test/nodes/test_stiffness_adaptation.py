@@ -32,7 +32,7 @@ class FullGraph(GraphDriver):
         self.state = harness.probe(JointState, '/vts/stiffness/state')
         self.tone = harness.probe(JointState, '/vts/dominant_tone')
         self.enable_client = harness.probe_node.create_client(
-            SetBool, '/stiffness_controller/enable')
+            SetBool, '/vts/stiffness_controller/enable')
         self.attach(harness)
 
     def send(self, document):

@@ -122,7 +122,7 @@ def test_bad_commands_are_rejected_or_clamped_and_the_sim_keeps_running(ros):
                 'drive': bad.get(step, command('drive', [3.0] if step < 104 else [1e6]))}
     ros.add(VtsSimNode, **{'diagnostics_period': 0.05})
     ros.add(lambda **kw: ScriptedCommander(script, **kw))
-    status = ros.probe(String, '/vts_sim_node/status', QOS)
+    status = ros.probe(String, '/vts/vts_sim_node/status', QOS)
     truth = ros.probe(JointState, '/vts/ground_truth', QOS)
     diagnostics = ros.probe(DiagnosticArray, '/diagnostics', QOS)
     assert truth.wait_count(300, timeout=30.0)
@@ -163,7 +163,7 @@ def test_pause_at_holds_the_lockstep_clock_at_that_step_and_resumes(ros):
     assert sim.step == 250
     assert sim.set_parameters([Parameter('lockstep.pause_at', value=0.4)])[0].successful
     assert ros.wait_until(lambda: sim.paused and sim.answered(), timeout=30.0)
-    assert sim.step == 400 and sim.counts['lockstep_timeouts'] == 0
+    assert sim.step == 400 and sim.clock.timeouts == 0
     result = sim.set_parameters([Parameter('lockstep.pause_at', value=float('inf'))])[0]
     assert not result.successful and 'lockstep.pause_at = inf' in result.reason
     sim.set_parameters([Parameter('lockstep.pause_at', value=-1.0)])

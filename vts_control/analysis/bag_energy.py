@@ -1,11 +1,11 @@
 """
 Energy per oscillation from *measured* data in a bag: eq. (7) and eq. (10).
 
-Mechanical power: the drive torque from the measured current (``/vts/joint_states`` effort of
+Mechanical power: the drive torque from the measured current (``joint_states`` effort of
 ``drive``, eq. (8)) times the encoder-based drive velocity. Electrical power: ``U I`` of the
-drive motor from ``/vts/motor_state``. Power is integrated over consecutive windows of one
-period of the dominant frequency (from ``/vts/dominant_tone``, or given), with the convention
-``abs`` (default), ``positive`` or ``net``. Where ``/vts/ground_truth`` is present the true
+drive motor from ``motor_state``. Power is integrated over consecutive windows of one
+period of the dominant frequency (from ``dominant_tone``, or given), with the convention
+``abs`` (default), ``positive`` or ``net``. Where ``ground_truth`` is present the true
 mechanical and electrical energy of the same windows is reported next to it.
 """
 
@@ -72,14 +72,14 @@ def _true_mechanical(times, mean, mean_abs, start, end, convention):
 
 def dominant_period(data, default=None):
     """Return the period (s) of the median dominant frequency in the bag, else ``default``."""
-    tone = data.get('/vts/dominant_tone')
+    tone = data.get('dominant_tone')
     if tone is not None:
         times, names, position, _, _ = tone
         valid = position[:, names.index('valid')] > 0.5
         if np.any(valid):
             return 1.0 / float(np.median(position[valid, names.index('frequency')]))
     if default is None:
-        raise ValueError('no /vts/dominant_tone in the bag: give the period')
+        raise ValueError('no dominant_tone in the bag: give the period')
     return default
 
 
@@ -87,13 +87,13 @@ def analyse(data, convention='abs', period=None, settle=1.5, span=4.0):
     """Energy per oscillation over the whole bag and before/after the adaptation."""
     check_convention(convention)
     period = period if period is not None else dominant_period(data)
-    t, torque = _column(data['/vts/joint_states'], 'drive', 'effort')
-    _, speed = _column(data['/vts/joint_states'], 'drive', 'velocity')
+    t, torque = _column(data['joint_states'], 'drive', 'effort')
+    _, speed = _column(data['joint_states'], 'drive', 'velocity')
     mechanical = torque * speed
     electrical = None
-    if '/vts/motor_state' in data:
-        te, electrical = _column(data['/vts/motor_state'], 'drive', 'effort')
-    truth = data.get('/vts/ground_truth')
+    if 'motor_state' in data:
+        te, electrical = _column(data['motor_state'], 'drive', 'effort')
+    truth = data.get('ground_truth')
     report = EnergyReport(period, convention)
     start = t[0]
     while start + period <= t[-1]:
@@ -112,7 +112,7 @@ def analyse(data, convention='abs', period=None, settle=1.5, span=4.0):
             osc.true_electrical = _window_energy(tt, true_el, start, end, convention)
         report.oscillations.append(osc)
         start = end
-    state = data.get('/vts/stiffness/state')
+    state = data.get('stiffness/state')
     if state is not None:
         ts, enabled = _column(state, 'enabled', 'position')
         switched = np.nonzero(np.diff((enabled > 0.5).astype(int)) == 1)[0]

@@ -85,14 +85,14 @@ def plot_rod_map(length, frequency, path, measured=None):
 def plot_run(data, path, title=''):
     """Paper-style run figure (Figures 6, 9, 10): angles, counter bearing, mechanical power."""
     figure, axes = plt.subplots(3, 1, figsize=(8.0, 7.5), sharex=True)
-    times, names, position, velocity, effort = data['/vts/joint_states']
+    times, names, position, velocity, effort = data['joint_states']
     axes[0].plot(times, np.degrees(position[:, names.index('link')]), color='tab:blue',
                  label='link $q_l$')
     axes[0].plot(times, np.degrees(position[:, names.index('drive')]), color='tab:red',
                  label='actuator $q_a$')
     axes[0].set_ylabel('angle [deg]')
     axes[0].legend(loc='upper right', fontsize=8)
-    state = data.get('/vts/stiffness/state')
+    state = data.get('stiffness/state')
     if state is not None:
         ts, sn, sp, _, _ = state
         axes[1].plot(ts, 1e3 * sp[:, sn.index('desired_length')], color='tab:red',

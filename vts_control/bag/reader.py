@@ -1,4 +1,11 @@
-"""Read the graph's topics from a rosbag2 bag (rosbags AnyReader) into numpy arrays."""
+"""
+Read the graph's topics from a rosbag2 bag (rosbags AnyReader) into numpy arrays.
+
+A bag may hold several actuators, each in its namespace (``/vts``, ``/a``, ...):
+:func:`actuators_in` lists them (every namespace with a ``joint_states`` topic) and
+:func:`read_joint_topics` reads one, keyed by the relative topic names of
+:mod:`vts_control.nodes.topics` (``joint_states``, ``motor_state``, ...).
+"""
 
 import os
 from pathlib import Path
@@ -7,26 +14,21 @@ import numpy as np
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import get_typestore, Stores
 from vts_control.bag.errors import BagError
+from vts_control.nodes import topics
 
-NEEDED = {'/vts/joint_states': 'sensor_msgs/msg/JointState'}
-OPTIONAL = {'/vts/motor_state': 'sensor_msgs/msg/JointState',
-            '/vts/ground_truth': 'sensor_msgs/msg/JointState',
-            '/vts/stiffness/state': 'sensor_msgs/msg/JointState',
-            '/vts/dominant_tone': 'sensor_msgs/msg/JointState',
-            '/vts/link_reference': 'sensor_msgs/msg/JointState'}
+JOINT_STATE = 'sensor_msgs/msg/JointState'
+NEEDED = {topics.JOINT_STATES: JOINT_STATE}
+OPTIONAL = {name: JOINT_STATE for name in (topics.MOTOR_STATE, topics.GROUND_TRUTH,
+                                           topics.STIFFNESS_STATE, topics.DOMINANT_TONE,
+                                           topics.LINK_REFERENCE, topics.DRIVE_COMMAND)}
 
 
 def _stamp(msg):
     return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
 
 
-def read_joint_topics(path):
-    """
-    Return {topic: (time s, names, position, velocity, effort)} for the graph's topics.
-
-    Times are the messages' header stamps. Raises :class:`BagError` with what to do when the
-    bag is missing, unreadable, lacks ``/vts/joint_states`` or has a topic of the wrong type.
-    """
+def _open(path):
+    """Open a bag with AnyReader; raise :class:`BagError` with what to do when it fails."""
     path = Path(os.fspath(path))
     if not path.exists():
         raise BagError(f'{path}: no such bag')
@@ -45,27 +47,55 @@ def read_joint_topics(path):
                            f'distribution, or an edited metadata.yaml)') from None
         raise BagError(f'{path}: cannot be read ({type(error).__name__}: {error}); if it was '
                        f'cut short, run `vts bag recover {path}`') from None
+    return path, reader
+
+
+def actuators_in(path):
+    """Return the namespaces of the actuators recorded in the bag (sorted)."""
+    path, reader = _open(path)
+    try:
+        suffix = '/' + topics.JOINT_STATES
+        return sorted(c.topic[:-len(suffix)] or '/' for c in reader.connections
+                      if c.topic.endswith(suffix))
+    finally:
+        reader.close()
+
+
+def read_joint_topics(path, namespace=topics.DEFAULT_NAMESPACE):
+    """
+    Return {relative topic: (time s, names, position, velocity, effort)} of one actuator.
+
+    Times are the messages' header stamps. Raises :class:`BagError` with what to do when the
+    bag is missing, unreadable, lacks the actuator's ``joint_states`` or has a topic of the
+    wrong type.
+    """
+    path, reader = _open(path)
+    wanted_topics = {topics.resolve(namespace, name): (name, msgtype)
+                     for name, msgtype in {**NEEDED, **OPTIONAL}.items()}
     try:
         types = {c.topic: c.msgtype for c in reader.connections}
-        for topic, msgtype in {**NEEDED, **OPTIONAL}.items():
+        for topic, (_, msgtype) in wanted_topics.items():
             if topic in types and types[topic] != msgtype:
                 raise BagError(f'{path}: {topic} has type {types[topic]}, expected {msgtype}')
-        missing = [t for t in NEEDED if t not in types]
-        if missing:
-            raise BagError(f'{path}: topic {missing[0]} is missing; record it (vts_recorder '
-                           f'records every /vts/* topic by default)')
-        wanted = [c for c in reader.connections if c.topic in {**NEEDED, **OPTIONAL}]
-        data = {c.topic: ([], [], [], []) for c in wanted}
+        needed = topics.resolve(namespace, topics.JOINT_STATES)
+        if needed not in types:
+            found = ', '.join(actuators_in(path)) or 'none'
+            raise BagError(f'{path}: topic {needed} is missing (actuators in the bag: '
+                           f'{found}); record it (vts_recorder records every topic of its '
+                           f'namespace by default)')
+        wanted = [c for c in reader.connections if c.topic in wanted_topics]
+        data = {wanted_topics[c.topic][0]: ([], [], [], []) for c in wanted}
         names = {}
         try:
             for connection, _, raw in reader.messages(connections=wanted):
                 msg = reader.deserialize(raw, connection.msgtype)
-                t, p, v, e = data[connection.topic]
+                key = wanted_topics[connection.topic][0]
+                t, p, v, e = data[key]
                 t.append(_stamp(msg))
                 p.append(np.asarray(msg.position, dtype=float))
                 v.append(np.asarray(msg.velocity, dtype=float))
                 e.append(np.asarray(msg.effort, dtype=float))
-                names.setdefault(connection.topic, list(msg.name))
+                names.setdefault(key, list(msg.name))
         except BagError:
             raise
         except Exception as error:

@@ -1,6 +1,18 @@
-"""Composed bring-up: every node in this process on one EventsExecutor (a component container)."""
+"""
+Composed bring-up: every node of every actuator in this process (a component container).
 
+Each actuator's node set lives in its namespace (``/vts`` by default). In lock-step the first
+actuator's simulator is the clock master of all of them. The executors: in lock-step one
+EventsExecutor runs everything (the clock waits for the slowest node anyway); in real time
+the 1 kHz path (the simulator's tick thread, the link and stiffness controllers) has an
+executor thread of its own, apart from the estimator and anything else added later
+(:meth:`ComposedGraph.add_side_node`), so a slow estimate never delays a command.
+"""
+
+import os
 import signal
+import sys
+import threading
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
@@ -9,35 +21,79 @@ from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 from vts_control.bringup.graph import EDGES, node_parameters, NODES, unmatched_edges
+from vts_control.nodes import topics
 from vts_control.nodes.runner import install_stop_signals, spin_until, spin_until_stopped
 
+#: nodes on the 1 kHz path (real time: their own executor thread)
+FAST_PATH = ('vts_sim_node', 'link_controller', 'stiffness_controller')
+#: GIL switch interval in real time: a thread that wants the GIL waits at most about this
+SWITCH_INTERVAL_S = 2e-4
 
-def _ros_args(params_file):
-    return ['--ros-args', '--params-file', params_file] if params_file else []
+
+def params_arguments(params_files):
+    """Return ``--ros-args --params-file F ...`` for a list of files (empty list: none)."""
+    files = [f for f in params_files or () if f]
+    return ['--ros-args'] + [a for f in files for a in ('--params-file', f)] if files else []
 
 
 class ComposedGraph:
-    """Create the node set in one context; ``connect()`` then ``run()``."""
+    """Create the node sets in one context; ``connect()`` then ``run()``."""
 
     def __init__(self, lockstep=True, params_file=None, overrides=None, context=None,
-                 specs=NODES, edges=EDGES):
-        """Create each node of ``specs`` (default :data:`NODES`) with the bring-up's parameters."""
+                 specs=NODES, edges=EDGES, namespaces=(topics.DEFAULT_NAMESPACE,),
+                 actuator_params=None, normal_side_thread=False):
+        """
+        Create each node of ``specs`` for each namespace, with the bring-up's parameters.
+
+        ``overrides``: {node name or fully qualified name: {parameter: value}};
+        ``actuator_params``: {namespace: parameter file} for one actuator's nodes only;
+        ``normal_side_thread``: put the side executor's thread back on normal scheduling
+        (the process runs on SCHED_FIFO).
+        """
         self.context = context or rclpy.Context()
+        self.lockstep, self.edges = lockstep, edges
+        self.namespaces = tuple(topics.normalize_namespace(n) for n in namespaces)
         if not self.context.ok():
-            rclpy.init(args=_ros_args(params_file), context=self.context,
+            rclpy.init(args=params_arguments([params_file]), context=self.context,
                        signal_handler_options=SignalHandlerOptions.NO)
         self.executor = EventsExecutor(context=self.context)
-        self.nodes, self.edges = {}, edges
-        for spec in specs:
-            values = {**node_parameters(spec, lockstep), **(overrides or {}).get(spec.name, {})}
-            node = spec.load()(context=self.context, parameter_overrides=[
-                Parameter(k, value=v) for k, v in values.items()])
-            self.nodes[spec.name] = node
-            self.executor.add_node(node)
+        self.side_executor = None if lockstep else EventsExecutor(context=self.context)
+        self.actuators, overrides = {}, overrides or {}
+        for index, namespace in enumerate(self.namespaces):
+            nodes = {}
+            for spec in specs:
+                values = {**node_parameters(spec, lockstep, self.namespaces, index),
+                          **overrides.get(spec.name, {}),
+                          **overrides.get(topics.resolve(namespace, spec.name), {})}
+                extra = (actuator_params or {}).get(namespace)
+                node = spec.load()(context=self.context, namespace=namespace,
+                                   cli_args=params_arguments([extra]),
+                                   parameter_overrides=[Parameter(k, value=v)
+                                                        for k, v in values.items()])
+                nodes[spec.name] = node
+                self._executor_for(spec.name).add_node(node)
+            self.actuators[namespace] = nodes
+        self.nodes = self.actuators[self.namespaces[0]]
+        self.side_thread = None
+        self.normal_side_thread = normal_side_thread
+
+    def _executor_for(self, name):
+        if self.side_executor is None or name in FAST_PATH:
+            return self.executor
+        return self.side_executor
+
+    def add_side_node(self, node):
+        """Add a node off the 1 kHz path (a recorder, a tool's node)."""
+        (self.side_executor or self.executor).add_node(node)
+
+    def sims(self):
+        """Return the simulators, the clock master last (followers must start first)."""
+        return [self.actuators[ns]['vts_sim_node'] for ns in reversed(self.namespaces)
+                if 'vts_sim_node' in self.actuators[ns]]
 
     def connect(self, timeout=10.0, ready=None):
         """
-        Spin until every edge is matched; return the edges still missing (empty: ok).
+        Spin until every edge is matched; return the topics still missing (empty: ok).
 
         ``ready``: a further condition to wait for (such as a recorder that has matched
         every publisher), so that nothing misses the first step.
@@ -45,21 +101,40 @@ class ComposedGraph:
         monitor = self.nodes['vts_sim_node']
         done = Future()
 
+        def missing():
+            return unmatched_edges(monitor, self.namespaces, self.edges, self.lockstep)
+
         def check():
-            if not unmatched_edges(monitor, self.edges) and (ready is None or ready()) and (
-                    not done.done()):
+            if not missing() and (ready is None or ready()) and not done.done():
                 done.set_result(True)
         timer = monitor.create_timer(0.01, check)
+        self._start_side_thread()
         self.executor.spin_until_future_complete(done, timeout_sec=timeout)
         monitor.destroy_timer(timer)
-        missing = unmatched_edges(monitor, self.edges)
-        if not missing and ready is not None and not ready():
-            missing = ['the ready condition (every recorded publisher matched)']
-        return missing
+        left = missing()
+        if not left and ready is not None and not ready():
+            left = ['the ready condition (every recorded publisher matched)']
+        return left
+
+    def _start_side_thread(self):
+        if self.side_executor is None or self.side_thread is not None:
+            return
+        sys.setswitchinterval(SWITCH_INTERVAL_S)
+        stop = self.side_stop = Future()
+
+        def spin_side():
+            if self.normal_side_thread:
+                os.sched_setscheduler(threading.get_native_id(), os.SCHED_OTHER,
+                                      os.sched_param(0))
+            spin_until(self.side_executor, stop)
+        self.side_thread = threading.Thread(target=spin_side, name='vts_side_executor',
+                                            daemon=True)
+        self.side_thread.start()
 
     def start_clock(self):
-        """Let the simulator start stepping."""
-        self.nodes['vts_sim_node'].begin()
+        """Let every simulator start stepping (the clock master last)."""
+        for sim in self.sims():
+            sim.begin()
 
     def spin_until(self, future, timeout=None):
         """Run the graph until ``future`` completes or ``timeout`` s pass."""
@@ -79,7 +154,14 @@ class ComposedGraph:
 
     def close(self):
         """Destroy every node and shut the context down."""
-        self.executor.shutdown(timeout_sec=5.0)
-        for node in self.nodes.values():
-            node.destroy_node()
+        if self.side_thread is not None:
+            self.side_stop.set_result(True)
+            self.side_executor.wake()
+            self.side_thread.join(timeout=5.0)
+        for executor in (self.executor, self.side_executor):
+            if executor is not None:
+                executor.shutdown(timeout_sec=5.0)
+        for nodes in self.actuators.values():
+            for node in nodes.values():
+                node.destroy_node()
         self.context.try_shutdown()

@@ -8,6 +8,8 @@ publisher -> subscriber connections must exist; both bring-up modes read it.
 import importlib
 from typing import NamedTuple, Tuple
 
+from vts_control.nodes import topics
+
 
 class NodeSpec(NamedTuple):
     """A node of the graph: its ROS name, console script and class path."""
@@ -24,7 +26,7 @@ class NodeSpec(NamedTuple):
 
 
 class Edge(NamedTuple):
-    """A topic that needs at least one publisher and one subscriber."""
+    """A topic (relative to the actuator's namespace) that needs a publisher and a subscriber."""
 
     topic: str
     publisher: str
@@ -46,23 +48,42 @@ NODES: Tuple[NodeSpec, ...] = (
 # prints the graph both ways). Nodes that stamp by their clock (the recorder) run on it.
 
 EDGES: Tuple[Edge, ...] = (
-    Edge('/vts/joint_states', 'vts_sim_node', 'link_controller'),
-    Edge('/vts/drive/command', 'link_controller', 'vts_sim_node'),
-    Edge('/vts/bearing/command', 'stiffness_controller', 'vts_sim_node'),
-    Edge('/vts/link_reference', 'link_controller', 'tone_estimator'),
-    Edge('/vts/dominant_tone', 'tone_estimator', 'stiffness_controller'),
+    Edge(topics.JOINT_STATES, 'vts_sim_node', 'link_controller'),
+    Edge(topics.DRIVE_COMMAND, 'link_controller', 'vts_sim_node'),
+    Edge(topics.BEARING_COMMAND, 'stiffness_controller', 'vts_sim_node'),
+    Edge(topics.LINK_REFERENCE, 'link_controller', 'tone_estimator'),
+    Edge(topics.DOMINANT_TONE, 'tone_estimator', 'stiffness_controller'),
 )
 
 
-def node_parameters(spec, lockstep):
-    """Parameters the bring-up sets on a node (on top of the parameter file)."""
+def node_parameters(spec, lockstep, namespaces=(topics.DEFAULT_NAMESPACE,), index=0):
+    """
+    Parameters the bring-up sets on a node (on top of the parameter files).
+
+    With several actuators in lock-step, the first actuator's simulator is the clock master
+    and waits for the others (``lockstep.followers``); theirs follow its ``/clock``.
+    """
     values = {'use_sim_time': bool(lockstep and spec.sim_time)}
     if spec.name == 'vts_sim_node':
         values = {'mode': 'lockstep' if lockstep else 'realtime', 'autostart': False}
+        if lockstep and len(namespaces) > 1:
+            if index == 0:
+                values['lockstep.followers'] = list(namespaces[1:])
+            else:
+                values['lockstep.clock_master'] = False
     return values
 
 
-def unmatched_edges(node, edges=EDGES):
-    """Return the edges that ``node``'s view of the graph does not show connected yet."""
-    return [edge for edge in edges
-            if node.count_publishers(edge.topic) == 0 or node.count_subscribers(edge.topic) == 0]
+def required_topics(namespaces=(topics.DEFAULT_NAMESPACE,), edges=EDGES, lockstep=False):
+    """Return the fully qualified topics that need a publisher and a subscriber."""
+    names = [topics.resolve(ns, edge.topic) for ns in namespaces for edge in edges]
+    if lockstep and len(namespaces) > 1:       # the clock master and its followers
+        names += [topics.CLOCK] + [topics.resolve(ns, topics.LOCKSTEP_READY)
+                                   for ns in namespaces[1:]]
+    return names
+
+
+def unmatched_edges(node, namespaces=(topics.DEFAULT_NAMESPACE,), edges=EDGES, lockstep=False):
+    """Return the topics ``node``'s view of the graph does not show connected yet."""
+    return [topic for topic in required_topics(namespaces, edges, lockstep)
+            if node.count_publishers(topic) == 0 or node.count_subscribers(topic) == 0]

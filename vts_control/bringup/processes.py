@@ -1,10 +1,12 @@
 """
 Multi-process bring-up: one process per node, as ``ros2 run`` would start them.
 
-This process supervises: it starts each node's executable with the parameter file and the
-bring-up's parameters, waits (with its own small monitor node) until every edge of the graph
-is matched, then calls ``/vts_sim_node/start``. It reports a node that exits, restarts it
-when asked to, forwards SIGINT/SIGTERM to the children (by PID) and waits for them.
+This process supervises: it starts each actuator's node executables in its namespace with
+the parameter files and the bring-up's parameters, waits (with its own small monitor node)
+until every edge of the graph is matched, then calls each simulator's ``~/start`` (the
+lock-step clock master last). It reports a node that exits and restarts it when asked to
+(:mod:`vts_control.bringup.restore` brings a restarted node back to where it was), forwards
+SIGINT/SIGTERM to the children (by PID) and waits for them.
 """
 
 import os
@@ -13,83 +15,108 @@ import subprocess
 import sys
 import time
 
-import rclpy
-from rclpy.experimental import EventsExecutor
-from rclpy.signals import SignalHandlerOptions
-from rclpy.task import Future
-from std_srvs.srv import Trigger
-from vts_control.bringup.graph import node_parameters, NODES, unmatched_edges
-from vts_control.nodes.runner import install_stop_signals, spin_until
+from vts_control.bringup.graph import node_parameters, NODES
+from vts_control.nodes import topics
 
 STOP_GRACE_S = 5.0
 
 
-def _param_args(values):
+def param_args(values):
+    """Return ``-p name:=value`` arguments for a {name: value} mapping."""
     args = []
     for name, value in values.items():
         if isinstance(value, bool):
             text = str(value).lower()
         elif isinstance(value, list):
-            text = '[' + ','.join(f"'{v}'" for v in value) + ']'
+            text = '[' + ','.join(f"'{v}'" if isinstance(v, str) else repr(v)
+                                  for v in value) + ']'
         else:
             text = str(value)
         args += ['-p', f'{name}:={text}']
     return args
 
 
-def node_command(spec, lockstep, params_file=None):
+def node_command(spec, lockstep, params_files=(), namespace=topics.DEFAULT_NAMESPACE,
+                 namespaces=None, extra=None):
     """Return the argv that starts one node (its module's ``main``, like its console script)."""
-    command = [sys.executable, '-m', spec.module, '--ros-args', '-r', f'__node:={spec.name}']
-    if params_file:
-        command += ['--params-file', params_file]
-    return command + _param_args(node_parameters(spec, lockstep))
+    namespaces = namespaces or (namespace,)
+    command = [sys.executable, '-m', spec.module, '--ros-args', '-r', f'__node:={spec.name}',
+               '-r', f'__ns:={namespace}']
+    for path in params_files:
+        if path:
+            command += ['--params-file', path]
+    values = {**node_parameters(spec, lockstep, namespaces, namespaces.index(namespace)),
+              **(extra or {})}
+    return command + param_args(values)
 
 
 class Supervisor:
-    """Start, watch and stop the node processes."""
+    """Start, watch and stop the node processes of every actuator."""
 
-    def __init__(self, lockstep=True, params_file=None, restart=0, log=print):
+    def __init__(self, lockstep=True, params_file=None, restart=0, log=print,
+                 namespaces=(topics.DEFAULT_NAMESPACE,), actuator_params=None, extra=None):
         """Remember how to start the nodes; nothing runs before :meth:`start`."""
         self.lockstep, self.params_file, self.restart_budget = lockstep, params_file, restart
+        self.namespaces = tuple(topics.normalize_namespace(n) for n in namespaces)
+        self.actuator_params = actuator_params or {}
+        self.extra = extra or {}            # {fully qualified name: {parameter: value}}
         self.log = log
-        self.children = {}
-        self.restarts = dict.fromkeys((s.name for s in NODES), 0)
+        self.children = {}                  # fully qualified name -> (namespace, spec, process)
+        self.restarts = {}
+        self.restarted = []                 # fully qualified names restarted, not yet restored
+        self.preexec = {}                   # node name -> preexec_fn (real-time scheduling)
         self.stopping = False
 
     def start(self):
-        """Start one process per node."""
-        for spec in NODES:
-            self._spawn(spec)
+        """Start one process per node of every actuator."""
+        for namespace in self.namespaces:
+            for spec in NODES:
+                self._spawn(namespace, spec)
 
-    def _spawn(self, spec):
-        process = subprocess.Popen(node_command(spec, self.lockstep, self.params_file),
-                                   env={**os.environ})
-        self.children[spec.name] = (spec, process)
-        self.log(f'started {spec.name} (pid {process.pid})')
+    def _spawn(self, namespace, spec, remembered=None):
+        name = topics.resolve(namespace, spec.name)
+        files = (self.params_file, self.actuator_params.get(namespace))
+        extra = {**self.extra.get(name, {}), **(remembered or {})}
+        process = subprocess.Popen(node_command(spec, self.lockstep, files, namespace,
+                                                self.namespaces, extra), env={**os.environ},
+                                   preexec_fn=self.preexec.get(spec.name))
+        self.children[name] = (namespace, spec, process)
+        self.log(f'started {name} (pid {process.pid})')
 
-    def check_children(self):
-        """Report nodes that exited; restart them within the budget. Return the dead ones."""
+    def check_children(self, remembered=lambda name: {}):
+        """
+        Report nodes that exited; restart them within the budget. Return the dead ones.
+
+        ``remembered(name)`` gives the run-time parameters a restarted node gets back.
+        """
         dead = []
-        for name, (spec, process) in list(self.children.items()):
+        for name, (namespace, spec, process) in list(self.children.items()):
             code = process.poll()
             if code is None or self.stopping:
                 continue
             self.log(f'node {name} (pid {process.pid}) exited with status {code}')
-            if self.restarts[name] < self.restart_budget:
-                self.restarts[name] += 1
-                self.log(f'restarting {name} ({self.restarts[name]}/{self.restart_budget})')
-                self._spawn(spec)
+            used = self.restarts.get(name, 0)
+            if used < self.restart_budget:
+                self.restarts[name] = used + 1
+                self.log(f'restarting {name} ({used + 1}/{self.restart_budget})')
+                self._spawn(namespace, spec, remembered(name))
+                self.restarted.append(name)
             else:
                 del self.children[name]
                 dead.append(name)
         return dead
+
+    def pid(self, name):
+        """Return the PID of a running child (fully qualified name), or None."""
+        child = self.children.get(name)
+        return child[2].pid if child else None
 
     def stop(self):
         """SIGINT every child by PID, wait, then SIGTERM / SIGKILL what is left."""
         self.stopping = True
         for sig, grace in ((signal.SIGINT, STOP_GRACE_S), (signal.SIGTERM, 2.0),
                            (signal.SIGKILL, 2.0)):
-            alive = [p for _, p in self.children.values() if p.poll() is None]
+            alive = [p for _, _, p in self.children.values() if p.poll() is None]
             if not alive:
                 break
             for process in alive:
@@ -100,54 +127,4 @@ class Supervisor:
                     process.wait(timeout=max(0.0, deadline - time.monotonic()))
                 except subprocess.TimeoutExpired:
                     pass
-        return {name: p.returncode for name, (_, p) in self.children.items()}
-
-
-def run_processes(lockstep=True, params_file=None, restart=0, duration=None, connect_timeout=30.0,
-                  log=print):
-    """Bring the graph up in processes, start the clock, supervise until a signal; return 0/1."""
-    supervisor = Supervisor(lockstep, params_file, restart, log)
-    stop = Future()
-    handlers = install_stop_signals(stop)
-    context = rclpy.Context()
-    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
-    monitor = rclpy.create_node('vts_up_monitor', context=context)
-    executor = EventsExecutor(context=context)
-    executor.add_node(monitor)
-    status = 0
-    try:
-        supervisor.start()
-        connected = Future()
-        started = time.monotonic()
-
-        def watch():
-            if supervisor.check_children() and not stop.done():
-                stop.set_result('node died')
-            if not connected.done() and not unmatched_edges(monitor):
-                connected.set_result(True)
-        monitor.create_timer(0.05, watch)
-        spin_until(executor, connected, connect_timeout)
-        if not connected.done():
-            missing = ', '.join(e.topic for e in unmatched_edges(monitor))
-            log(f'error: graph not connected after {connect_timeout:g} s: {missing}')
-            return 1
-        log(f'graph connected in {time.monotonic() - started:.1f} s')
-        client = monitor.create_client(Trigger, '/vts_sim_node/start')
-        if not client.wait_for_service(timeout_sec=10.0):
-            log('error: /vts_sim_node/start is not available')
-            return 1
-        reply = client.call_async(Trigger.Request())
-        spin_until(executor, reply, 10.0)
-        log(f'clock started: {reply.result().message if reply.done() else "no reply"}')
-        spin_until(executor, stop, duration)
-        if stop.done() and stop.result() == 'node died':
-            status = 1
-    finally:
-        codes = supervisor.stop()
-        log('stopped: ' + ', '.join(f'{n} ({c})' for n, c in codes.items()))
-        executor.shutdown(timeout_sec=2.0)
-        monitor.destroy_node()
-        context.try_shutdown()
-        for sig, handler in handlers.items():
-            signal.signal(sig, handler)
-    return status
+        return {name: p.returncode for name, (_, _, p) in self.children.items()}

@@ -3,6 +3,7 @@
 import os
 
 from vts_control.cli.common import output_dir, UsageError
+from vts_control.cli.up_tool import add_namespace_arguments, namespaces_from
 
 
 def add_parser(subparsers):
@@ -15,6 +16,7 @@ def add_parser(subparsers):
     parser.add_argument('--positions', type=int, default=7, help='slider positions (7)')
     parser.add_argument('--out', default='vts_calibration', help='output directory')
     parser.add_argument('--timeout', type=float, default=600.0, help='seconds (600)')
+    add_namespace_arguments(parser)
     parser.set_defaults(run=run)
     return parser
 
@@ -38,7 +40,8 @@ def run(args):
     out = output_dir(args.out)
     context = rclpy.Context()
     rclpy.init(context=context)
-    node = CalibratorNode(context=context, parameter_overrides=[
+    namespace = namespaces_from(args)[0]
+    node = CalibratorNode(context=context, namespace=namespace, parameter_overrides=[
         Parameter('positions', value=args.positions)])
     executor = EventsExecutor(context=context)
     executor.add_node(node)
@@ -48,7 +51,7 @@ def run(args):
     try:
         if not spin_until(executor, finished, args.timeout):
             print(f'vts calibrate: not finished within {args.timeout:g} s (is the actuator '
-                  f'publishing /vts/joint_states?)')
+                  f'publishing {namespace}/joint_states?)')
             return 1
         table, frequencies = node.result
     finally:

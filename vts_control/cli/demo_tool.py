@@ -13,6 +13,8 @@ import os
 import time
 
 from vts_control.cli.common import output_dir, UsageError
+from vts_control.nodes import topics
+from vts_control.nodes.topics import DEFAULT_NAMESPACE as NAMESPACE
 
 DEFAULT_SCENARIO = 'scenarios/figure9_10.yaml'
 
@@ -42,9 +44,10 @@ def _play(scenario, graph, driver, publisher, log):
     from std_msgs.msg import String
     from std_srvs.srv import SetBool
     from vts_control.nodes.runner import spin_until
-    client = driver.create_client(SetBool, '/stiffness_controller/enable')
+    client = driver.create_client(
+        SetBool, topics.private(NAMESPACE, 'stiffness_controller', 'enable'))
     answers = []
-    driver.create_subscription(String, '/link_controller/status',
+    driver.create_subscription(String, topics.private(NAMESPACE, 'link_controller', 'status'),
                                lambda msg: answers.append(msg.data), 10)
     sim = graph.nodes['vts_sim_node']
     started = time.monotonic()
@@ -113,13 +116,14 @@ def run(args):
     graph = ComposedGraph(lockstep=True, overrides={
         'vts_sim_node': {'initial.slider_position': graph_length(scenario.initial_stiffness)}},
         context=rclpy.Context())
-    recorder = RecorderNode(context=graph.context, parameter_overrides=[
+    recorder = RecorderNode(context=graph.context, namespace=NAMESPACE, parameter_overrides=[
         Parameter('output', value=bag), Parameter('use_sim_time', value=True)])
     graph.executor.add_node(recorder)
     driver = rclpy.create_node('vts_demo', context=graph.context)
     graph.executor.add_node(driver)
     # created before the start gate, so that the recorder has it matched
-    publisher = driver.create_publisher(String, '/vts/trajectory/multisine', 10)
+    publisher = driver.create_publisher(String, topics.resolve(NAMESPACE, topics.MULTISINE),
+                                        10)
     try:
         if graph.connect(ready=recorder.caught_up):
             raise UsageError('the node graph did not connect')

@@ -18,8 +18,11 @@ def add_parser(subparsers):
     parser.add_argument('bag', help='rosbag2 directory (metadata.yaml + .mcap)')
     parser.add_argument('--convention', choices=CONVENTIONS, default='abs')
     parser.add_argument('--period', type=finite_float, default=None,
-                        help='dominant period in s (default: from /vts/dominant_tone)')
-    parser.add_argument('--json', action='store_true', help='print the result as JSON')
+                        help='dominant period in s (default: from the dominant_tone topic)')
+    parser.add_argument('--namespace', default=None, metavar='NS',
+                        help='only the actuator in NS (default: every actuator in the bag)')
+    parser.add_argument('--json', action='store_true', help='print the result as JSON '
+                        '(several actuators: {namespace: report})')
     parser.add_argument('--plot', metavar='DIR', default=None, help='write the run figure')
     parser.set_defaults(run=run)
     return parser
@@ -57,21 +60,36 @@ def format_summary(report):
 
 
 def run(args):
-    """Analyse the bag and print (or write) the results."""
+    """Analyse the bag (every actuator in it, or ``--namespace``) and print the results."""
     from vts_control.analysis.bag_energy import analyse
-    from vts_control.bag.reader import read_joint_topics
+    from vts_control.bag.reader import actuators_in, read_joint_topics
+    from vts_control.nodes.topics import normalize_namespace
     if args.period is not None and args.period <= 0:
         raise UsageError(f'period {args.period:g} s must be > 0')
-    data = read_joint_topics(args.bag)
     try:
-        report = analyse(data, args.convention, args.period)
+        namespaces = ([normalize_namespace(args.namespace)] if args.namespace
+                      else actuators_in(args.bag))
     except ValueError as error:
-        raise UsageError(f'{args.bag}: {error}') from None
-    if args.plot:
-        from vts_control.analysis.figures import plot_run
-        plot_run(data, os.path.join(output_dir(args.plot), 'run.png'), str(args.bag))
+        raise UsageError(str(error)) from None
+    if not namespaces:
+        raise UsageError(f'{args.bag}: no actuator in the bag (no */joint_states topic)')
+    reports = {}
+    for namespace in namespaces:
+        data = read_joint_topics(args.bag, namespace)
+        try:
+            reports[namespace] = analyse(data, args.convention, args.period)
+        except ValueError as error:
+            raise UsageError(f'{args.bag} ({namespace}): {error}') from None
+        if args.plot:
+            from vts_control.analysis.figures import plot_run
+            name = 'run.png' if len(namespaces) == 1 else f'run{namespace.replace("/", "_")}.png'
+            plot_run(data, os.path.join(output_dir(args.plot), name), f'{args.bag} {namespace}')
     if args.json:
-        print_json(report_dict(report))
+        documents = {ns: report_dict(r) for ns, r in reports.items()}
+        print_json(next(iter(documents.values())) if len(documents) == 1 else documents)
     else:
-        print('\n'.join(format_summary(report)))
+        for namespace, report in reports.items():
+            if len(reports) > 1:
+                print(f'actuator {namespace}:')
+            print('\n'.join(format_summary(report)))
     return 0

@@ -12,6 +12,8 @@ from rclpy.task import Future
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from vts_control.cli.common import finite_float, UsageError
+from vts_control.cli.up_tool import add_namespace_arguments, namespaces_from
+from vts_control.nodes import topics
 from vts_control.nodes.runner import spin_until
 import yaml
 
@@ -22,8 +24,9 @@ def add_parser(subparsers):
     """Register ``vts send`` with its sub-forms sine, multisine, file, stop."""
     parser = subparsers.add_parser(
         'send', help='send a trajectory command to the link controller',
-        description='Publish a command on /vts/trajectory/multisine (or /vts/trajectory for '
-                    'sampled points) and print whether the link controller accepted it.')
+        description='Publish a command on NS/trajectory/multisine (or NS/trajectory for '
+                    'sampled points; NS = /vts by default) and print whether the link '
+                    'controller accepted it.')
     forms = parser.add_subparsers(dest='form', metavar='FORM')
     forms.required = True
     sine = forms.add_parser('sine', help='one sine')
@@ -41,6 +44,7 @@ def add_parser(subparsers):
     document.add_argument('path')
     stop = forms.add_parser('stop', help='blend to a hold at the current position')
     stop.add_argument('--ramp', type=finite_float, default=None)
+    add_namespace_arguments(parser)
     parser.add_argument('--timeout', type=finite_float, default=REPLY_TIMEOUT_S,
                         help='seconds to wait for the answer')
     parser.set_defaults(run=run)
@@ -91,27 +95,30 @@ def build_document(args):
 
 
 def run(args):
-    """Publish the command and wait for the answer on /link_controller/status."""
+    """Publish the command and wait for the answer on NS/link_controller/status."""
     kind, payload = build_document(args)
+    namespace = namespaces_from(args)[0]
     context = rclpy.Context()
     rclpy.init(context=context)
     node = rclpy.create_node(f'vts_send_{os.getpid()}', context=context)
     executor = EventsExecutor(context=context)
     executor.add_node(node)
     answer = Future()
-    node.create_subscription(String, '/link_controller/status',
+    node.create_subscription(String, topics.private(namespace, 'link_controller', 'status'),
                              lambda msg: answer.done() or answer.set_result(msg.data), 10)
     qos = QoSProfile(depth=1)
     try:
         if kind == 'sampled':
-            publisher = node.create_publisher(JointTrajectory, '/vts/trajectory', qos)
+            publisher = node.create_publisher(
+                JointTrajectory, topics.resolve(namespace, topics.TRAJECTORY), qos)
             message = JointTrajectory(joint_names=['link'])
             for t, p in zip(payload.get('times_s', []), payload.get('positions_deg', [])):
                 message.points.append(JointTrajectoryPoint(
                     positions=[math.radians(float(p))],
                     time_from_start=Duration(sec=int(t), nanosec=int((t % 1) * 1e9))))
         else:
-            publisher = node.create_publisher(String, '/vts/trajectory/multisine', qos)
+            publisher = node.create_publisher(
+                String, topics.resolve(namespace, topics.MULTISINE), qos)
             message = String(data=payload if isinstance(payload, str) else json.dumps(payload))
         matched = Future()
         topic = publisher.topic_name
@@ -119,13 +126,15 @@ def run(args):
         def check_matched():
             # every known subscriber (the recorder too) matched, the controller among them
             infos = node.get_subscriptions_info_by_topic(topic)
-            if (any(i.node_name == 'link_controller' for i in infos)
+            if (any(i.node_name == 'link_controller' and i.node_namespace == namespace
+                    for i in infos)
                     and publisher.get_subscription_count() >= len(infos)
                     and not matched.done()):
                 matched.set_result(True)
         node.create_timer(0.02, check_matched)
         if not spin_until(executor, matched, args.timeout):
-            print('vts send: no link controller is listening (is the graph up?)')
+            print(f'vts send: no link controller is listening in {namespace} (is the graph '
+                  f'up?)')
             return 1
         publisher.publish(message)
         if not spin_until(executor, answer, args.timeout):

@@ -1,6 +1,8 @@
 """``vts up``: start the node set without launch, composed or as one process per node."""
 
-from vts_control.cli.common import UsageError
+import os
+
+from vts_control.cli.common import positive_float, UsageError
 
 
 def add_parser(subparsers):
@@ -11,45 +13,84 @@ def add_parser(subparsers):
                     'start the clock, run until Ctrl-C / SIGTERM.')
     mode = parser.add_mutually_exclusive_group()
     mode.add_argument('--composed', dest='processes', action='store_false', default=False,
-                      help='all nodes in this process on one executor (default)')
+                      help='all nodes in this process (default)')
     mode.add_argument('--processes', dest='processes', action='store_true',
                       help='one process per node, as ros2 run starts them')
     parser.add_argument('--lockstep', action='store_true',
                         help='lock-step simulated time (/clock); default: real time')
-    parser.add_argument('--params', metavar='FILE', default=None,
-                        help='ROS parameter file for all nodes')
+    add_namespace_arguments(parser, several=True)
+    parser.add_argument('--params', metavar='[NS=]FILE', action='append', default=[],
+                        help='ROS parameter file: for every actuator, or NS=FILE for the '
+                             'actuator in namespace NS only (repeatable)')
     parser.add_argument('--restart', type=int, default=0, metavar='N',
                         help='restart a node that dies, up to N times (processes mode)')
-    parser.add_argument('--duration', type=float, default=None, metavar='S',
-                        help='stop after S seconds of wall time')
+    parser.add_argument('--duration', type=positive_float, default=None, metavar='S',
+                        help='stop after S seconds of wall time (real time: with a summary)')
+    parser.add_argument('--rt-priority', type=int, default=0, metavar='N',
+                        help='SCHED_FIFO priority 1-99 for the 1 kHz path where the OS grants '
+                             'it (0: normal scheduling)')
+    parser.add_argument('--health-every', type=positive_float, default=2.0, metavar='S',
+                        help='period of the live health line in real time (2 s)')
     parser.set_defaults(run=run)
     return parser
 
 
+def add_namespace_arguments(parser, several=False):
+    """Add ``--namespace NS`` (repeatable when ``several``) and ``--actuators a,b``."""
+    parser.add_argument('--namespace', action='append' if several else 'store',
+                        default=[] if several else None, metavar='NS',
+                        help="the actuator's namespace (default /vts)"
+                             + ('; repeat for several actuators' if several else ''))
+    if several:
+        parser.add_argument('--actuators', metavar='A,B', default=None,
+                            help='several actuators in namespaces /A, /B, ...')
+
+
+def namespaces_from(args):
+    """Return the normalized namespaces asked for (default ``/vts``), refusing bad ones."""
+    from vts_control.nodes.topics import DEFAULT_NAMESPACE, normalize_namespace
+    names = list(args.namespace or [])
+    if getattr(args, 'actuators', None):
+        names += [n for n in args.actuators.split(',') if n.strip()]
+    try:
+        result = [normalize_namespace(n) for n in names] or [DEFAULT_NAMESPACE]
+    except ValueError as error:
+        raise UsageError(str(error)) from None
+    if len(set(result)) != len(result):
+        raise UsageError(f'namespaces {result} repeat one: each actuator needs its own')
+    return tuple(result)
+
+
+def _params(args, namespaces):
+    shared, own = None, {}
+    from vts_control.nodes.topics import normalize_namespace
+    for entry in args.params:
+        namespace, sep, path = entry.rpartition('=')
+        if not os.path.isfile(path):
+            raise UsageError(f'parameter file {path!r} does not exist')
+        if not sep:
+            if shared is not None:
+                raise UsageError('give one shared --params FILE (and NS=FILE per actuator)')
+            shared = path
+            continue
+        namespace = normalize_namespace(namespace)
+        if namespace not in namespaces:
+            raise UsageError(f'--params {entry}: {namespace} is not one of the actuators '
+                             f'{", ".join(namespaces)}')
+        own[namespace] = path
+    return shared, own
+
+
 def run(args):
     """Bring the graph up in the chosen mode."""
-    import os
-    if args.params and not os.path.isfile(args.params):
-        raise UsageError(f'parameter file {args.params!r} does not exist')
-    if args.duration is not None and not args.duration > 0:
-        raise UsageError(f'duration {args.duration:g} s must be > 0')
+    from vts_control.bringup.launcher import run_composed, run_processes, UpOptions
     if args.restart < 0:
         raise UsageError(f'restart {args.restart} must be >= 0')
-    if args.processes:
-        from vts_control.bringup.processes import run_processes
-        return run_processes(args.lockstep, args.params, args.restart, args.duration,
-                             log=lambda text: print(f'vts up: {text}', flush=True))
-    from vts_control.bringup.composed import ComposedGraph
-    graph = ComposedGraph(args.lockstep, args.params)
-    try:
-        missing = graph.connect()
-        if missing:
-            print(f'vts up: error: graph not connected: {", ".join(e.topic for e in missing)}')
-            return 1
-        print('vts up: graph connected (composed); clock started', flush=True)
-        graph.start_clock()
-        graph.run(args.duration)
-    finally:
-        graph.close()
-    print('vts up: stopped', flush=True)
-    return 0
+    namespaces = namespaces_from(args)
+    shared, own = _params(args, namespaces)
+    options = UpOptions(args.processes, args.lockstep, namespaces, shared, own, args.restart,
+                        args.duration, args.rt_priority, args.health_every)
+
+    def log(text):
+        print(f'vts up: {text}', flush=True)
+    return (run_processes if args.processes else run_composed)(options, log)

@@ -19,6 +19,8 @@ from vts_control.core.calibration import (
     Calibration, oscillation_frequency, stiffness_from_frequency)
 from vts_control.core.parameters import MODEL_SPEC, ModelParameters, ROD_SPEC, RodParameters
 from vts_control.core.stiffness_control import PidGains, SliderPid
+from vts_control.nodes import topics
+from vts_control.nodes.guard import CallbackGuard
 from vts_control.nodes.messages import JointStatePublisher, subscribe_joint_states
 from vts_control.nodes.ros_params import build, declare
 
@@ -33,6 +35,8 @@ class CalibratorNode(Node):
     def __init__(self, **kwargs):
         """Declare the positions and the experiment; wire the topics."""
         super().__init__('calibrator', **kwargs)
+        self.guard = CallbackGuard(self)
+        self.status_pub = self.guard.status_pub
         self.model = build(ModelParameters, self, 'model', MODEL_SPEC)
         self.rod = build(RodParameters, self, 'rod', ROD_SPEC)
         count = int(declare(self, 'positions', 5, 'number of slider positions'))
@@ -47,10 +51,9 @@ class CalibratorNode(Node):
         self.index, self.phase, self.phase_start = 0, 0, None
         self.samples, self.frequencies = [], []
         self.done, self.result = False, None
-        self.drive_pub = JointStatePublisher(self, '/vts/drive/command', ['drive'], QOS)
-        self.bearing_pub = JointStatePublisher(self, '/vts/bearing/command', ['bearing'], QOS)
-        self.status_pub = self.create_publisher(String, '~/status', 10)
-        subscribe_joint_states(self, '/vts/joint_states', self.on_state, QOS)
+        self.drive_pub = JointStatePublisher(self, topics.DRIVE_COMMAND, ['drive'], QOS)
+        self.bearing_pub = JointStatePublisher(self, topics.BEARING_COMMAND, ['bearing'], QOS)
+        subscribe_joint_states(self, topics.JOINT_STATES, self.on_state, QOS)
 
     def say(self, text):
         """Log and publish progress."""

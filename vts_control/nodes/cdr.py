@@ -127,6 +127,9 @@ class JointStateDecoder:
             counts, text, offset = [], order, end - 4
             for _ in range(3):
                 (count,) = struct.unpack_from(order + 'I', data, offset + 4 + _pad(offset, 4))
+                if 8 * count > len(data):
+                    raise CdrError(f'a sequence of {count} float64 values does not fit in '
+                                   f'the {len(data)}-byte JointState')
                 part, offset = _sequence_layout(offset, count)
                 text += part
                 counts.append(count)
@@ -172,11 +175,17 @@ def _strings(data, order):
             raise CdrError(f'string of length {length} at byte {start} runs past the end '
                            f'of the {len(data)}-byte JointState')
         offset += 4 + length
-        return bytes(data[start:start + length - 1]).decode()
+        try:
+            return bytes(data[start:start + length - 1]).decode()
+        except UnicodeDecodeError as error:
+            raise CdrError(f'string at byte {start} is not valid UTF-8: {error.reason} at '
+                           f'character {error.start}') from None
 
     frame_id = string()
     offset += _pad(offset, 4)
     (count,) = struct.unpack_from(order + 'I', data, offset + 4)
+    if 5 * count > len(data):
+        raise CdrError(f'{count} names do not fit in the {len(data)}-byte JointState')
     offset += 4
     names = tuple(string() for _ in range(count))
     return frame_id, names, offset + 4

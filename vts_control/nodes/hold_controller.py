@@ -10,6 +10,8 @@ until the stiffness controller exists; the link controller commands the drive.
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
+from vts_control.nodes import topics
+from vts_control.nodes.guard import CallbackGuard
 from vts_control.nodes.messages import JointStatePublisher, subscribe_joint_states
 from vts_control.nodes.ros_params import declare
 from vts_control.nodes.runner import run_node
@@ -23,6 +25,7 @@ class HoldController(Node):
     def __init__(self, **kwargs):
         """Declare gains and targets, wire the topics."""
         super().__init__('hold_controller', **kwargs)
+        self.guard = CallbackGuard(self)
         self.gains = {
             'drive': (declare(self, 'drive.target', 0.0, 'drive angle to hold [rad]', False),
                       declare(self, 'drive.kp', 200.0, 'drive P gain [N*m/rad]', False),
@@ -38,10 +41,11 @@ class HoldController(Node):
             raise ValueError(f'parameter axes = {axes!r}: {unknown[0]!r} is not one of '
                              f'drive, bearing')
         self.gains = {a: g for a, g in self.gains.items() if a in axes}
-        self.add_on_set_parameters_callback(self.on_parameters)
-        self.publishers_ = {axis: JointStatePublisher(self, f'/vts/{axis}/command', [axis], QOS)
+        self.add_on_set_parameters_callback(self.guard.parameters(self.on_parameters))
+        self.publishers_ = {axis: JointStatePublisher(self, topics.AXIS_COMMANDS[axis], [axis],
+                                                      QOS)
                             for axis in self.gains}
-        subscribe_joint_states(self, '/vts/joint_states', self.on_state, QOS)
+        subscribe_joint_states(self, topics.JOINT_STATES, self.on_state, QOS)
 
     def on_state(self, msg):
         """Answer one state with one command per axis, stamped with the state's time."""

@@ -23,6 +23,8 @@ from vts_control.core.parameters import MODEL_SPEC, ModelParameters, ROD_SPEC, R
 from vts_control.core.reference_generator import ReferenceGenerator
 from vts_control.core.trajectory_commands import (
     CommandLimits, CommandRejected, parse_multisine, parse_sampled)
+from vts_control.nodes import topics
+from vts_control.nodes.guard import CallbackGuard
 from vts_control.nodes.messages import (
     diagnostic_status, JointStatePublisher, NANOSECONDS, stamp_from_ns, subscribe_joint_states)
 from vts_control.nodes.ros_params import build, declare
@@ -51,16 +53,18 @@ class LinkControllerNode(Node):
         self.last_state_wall = None
         self.stale = False
         self.count = 0
-        self.command_pub = JointStatePublisher(self, '/vts/drive/command', ['drive'], QOS)
-        self.reference_pub = JointStatePublisher(self, '/vts/link_reference', ['link'], QOS)
+        self.command_pub = JointStatePublisher(self, topics.DRIVE_COMMAND, ['drive'], QOS)
+        self.reference_pub = JointStatePublisher(self, topics.LINK_REFERENCE, ['link'], QOS)
         self.state_pub = JointStatePublisher(self, '~/state', STATE_NAMES, QOS)
-        self.status_pub = self.create_publisher(String, '~/status', 10)
-        self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.guard = CallbackGuard(self)
+        self.status_pub = self.guard.status_pub
+        self.diag_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, 10)
         self.last_stamp = 0
-        subscribe_joint_states(self, '/vts/joint_states', self.on_state, QOS)
-        self.create_subscription(String, '/vts/trajectory/multisine', self.on_multisine, 10)
-        self.create_subscription(JointTrajectory, '/vts/trajectory', self.on_trajectory, 10)
-        self.create_timer(0.05, self.check_stale, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        subscribe_joint_states(self, topics.JOINT_STATES, self.on_state, QOS)
+        self.guard.subscribe_message(String, topics.MULTISINE, self.on_multisine, 10)
+        self.guard.subscribe_message(JointTrajectory, topics.TRAJECTORY, self.on_trajectory, 10)
+        self.create_timer(0.05, self.guard.wrap(self.check_stale, 'stale check'),
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.now = None
         self.pending = None
 
@@ -167,7 +171,7 @@ class LinkControllerNode(Node):
         """Publish one status on /diagnostics."""
         self.diag_pub.publish(DiagnosticArray(
             header=Header(stamp=stamp_from_ns(self.last_stamp)), status=[diagnostic_status(
-                'link_controller', 'vts', level, message,
+                self, level, message,
                 {'states': self.count, 'reference': self.reference.description})]))
 
 

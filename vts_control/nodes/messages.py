@@ -21,10 +21,16 @@ def stamp_to_ns(stamp):
     return stamp.sec * NANOSECONDS + stamp.nanosec
 
 
-def diagnostic_status(name, hardware_id, level, message, values):
-    """Build a DiagnosticStatus from a level name and a {key: value} mapping."""
+def diagnostic_status(node, level, message, values):
+    """
+    Build the DiagnosticStatus of ``node`` from a level name and a {key: value} mapping.
+
+    The status is named by the node's fully qualified name and its hardware id is the
+    node's namespace (the actuator), so several actuators on one ``/diagnostics`` stay apart.
+    """
     return DiagnosticStatus(
-        level=LEVELS[level], name=name, hardware_id=hardware_id, message=message,
+        level=LEVELS[level], name=node.get_fully_qualified_name(),
+        hardware_id=node.get_namespace(), message=message,
         values=[KeyValue(key=str(k), value=str(v)) for k, v in values.items()])
 
 
@@ -65,16 +71,18 @@ def subscribe_joint_states(node, topic, callback, qos):
     """
     Subscribe ``callback(JointStateData)`` to ``topic``, decoding the CDR bytes (:mod:`.cdr`).
 
-    A message that does not decode is logged (throttled) and dropped.
+    The callback runs under the node's :class:`~vts_control.nodes.guard.CallbackGuard`
+    (``node.guard``); a message that does not decode is counted and reported, then dropped.
     """
     decoder = JointStateDecoder()
+    guard = node.guard
+    name = node.resolve_topic_name(topic)
 
     def on_bytes(data):
         try:
             state = decoder.decode(data)
         except CdrError as error:
-            node.get_logger().warn(f'{topic}: dropped a message: {error}',
-                                   throttle_duration_sec=1.0)
+            guard.reject(name, str(error))
             return
         callback(state)
-    return node.create_subscription(JointState, topic, on_bytes, qos, raw=True)
+    return guard.subscribe(JointState, topic, on_bytes, qos, max_bytes=64 * 1024)

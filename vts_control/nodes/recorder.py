@@ -2,7 +2,8 @@
 ``vts_recorder``: record topics to a rosbag2 directory with MCAP storage.
 
 Subscribes with ``raw=True`` (the exact CDR bytes) to the chosen topics — by default every
-``/vts/*`` topic and ``/diagnostics``, discovered as they appear — with the publishers'
+topic of the actuators' namespaces (``namespaces``; default: the recorder's own, ``/vts``
+under ``vts up``) and ``/diagnostics``, discovered as they appear — with the publishers'
 reliability, and writes them with the node clock's time (sim time in lock-step, where the
 bring-up sets ``use_sim_time``). Counts per topic are logged and published on ``~/status``
 when the bag is closed (on SIGINT/SIGTERM or node destruction). ``max_bag_size`` (bytes) and
@@ -16,10 +17,12 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String
 from vts_control.bag.writer import BagWriter
+from vts_control.nodes import topics
 from vts_control.nodes.ros_params import declare
 from vts_control.nodes.runner import run_node
+from vts_control.nodes.topics import normalize_namespace
 
-DEFAULT_PREFIXES = ('/vts/', '/diagnostics')
+IGNORED = ('/rosout', '/parameter_events')
 
 
 def message_class(type_name):
@@ -38,8 +41,12 @@ class RecorderNode(Node):
         if not output:
             raise ValueError('parameter output is empty: give the bag directory to create')
         self.topics = list(declare(self, 'topics', [''], 'topics to record ([""]: every '
-                                   '/vts/* topic and /diagnostics)'))
+                                   'topic of the namespaces and /diagnostics)'))
         self.topics = [t for t in self.topics if t]
+        namespaces = [normalize_namespace(n) for n in declare(
+            self, 'namespaces', [''], 'record every topic of these namespaces ([""]: the '
+            "recorder's own)") if n] or [self.get_namespace()]
+        self.prefixes = tuple(n.rstrip('/') + '/' for n in namespaces) + (topics.DIAGNOSTICS,)
         self.report_every = int(declare(self, 'report_every', 0,
                                         'log the total every N messages (0: never)'))
         self.total = 0
@@ -61,7 +68,8 @@ class RecorderNode(Node):
         """Tell whether ``topic`` is to be recorded."""
         if self.topics:
             return topic in self.topics
-        return topic.startswith(DEFAULT_PREFIXES) and not topic.startswith('/vts_recorder')
+        return (topic.startswith(self.prefixes) and not topic.startswith(IGNORED)
+                and not topic.startswith(self.get_fully_qualified_name() + '/'))
 
     def discover(self):
         """Subscribe to every wanted topic that has a publisher and is not recorded yet."""

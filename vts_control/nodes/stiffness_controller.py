@@ -22,6 +22,8 @@ from vts_control.core.parameters import MODEL_SPEC, ModelParameters, ROD_SPEC, R
 from vts_control.core.stiffness_control import (
     MODES, PidGains, SliderPid, stiffness_target)
 from vts_control.core.tone_estimation import Tone
+from vts_control.nodes import topics
+from vts_control.nodes.guard import CallbackGuard
 from vts_control.nodes.messages import JointStatePublisher, subscribe_joint_states
 from vts_control.nodes.ros_params import build, declare
 from vts_control.nodes.runner import run_node
@@ -37,6 +39,8 @@ class StiffnessControllerNode(Node):
     def __init__(self, **kwargs):
         """Declare the model, rod, mode and PID gains; wire topics and the service."""
         super().__init__('stiffness_controller', **kwargs)
+        self.guard = CallbackGuard(self)
+        self.status_pub = self.guard.status_pub
         self.model = build(ModelParameters, self, 'model', MODEL_SPEC)
         self.rod = build(RodParameters, self, 'rod', ROD_SPEC)
         self.mode = declare(self, 'mode', 'antiresonance', f'one of {", ".join(MODES)}')
@@ -63,12 +67,11 @@ class StiffnessControllerNode(Node):
         self.tone = None
         self.hold = None
         self.saturation = ''
-        self.command_pub = JointStatePublisher(self, '/vts/bearing/command', ['bearing'], QOS)
-        self.state_pub = JointStatePublisher(self, '/vts/stiffness/state', STATE_NAMES, QOS)
-        self.status_pub = self.create_publisher(String, '~/status', 10)
-        self.create_subscription(JointState, '/vts/dominant_tone', self.on_tone, 10)
-        subscribe_joint_states(self, '/vts/joint_states', self.on_state, QOS)
-        self.create_service(SetBool, '~/enable', self.on_enable)
+        self.command_pub = JointStatePublisher(self, topics.BEARING_COMMAND, ['bearing'], QOS)
+        self.state_pub = JointStatePublisher(self, topics.STIFFNESS_STATE, STATE_NAMES, QOS)
+        self.guard.subscribe_message(JointState, topics.DOMINANT_TONE, self.on_tone, 10)
+        subscribe_joint_states(self, topics.JOINT_STATES, self.on_state, QOS)
+        self.create_service(SetBool, '~/enable', self.guard.service(self.on_enable))
 
     def on_tone(self, msg):
         """Take a valid, confident estimate and compute the stiffness target."""

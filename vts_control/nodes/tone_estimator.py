@@ -17,6 +17,8 @@ from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from vts_control.core.tone_estimation import ToneEstimator
+from vts_control.nodes import topics
+from vts_control.nodes.guard import CallbackGuard
 from vts_control.nodes.messages import stamp_from_ns, subscribe_joint_states
 from vts_control.nodes.ros_params import declare
 from vts_control.nodes.runner import run_node
@@ -30,6 +32,8 @@ class ToneEstimatorNode(Node):
     def __init__(self, **kwargs):
         """Declare window, rate and band; subscribe to the reference."""
         super().__init__('tone_estimator', **kwargs)
+        self.guard = CallbackGuard(self)
+        self.status_pub = self.guard.status_pub
         rate = declare(self, 'sample_rate', 1000.0, 'rate of /vts/link_reference [Hz]')
         self.decimation = max(1, int(declare(self, 'decimation', 5,
                                              'keep every n-th reference sample')))
@@ -50,10 +54,9 @@ class ToneEstimatorNode(Node):
         self.every = max(1, int(round(update * rate)))
         self.count = 0
         self.last_status = None
-        self.tone_pub = self.create_publisher(JointState, '/vts/dominant_tone', 10)
-        self.status_pub = self.create_publisher(String, '~/status', 10)
+        self.tone_pub = self.create_publisher(JointState, topics.DOMINANT_TONE, 10)
         self.msg = JointState(name=TONE_NAMES)
-        subscribe_joint_states(self, '/vts/link_reference', self.on_reference,
+        subscribe_joint_states(self, topics.LINK_REFERENCE, self.on_reference,
                                QoSProfile(depth=100))
 
     def on_reference(self, msg):

@@ -1,0 +1,73 @@
+"""
+Health you can see: ``vts up`` prints a live line per actuator and a summary at the end.
+
+The figures come from the simulators' ``/diagnostics`` (:mod:`vts_sim_node.diagnostics`):
+states/s, deadline misses, command latency p50/p99, the share of states whose command was
+applied at the next tick, watchdog trips; and from the controllers' statuses (faults).
+"""
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from rclpy.clock import Clock, ClockType
+from vts_control.nodes import topics
+
+LEVEL_NAMES = {DiagnosticStatus.OK: 'OK', DiagnosticStatus.WARN: 'WARN',
+               DiagnosticStatus.ERROR: 'ERROR', DiagnosticStatus.STALE: 'STALE'}
+
+
+class HealthMonitor:
+    """Collect /diagnostics of every actuator; print a line every ``every`` s."""
+
+    def __init__(self, node, namespaces, log, every=2.0):
+        """Subscribe ``node`` to /diagnostics; print through ``log``."""
+        self.node, self.namespaces, self.log = node, tuple(namespaces), log
+        self.sims = {topics.resolve(ns, 'vts_sim_node'): ns for ns in self.namespaces}
+        self.latest = {}              # namespace -> {key: value} of its simulator
+        self.levels = {}              # status name -> (level, message) of every node
+        node.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, self.on_diagnostics, 50)
+        if every > 0:
+            node.create_timer(every, self.print_line,
+                              clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def on_diagnostics(self, msg):
+        """Keep the newest status of every node; the simulators' values by namespace."""
+        for status in msg.status:
+            self.levels[status.name] = (LEVEL_NAMES.get(status.level, '?'), status.message)
+            namespace = self.sims.get(status.name)
+            if namespace is not None:
+                self.latest[namespace] = {kv.key: kv.value for kv in status.values}
+
+    def describe(self, namespace, total=False):
+        """Return the figures of one actuator as one line (``total``: since the start)."""
+        v = self.latest.get(namespace)
+        if not v:
+            return f'{namespace}: no diagnostics yet'
+        if 'states_per_second' not in v:
+            return (f'{namespace}: lock-step, sim time {v.get("sim_time")} s, '
+                    f'{v.get("steps_per_wall_second")} steps/s, timeouts '
+                    f'{v.get("lockstep_timeouts")}, watchdog trips {v.get("watchdog_trips")}')
+        suffix = '_total_ms' if total else '_ms'
+        answered = 100.0 * float(v.get('answered_in_time', 'nan'))
+        return (f'{namespace}: {v.get("states_per_second")} states/s, deadline misses '
+                f'{v.get("deadline_misses")}, command latency p50 '
+                f'{v.get("command_latency_p50" + suffix)} / p99 '
+                f'{v.get("command_latency_p99" + suffix)} / max '
+                f'{v.get("command_latency_max_ms")} ms, applied next period {answered:.2f} %, '
+                f'watchdog trips {v.get("watchdog_trips")}')
+
+    def faults(self):
+        """Return the statuses at ERROR (name: message)."""
+        return [f'{name}: {message}' for name, (level, message) in sorted(self.levels.items())
+                if level == 'ERROR']
+
+    def print_line(self):
+        """Print the live line of every actuator."""
+        for namespace in self.namespaces:
+            self.log(self.describe(namespace))
+
+    def summary(self):
+        """Print the summary since the start."""
+        self.log('summary:')
+        for namespace in self.namespaces:
+            self.log('  ' + self.describe(namespace, total=True))
+        for line in self.faults():
+            self.log(f'  ERROR {line}')

@@ -1,0 +1,123 @@
+"""
+No exception escapes a callback: the guard every node wraps its callbacks in.
+
+rclpy's executors let an exception raised in a callback end the spin, and with it the node
+(measured: a ZeroDivisionError in a subscription callback leaves ``spin_once``). Every
+subscription, timer, service and parameter callback of this package goes through
+:class:`CallbackGuard`: an unexpected exception is logged (throttled) with its type and
+text, counted, and reported on the node's ``~/status``; the node keeps running on its last
+good state. Messages are taken as bytes (``raw=True``), checked against a size limit and
+deserialized here, so a message that does not deserialize is reported, not silently dropped
+by the middleware.
+"""
+
+import traceback
+
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.serialization import deserialize_message
+from std_msgs.msg import String
+from vts_control.core.errors import VtsError
+
+#: default size limit of one incoming message, in bytes
+MAX_MESSAGE_BYTES = 1 << 20
+
+
+class CallbackGuard:
+    """Wraps a node's callbacks and owns its ``~/status`` topic (std_msgs/String lines)."""
+
+    def __init__(self, node):
+        """Guard ``node``'s callbacks; create its ``~/status`` publisher."""
+        self.node = node
+        self.status_pub = node.create_publisher(String, '~/status', 10)
+        self.errors = 0
+        self.rejected = {}           # topic -> count of rejected messages
+
+    def say(self, text):
+        """Publish a line on ``~/status`` (and log it at info level)."""
+        self.node.get_logger().info(text)
+        self.status_pub.publish(String(data=text))
+
+    def report(self, text):
+        """Publish a problem on ``~/status`` and log it as a warning (throttled)."""
+        self.node.get_logger().warn(text, throttle_duration_sec=1.0)
+        self.status_pub.publish(String(data=text))
+
+    def failed(self, what, error):
+        """Log and report an unexpected exception of a callback."""
+        self.errors += 1
+        where = traceback.extract_tb(error.__traceback__)[-1] if error.__traceback__ else None
+        place = f' at {where.filename.rsplit("/", 1)[-1]}:{where.lineno}' if where else ''
+        text = (f'error in {what}: {type(error).__name__}: {error}{place}; the node keeps its '
+                f'last good state')
+        self.node.get_logger().error(text, throttle_duration_sec=1.0)
+        self.report(text)
+
+    def reject(self, topic, text):
+        """Count and report a message that fails validation (``text`` names value and limit)."""
+        self.rejected[topic] = self.rejected.get(topic, 0) + 1
+        self.report(f'rejected a message on {topic}: {text}')
+
+    def wrap(self, function, what):
+        """Return ``function`` wrapped so that no exception escapes it."""
+        def guarded(*args):
+            try:
+                return function(*args)
+            except Exception as error:   # noqa: B902 - the point of the guard
+                self.failed(what, error)
+                return None
+        return guarded
+
+    def subscribe(self, msg_type, topic, callback, qos, max_bytes=MAX_MESSAGE_BYTES):
+        """Subscribe ``callback(bytes)`` to ``topic``: raw, size-limited and guarded."""
+        name = self.node.resolve_topic_name(topic)
+
+        def on_bytes(data):
+            if len(data) > max_bytes:
+                self.reject(name, f'{len(data)} bytes exceed the limit of {max_bytes} bytes')
+                return
+            callback(data)
+        return self.node.create_subscription(msg_type, topic, self.wrap(on_bytes, name), qos,
+                                             raw=True)
+
+    def subscribe_message(self, msg_type, topic, callback, qos, max_bytes=MAX_MESSAGE_BYTES):
+        """Subscribe ``callback(msg)``; bytes that do not deserialize are reported."""
+        name = self.node.resolve_topic_name(topic)
+        type_name = f'{msg_type.__module__.split(".")[0]}/{msg_type.__name__}'
+
+        def on_bytes(data):
+            try:
+                msg = deserialize_message(data, msg_type)
+            except Exception as error:   # noqa: B902 - rclpy raises RMWError and others
+                self.reject(name, f'{len(data)} bytes do not deserialize as {type_name} '
+                            f'({type(error).__name__})')
+                return
+            callback(msg)
+        return self.subscribe(msg_type, topic, on_bytes, qos, max_bytes)
+
+    def service(self, function, what='service'):
+        """Wrap a service callback: an exception answers ``success = false`` with the reason."""
+        def guarded(request, response):
+            try:
+                return function(request, response)
+            except Exception as error:   # noqa: B902
+                self.failed(what, error)
+                if hasattr(response, 'success'):
+                    response.success = False
+                if hasattr(response, 'message'):
+                    response.message = f'{type(error).__name__}: {error}'
+                return response
+        return guarded
+
+    def parameters(self, function):
+        """Wrap an on-set-parameters callback: a ValueError refuses the change with its text."""
+        def guarded(parameters):
+            try:
+                return function(parameters)
+            except (ValueError, VtsError) as error:
+                self.report(f'refused parameter {error}')
+                return SetParametersResult(successful=False, reason=str(error))
+            except Exception as error:   # noqa: B902
+                self.failed('parameter callback', error)
+                return SetParametersResult(successful=False,
+                                           reason=f'{type(error).__name__}: {error}')
+        return guarded

@@ -1,0 +1,137 @@
+"""
+The real-time clock of the simulator node: a driver's tick on its own thread.
+
+A hardware driver samples its encoders on its own clock, publishes every state and, at each
+tick, applies the newest command it holds. This thread does the same on the steady clock:
+at tick k it latches the newest commands, integrates the period that just ended, samples
+the encoders and publishes state k stamped with its nominal sample time. A tick that starts
+more than half a period late is a deadline miss; the states of missed periods are still
+integrated and published (stamps stay on the period grid). The thread may run on SCHED_FIFO
+(``realtime.priority``); the node's executor only takes the commands.
+
+The clock also measures the loop as the driver sees it (:class:`LoopStats`): command
+latency from the publication of a state to the arrival of its answer, and whether that
+answer was in hand at the next tick (applied one period after its sample, the normal case).
+"""
+
+import bisect
+import math
+import threading
+import time
+
+from vts_control.nodes.scheduling import apply_priority
+
+#: latency histogram bins (s): 10 us .. 10 s, 20 per decade
+BINS = [10 ** (-5 + i / 20.0) for i in range(121)]
+
+
+class LoopStats:
+    """Counters and a latency histogram of the real-time loop (thread-safe enough: GIL)."""
+
+    def __init__(self):
+        """Start empty."""
+        self.histogram = [0] * (len(BINS) + 1)
+        self.window = []
+        self.max_latency = 0.0
+        self.periods = self.misses = self.answered = self.late = 0
+        self.reported_periods = 0       # periods counted by the last diagnostics
+
+    def latency(self, seconds):
+        """Record one command latency."""
+        self.histogram[bisect.bisect_left(BINS, seconds)] += 1
+        self.window.append(seconds)
+        self.max_latency = max(self.max_latency, seconds)
+
+    def percentiles(self, values=None):
+        """Return (p50, p99) in s of ``values`` or of the whole histogram (NaN if empty)."""
+        if values is not None:
+            ordered = sorted(values)
+            if not ordered:
+                return math.nan, math.nan
+            return (ordered[len(ordered) // 2],
+                    ordered[min(len(ordered) - 1, int(0.99 * len(ordered)))])
+        total = sum(self.histogram)
+        out = []
+        for share in (0.5, 0.99):
+            count = 0
+            for i, n in enumerate(self.histogram):
+                count += n
+                if total and count >= share * total:
+                    out.append(BINS[min(i, len(BINS) - 1)])
+                    break
+            else:
+                out.append(math.nan)
+        return tuple(out)
+
+    def take_window(self):
+        """Return and clear the latencies recorded since the last call."""
+        window, self.window = self.window, []
+        return window
+
+
+class RealtimeClock:
+    """Steps ``node.step_once()`` at the control period on a thread of its own."""
+
+    def __init__(self, node, period_ns, priority):
+        """Prepare the thread; nothing runs before :meth:`start`."""
+        self.node, self.period_ns, self.priority = node, period_ns, priority
+        self.stats = LoopStats()
+        self.lock = threading.Lock()
+        self.stop_event = threading.Event()
+        self.thread = threading.Thread(target=self._run, name='vts_sim_realtime', daemon=True)
+        self.start_mono = self.start_stamp = 0
+        self.published_at = {}           # step -> monotonic ns of its publication
+        self.max_lateness = 0.0
+
+    def start(self):
+        """Start ticking now; state 0 is published at once."""
+        self.start_stamp = self.node.get_clock().now().nanoseconds
+        self.start_mono = time.monotonic_ns()
+        self.thread.start()
+
+    def stop(self):
+        """Stop the thread and wait for it."""
+        self.stop_event.set()
+        if self.thread.is_alive():
+            self.thread.join(timeout=2.0)
+
+    def stamp_ns(self, step):
+        """Return the nominal sample time (ROS time, ns) of ``step``."""
+        return self.start_stamp + step * self.period_ns
+
+    def _run(self):
+        apply_priority(self.priority, self.node.get_logger().warn, 'the sim tick thread')
+        node, period = self.node, self.period_ns
+        with self.lock:
+            node.publish_state()
+            self.published_at[0] = time.monotonic_ns()
+        while not self.stop_event.is_set():
+            step = node.actuator.step + 1
+            deadline = self.start_mono + step * period
+            remaining = deadline - time.monotonic_ns()
+            if remaining > 0 and self.stop_event.wait(remaining * 1e-9):
+                return
+            lateness = (time.monotonic_ns() - deadline) * 1e-9
+            self.max_lateness = max(self.max_lateness, lateness)
+            with self.lock:
+                self._tick(step, lateness)
+
+    def _tick(self, step, lateness):
+        node, stats = self.node, self.stats
+        stats.periods += 1
+        stats.misses += lateness > 0.5 * self.period_ns * 1e-9
+        # was the answer to the previous state in hand at this tick?
+        if node.answered_stamp('drive') == self.stamp_ns(step - 1):
+            stats.answered += 1
+        else:
+            stats.late += 1
+        node.step_once()
+        self.published_at[step] = time.monotonic_ns()
+        self.published_at.pop(step - 1000, None)
+
+    def on_command(self, stamp_ns):
+        """Record the latency of a command answering the state stamped ``stamp_ns``."""
+        step, rest = divmod(stamp_ns - self.start_stamp, self.period_ns)
+        sent = self.published_at.get(step) if rest == 0 else None
+        if sent is not None:
+            self.stats.latency((time.monotonic_ns() - sent) * 1e-9)
