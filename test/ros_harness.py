@@ -151,10 +151,28 @@ class GraphDriver:
                                    timeout=timeout)
 
     def send(self, document):
-        """Send a multisine document (a dict); return the link controller's answer."""
+        """Send a multisine document (a dict or text); return the link controller's answer."""
         import json
         from std_msgs.msg import String
         count = len(self.status.messages)
-        self.publisher.publish(String(data=json.dumps(document)))
-        assert self.status.wait_count(count + 1, timeout=10.0)
-        return self.status.messages[count].data
+        text = document if isinstance(document, str) else json.dumps(document)
+        self.publisher.publish(String(data=text))
+        return self.answer(count)
+
+    def reset(self, namespace='/vts'):
+        """Call the link controller's ``~/reset``; return the response."""
+        from std_srvs.srv import Trigger
+        client = self.harness.probe_node.create_client(
+            Trigger, f'{namespace}/link_controller/reset')
+        assert client.wait_for_service(timeout_sec=10.0)
+        future = client.call_async(Trigger.Request())
+        assert self.harness.wait_until(future.done, timeout=10.0)
+        return future.result()
+
+    def answer(self, count, timeout=10.0):
+        """Return the first accepted/rejected answer on ~/status after message ``count``."""
+        def answers(messages):
+            return [m.data for m in messages[count:]
+                    if m.data.startswith(('accepted', 'rejected: '))]
+        assert self.status.wait_for(answers, timeout=timeout), 'no answer: node died?'
+        return answers(self.status.messages)[0]

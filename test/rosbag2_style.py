@@ -53,8 +53,9 @@ def rewrite_like_ros2_bag_record(source, destination, compression='zstd'):
                                 'topic_type_hash': hashes[channel.topic]})
                         topics[channel.topic] = [schema.name, 0, hashes[channel.topic]]
                     topics[channel.topic][1] += 1
+                    published = max(0, message.log_time - 150_000)
                     writer.add_message(channels[channel.topic], message.log_time,
-                                       message.data, publish_time=message.log_time - 150_000,
+                                       message.data, publish_time=published,
                                        sequence=topics[channel.topic][1])
                     start = message.log_time if start is None else min(start, message.log_time)
                     end, total = max(end, message.log_time), total + 1

@@ -87,8 +87,8 @@ def test_processes_mode_reports_a_dead_node_and_restarts_it():
         pid = int(started.split('pid ')[1].rstrip(')\n'))
         assert _read_until(up.stdout, 'clock started', lines)
         os.kill(pid, signal.SIGKILL)        # a process this test started (through vts up)
-        assert _read_until(up.stdout, f'/vts/stiffness_controller (pid {pid}) exited with status -9',
-                           lines)
+        assert _read_until(
+            up.stdout, f'/vts/stiffness_controller (pid {pid}) exited with status -9', lines)
         assert _read_until(up.stdout, 'restarting /vts/stiffness_controller (1/1)', lines)
         assert _read_until(up.stdout, 'started /vts/stiffness_controller', lines)
     finally:

@@ -1,6 +1,5 @@
 """Link controller in lock-step with the simulated hardware (issue 4's acceptance runs)."""
 
-import json
 import math
 
 from hypothesis import given, HealthCheck, settings, strategies as st
@@ -62,7 +61,7 @@ def test_tracking_with_nominal_parameters(ros, document):
     assert rig.send(document).startswith('accepted')
     rig.until(5.5)
     error = rig.errors_deg(3.0, 5.5)
-    assert len(error) > 2000
+    assert len(error) >= 2.5 * 1000 / 5 - 1          # the reference goes out every 5th state
     assert np.sqrt(np.mean(error ** 2)) <= 0.05
 
 
@@ -187,11 +186,11 @@ def _valid_by_the_documented_rules(document):
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(FUZZ)
 def test_fuzzed_commands_never_kill_the_node(fuzz_rig, document):
-    text = document if isinstance(document, str) else json.dumps(document)
-    count = len(fuzz_rig.status.messages)
-    fuzz_rig.publisher.publish(String(data=text))
-    assert fuzz_rig.status.wait_count(count + 1, timeout=10.0), 'no answer: node died?'
-    answer = fuzz_rig.status.messages[count].data
+    # a valid command may be more than the drive can do at this stiffness (e.g. 8 deg at
+    # 3 Hz needs ~190 N*m): the supervisor then faults; reset it so every example is judged
+    if fuzz_rig.link.supervisor.mode == 'fault':
+        assert fuzz_rig.reset().success
+    answer = fuzz_rig.send(document)
     valid = _valid_by_the_documented_rules(document)
     if valid:
         assert answer.startswith('accepted'), answer

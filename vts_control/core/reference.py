@@ -11,6 +11,7 @@ up to the 4th, never jump.
 """
 
 import bisect
+import copy
 import math
 from math import comb
 
@@ -198,6 +199,12 @@ class SplineTrajectory:
         self.breaks = [float(x) for x in pieces.x]
         self.stacks = [derivative_coefficients(pieces.c[::-1, i])
                        for i in range(pieces.c.shape[1])]
+
+    def started_at(self, t0):
+        """Return this spline started at absolute time ``t0`` (shares the coefficients)."""
+        other = copy.copy(self)
+        other.t0 = float(t0)
+        return other
 
     def derivatives(self, t):
         """Return q and its derivatives 1..4 at absolute time ``t`` (holds outside)."""

@@ -16,6 +16,7 @@ class ReferenceGenerator:
     def __init__(self, default_ramp=1.0):
         """Nothing is tracked until :meth:`start`."""
         self.piece = None
+        self.target = None           # the motion of the last command, once blended in
         self.default_ramp = default_ramp
         self.description = 'idle'
 
@@ -24,9 +25,17 @@ class ReferenceGenerator:
         """Tell whether a reference exists yet."""
         return self.piece is not None
 
+    def _from_measured(self, motion, now):
+        """Return (piece, ramp): the measured motion continued, and the blend time out of it."""
+        ramp = max(2.0 * self.default_ramp, 1.0)
+        oscillation = Oscillation.fit(motion, now)
+        if oscillation is None:
+            return Braking(motion, now, ramp), ramp
+        return oscillation, ramp
+
     def start(self, motion, now):
         """
-        Begin bumplessly from the measured link motion (also after a restart mid-run).
+        Begin bumplessly from the measured link motion (also after a restart or a reset).
 
         ``motion`` = (q, qdot, qdd, q3, q4) as estimated from the measurement. An
         oscillating link (the usual case mid-run) continues as the harmonic motion that
@@ -34,35 +43,54 @@ class ReferenceGenerator:
         otherwise a polynomial brings it to rest. Either way the first reference equals
         the measured motion, so the first torque equals the one already applied.
         """
-        ramp = max(2.0 * self.default_ramp, 1.0)
-        oscillation = Oscillation.fit(motion, now)
-        if oscillation is None:
-            self.piece = Braking(motion, now, ramp)
-        else:
-            self.piece = Blend(oscillation, Hold(oscillation.centre), now, ramp)
+        piece, ramp = self._from_measured(motion, now)
+        self.piece = piece if isinstance(piece, Braking) else Blend(
+            piece, Hold(piece.centre), now, ramp)
+        self.target = None
         self.description = 'hold'
 
+    def reenter(self, motion, now):
+        """
+        Re-enter bumplessly after a gap: from the measured motion back into the trajectory.
+
+        Like :meth:`start`, but the measured motion blends (over the default ramp) into the
+        motion of the last command, which runs on in time as if nothing had happened.
+        """
+        if self.target is None:
+            self.start(motion, now)
+            return
+        piece, _ = self._from_measured(motion, now)
+        self.piece = Blend(piece, self.target, now, max(self.default_ramp, 0.2))
+
     def apply(self, command, now):
-        """Blend into a validated command at ``now`` (or at its start time)."""
+        """
+        Blend into a validated command at ``now``; return its absolute start time (s).
+
+        A start time in the past joins the motion in progress (its phase runs from that
+        time); the blend itself always begins now, so nothing jumps.
+        """
         current = self.piece
         if isinstance(command, StopCommand):
+            t0 = now
             target = Hold(self.derivatives(now)[0])
-            self.piece = Blend(current, target, now, command.ramp)
             self.description = 'hold'
         elif isinstance(command, MultisineCommand):
-            t0 = now if command.start is None else max(command.start, now)
-            motion = Shifted(command.multisine, t0)
+            t0 = now if command.start is None else command.start
+            target = Shifted(command.multisine, t0)
             if command.duration is not None:
                 end = t0 + command.duration
-                motion = Blend(motion, Hold(float(motion.derivatives(end)[0])), end,
+                target = Blend(target, Hold(float(target.derivatives(end)[0])), end,
                                command.ramp)
-            self.piece = Blend(current, motion, t0, command.ramp)
             self.description = 'multisine'
         elif isinstance(command, SplineCommand):
-            self.piece = Blend(current, command.trajectory(now), now, command.ramp)
+            t0 = now if command.start is None else command.start
+            target = command.trajectory(t0)
             self.description = 'trajectory'
         else:
             raise TypeError(f'unknown command {command!r}')
+        self.piece = Blend(current, target, max(t0, now), command.ramp)
+        self.target = target
+        return t0
 
     def derivatives(self, t):
         """Return q_l,d..q_l,d^(4) at ``t``, dropping finished blends."""

@@ -16,6 +16,7 @@ import numpy as np
 
 from vts_control.core.energy_map import compute_energy_map
 from vts_control.core.natural_dynamics import min_antiresonance_frequency
+from vts_control.core.parameters import ParameterSpec, validate_fields
 from vts_control.core.rod import stiffness_range
 
 MODES = ('antiresonance', 'loss_aware')
@@ -52,25 +53,45 @@ def stiffness_target(tone, model, rod, mode='antiresonance', calibration=None):
     return StiffnessTarget(stiffness, length, saturation)
 
 
-@dataclass
-class PidGains:
-    """PID on the slider position: gains (N/m, N/(m s), N s/m) and limits."""
+PID_SPEC = {
+    'kp': ParameterSpec(20000.0, 'N/m', 0.0, 1e7, 'slider PID proportional gain'),
+    'ki': ParameterSpec(30000.0, 'N/(m*s)', 0.0, 1e8, 'slider PID integral gain'),
+    'kd': ParameterSpec(900.0, 'N*s/m', 0.0, 1e6, 'slider PID derivative gain'),
+    'output_limit': ParameterSpec(230.0, 'N', 0.0, 1e4, 'slider force limit'),
+    'rate_limit': ParameterSpec(0.4, 'm/s', 1e-6, 10.0, 'slider setpoint rate limit'),
+    'derivative_filter': ParameterSpec(50.0, 'Hz', 0.1, 1e4,
+                                       'low-pass of the measured slider velocity'),
+}
 
-    kp: float = 20000.0
-    ki: float = 30000.0
-    kd: float = 900.0
-    output_limit: float = 230.0          # N
-    rate_limit: float = 0.4              # m/s, on the setpoint
-    derivative_filter: float = 50.0      # Hz
+
+@dataclass(frozen=True)
+class PidGains:
+    """PID on the slider position: gains (N/m, N/(m s), N s/m) and limits (:data:`PID_SPEC`)."""
+
+    kp: float = PID_SPEC['kp'].default
+    ki: float = PID_SPEC['ki'].default
+    kd: float = PID_SPEC['kd'].default
+    output_limit: float = PID_SPEC['output_limit'].default
+    rate_limit: float = PID_SPEC['rate_limit'].default
+    derivative_filter: float = PID_SPEC['derivative_filter'].default
+
+    def __post_init__(self):
+        """Validate against :data:`PID_SPEC`."""
+        validate_fields(self, PID_SPEC)
 
 
 class SliderPid:
-    """PID with derivative on measurement, clamping anti-windup and a setpoint rate limit."""
+    """
+    PID with derivative on measurement, clamping anti-windup and a setpoint rate limit.
 
-    def __init__(self, gains, period):
+    The time step comes from the caller (the stamps of the states): a late or missing state
+    neither kicks the derivative nor winds the integral; a gap longer than ``max_step``
+    counts as ``max_step``.
+    """
+
+    def __init__(self, gains, period=1e-3, max_step=0.01):
         """Start idle; :meth:`reset` sets the initial setpoint."""
-        self.gains, self.period = gains, period
-        self.alpha = 1.0 - math.exp(-2.0 * math.pi * gains.derivative_filter * period)
+        self.gains, self.period, self.max_step = gains, period, max_step
         self.setpoint = None
         self.integral = 0.0
         self.rate = 0.0
@@ -80,14 +101,16 @@ class SliderPid:
         """Hold ``position`` from now on (bumpless: no integral, no derivative kick)."""
         self.setpoint, self.integral, self.rate, self.last = position, 0.0, 0.0, position
 
-    def update(self, target, position):
+    def update(self, target, position, dt=None):
         """Return (force N, saturated) moving the rate-limited setpoint toward ``target``."""
-        g, dt = self.gains, self.period
+        g = self.gains
+        dt = self.period if dt is None else min(max(dt, 1e-6), self.max_step)
         if self.setpoint is None:
             self.reset(position)
         step = g.rate_limit * dt
         self.setpoint += max(-step, min(step, target - self.setpoint))
-        self.rate += self.alpha * ((position - self.last) / dt - self.rate)
+        alpha = 1.0 - math.exp(-2.0 * math.pi * g.derivative_filter * dt)
+        self.rate += alpha * ((position - self.last) / dt - self.rate)
         self.last = position
         error = self.setpoint - position
         unsaturated = g.kp * error + self.integral - g.kd * self.rate

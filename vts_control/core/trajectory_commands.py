@@ -19,6 +19,7 @@ import math
 from typing import Optional, Tuple
 
 import numpy as np
+from vts_control.core.document_limits import check_document, DocumentLimits, DocumentRejected
 from vts_control.core.errors import VtsError
 from vts_control.core.reference import SplineTrajectory
 from vts_control.core.trajectory import Multisine, SineComponent
@@ -41,6 +42,7 @@ class CommandLimits:
     max_points: int = 10000
     max_ramp: float = 60.0
     default_ramp: float = 1.0
+    document: DocumentLimits = DocumentLimits()
 
 
 @dataclass(frozen=True)
@@ -55,15 +57,17 @@ class MultisineCommand:
 
 @dataclass(frozen=True)
 class SplineCommand:
-    """A validated sampled trajectory for the link."""
+    """A validated sampled trajectory for the link, its spline built (at t0 = 0)."""
 
     times: Tuple[float, ...]
     positions: Tuple[float, ...]
     ramp: float
+    spline: SplineTrajectory
+    start: Optional[float] = None       # absolute start time (s); None: on arrival
 
     def trajectory(self, t0):
-        """Return the C^4 spline started at absolute time ``t0``."""
-        return SplineTrajectory(self.times, self.positions, t0)
+        """Return the C^4 spline started at absolute time ``t0`` (no rebuild)."""
+        return self.spline.started_at(t0)
 
 
 @dataclass(frozen=True)
@@ -75,11 +79,20 @@ class StopCommand:
 
 def _number(value, field, unit):
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise CommandRejected(f'{field} = {value!r}: must be a number in {unit}')
-    value = float(value)
+        raise CommandRejected(f'{field} = {_short(value)}: must be a number in {unit}')
+    try:
+        value = float(value)
+    except OverflowError:
+        raise CommandRejected(f'{field} = {_short(value)}: too large for a float') from None
     if not math.isfinite(value):
         raise CommandRejected(f'{field} = {value!r}: must be finite')
     return value
+
+
+def _short(value, width=40):
+    """Return ``repr(value)`` cut to ``width`` characters (documents may hold anything)."""
+    text = repr(value)
+    return text if len(text) <= width else text[:width - 3] + '...'
 
 
 def _angle(entry, name, field, required=True):
@@ -108,18 +121,28 @@ def _ramp(document, limits, field='ramp'):
     return ramp
 
 
-def _load(text):
+_YAML_LOADER = getattr(yaml, 'CSafeLoader', yaml.SafeLoader)     # libyaml when present
+
+
+def _load(text, limits):
     if not isinstance(text, str) or not text.strip():
         raise CommandRejected('document is empty: expected YAML or JSON')
+    try:
+        check_document(text, limits.document)
+    except DocumentRejected as error:
+        raise CommandRejected(str(error)) from None
     try:
         return json.loads(text)
     except ValueError:
         pass
     try:
-        return yaml.safe_load(text)
+        return yaml.load(text, Loader=_YAML_LOADER)
     except yaml.YAMLError as error:
         first = str(error).splitlines()[0]
         raise CommandRejected(f'document is not valid YAML or JSON: {first}') from None
+    except (ValueError, TypeError, RecursionError, OverflowError) as error:
+        raise CommandRejected(f'document cannot be read: {type(error).__name__}: '
+                              f'{_short(str(error), 60)}') from None
 
 
 KNOWN_KEYS = {'components', 'offset_deg', 'offset_rad', 'start', 'ramp', 'duration', 'stop'}
@@ -128,12 +151,12 @@ COMPONENT_KEYS = {'amplitude_deg', 'amplitude_rad', 'frequency', 'phase_deg', 'p
 
 def parse_multisine(text, limits=CommandLimits()):
     """Parse and validate a multisine (or stop) document; return the command."""
-    document = _load(text)
+    document = _load(text, limits)
     if not isinstance(document, dict):
         raise CommandRejected(f'document must be a mapping, got {type(document).__name__}')
     unknown = sorted(set(map(str, document)) - KNOWN_KEYS)
     if unknown:
-        raise CommandRejected(f'{unknown[0]!r}: unknown field; known: '
+        raise CommandRejected(f'{_short(unknown[0])}: unknown field; known: '
                               f'{", ".join(sorted(KNOWN_KEYS))}')
     if document.get('stop'):
         return StopCommand(_ramp(document, limits))
@@ -196,7 +219,7 @@ def _check_multisine_limits(multisine, limits):
 
 
 def parse_sampled(joint_names, times, positions, velocities=(), accelerations=(),
-                  limits=CommandLimits(), ramp=None):
+                  limits=CommandLimits(), ramp=None, start=None):
     """Validate a sampled link trajectory (JointTrajectory content) and return the command."""
     names = list(joint_names)
     if names != ['link']:
@@ -227,9 +250,10 @@ def parse_sampled(joint_names, times, positions, velocities=(), accelerations=()
             if abs(value) > limit:
                 raise CommandRejected(f'points[{i}].{field}[0] = {value:g} exceeds the limit '
                                       f'{limit:g}')
+    spline = SplineTrajectory(times, positions, 0.0)
     command = SplineCommand(tuple(times), tuple(positions),
-                            limits.default_ramp if ramp is None else ramp)
-    _, derivatives = command.trajectory(0.0).sample()
+                            limits.default_ramp if ramp is None else ramp, spline, start)
+    _, derivatives = spline.sample()
     for k, (field, limit) in enumerate((('velocity', limits.velocity),
                                         ('acceleration', limits.acceleration)), start=1):
         peak = float(np.max(np.abs(derivatives[k])))

@@ -1,12 +1,16 @@
 """
 ``link_controller``: feedback linearization of the link with friction feed-forward.
 
-Subscribes ``/vts/joint_states`` and the trajectory commands ``/vts/trajectory``
-(trajectory_msgs/JointTrajectory, joint ``link``) and ``/vts/trajectory/multisine``
-(std_msgs/String, YAML/JSON). Answers every state with ``/vts/drive/command`` stamped with
-the state's time (lock-step keeps going), publishes ``/vts/link_reference`` and ``~/state``,
-and answers each trajectory command on ``~/status`` (``accepted: ...``/``rejected: ...``).
-The control law is :mod:`vts_control.core.link_control`.
+Subscribes ``joint_states`` and the trajectory commands ``trajectory``
+(trajectory_msgs/JointTrajectory, joint ``link``; a non-zero header stamp is its start time)
+and ``trajectory/multisine`` (std_msgs/String, YAML/JSON). Answers every state with
+``drive/command`` stamped with the state's time, publishes ``link_reference`` (every
+``reference_every``-th state), ``~/state``, ``/diagnostics``, answers each command on
+``~/status`` and echoes the accepted one on ``~/accepted`` (latched, for restarts). Service
+``~/reset`` (std_srvs/Trigger) clears a fault. The control law is
+:mod:`vts_control.core.link_control`; the safety rules :mod:`vts_control.core.supervisor`.
+Every state is checked at the edge (:mod:`vts_control.core.measurement`) and must come from
+the one source (:mod:`vts_control.nodes.source`) before it reaches the control law.
 """
 
 import time
@@ -15,164 +19,246 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
-from std_msgs.msg import Header, String
-from trajectory_msgs.msg import JointTrajectory
-from vts_control.core.link_control import (
-    GAIN_SPEC, link_motion_estimate, LinkControlGains, LinkController, Measurement)
+from std_msgs.msg import Header
+from std_srvs.srv import Trigger
+from vts_control.core.link_control import GAIN_SPEC, link_motion_estimate, LinkControlGains
+from vts_control.core.measurement import check_joint_state, StateRejected
 from vts_control.core.parameters import MODEL_SPEC, ModelParameters, ROD_SPEC, RodParameters
 from vts_control.core.reference_generator import ReferenceGenerator
-from vts_control.core.trajectory_commands import (
-    CommandLimits, CommandRejected, parse_multisine, parse_sampled)
+from vts_control.core.supervisor import FAULT, LIMIT_SPEC, Supervisor, SupervisorLimits
+from vts_control.core.trajectory_commands import CommandLimits
 from vts_control.nodes import topics
 from vts_control.nodes.guard import CallbackGuard
+from vts_control.nodes.link_control_adapter import ControllerAdapter
 from vts_control.nodes.messages import (
     diagnostic_status, JointStatePublisher, NANOSECONDS, stamp_from_ns, subscribe_joint_states)
-from vts_control.nodes.ros_params import build, declare
+from vts_control.nodes.ros_params import build, declare, LiveParameters
 from vts_control.nodes.runner import run_node
+from vts_control.nodes.source import other_publishers, StateSource
+from vts_control.nodes.trajectory_intake import TrajectoryIntake
 
 QOS = QoSProfile(depth=10)
 STATE_NAMES = ['tracking_error', 'torque', 'torque_feed_forward', 'torque_feedback',
-               'saturated', 'stiffness', 'stale']
+               'saturated', 'stiffness', 'stale', 'mode', 'reentered']
+MODES = {'hold': 0.0, 'run': 1.0, 'fault': 2.0}
 
 
 class LinkControllerNode(Node):
     """Thin wrapper: parameters and messages in, the core's control law, commands out."""
 
     def __init__(self, **kwargs):
-        """Declare parameters (nominal model, rod, gains), wire the topics."""
+        """Declare parameters (nominal model, rod, live gains and limits), wire the topics."""
         super().__init__('link_controller', **kwargs)
+        self.guard = CallbackGuard(self)
+        live = LiveParameters(self)
         model = build(ModelParameters, self, 'model', MODEL_SPEC)
-        rod = build(RodParameters, self, 'rod', ROD_SPEC)
-        gains = build(LinkControlGains, self, 'gains', GAIN_SPEC)
-        self.controller = LinkController(model, rod, gains)
-        self.reference = ReferenceGenerator(declare(self, 'ramp', 1.0,
-                                                    'default blend-in time of commands [s]'))
+        self.rod = build(RodParameters, self, 'rod', ROD_SPEC)
+        delay = declare(self, 'command_delay', 1e-3, 'latency from a state to its command '
+                        'taking effect, compensated by the controller [s]')
+        self.controller = ControllerAdapter(model, self.rod, LinkControlGains(), delay)
+        live.group('gains', LinkControlGains, GAIN_SPEC, self.controller.set_gains,
+                   check=self.controller.check_gains)
+        self.supervisor = Supervisor(live.group('supervisor', SupervisorLimits, LIMIT_SPEC,
+                                                self._set_limits))
+        self.reference = ReferenceGenerator(live.value(
+            'ramp', 1.0, 'default blend-in time of commands [s]', self._set_ramp))
         self.limits = CommandLimits(default_ramp=self.reference.default_ramp)
-        self.state_timeout = declare(self, 'state_timeout', 0.1,
-                                     'joint states older than this stop the torque [s, wall]')
-        self.last_state_wall = None
-        self.stale = False
-        self.count = 0
+        self.state_timeout = live.value('state_timeout', 0.1, 'joint states older than this '
+                                        'stop the torque [s, wall, real time]',
+                                        lambda v: setattr(self, 'state_timeout', v))
+        self.reference_every = max(1, declare(self, 'reference_every', 5, 'publish '
+                                              'link_reference every n-th state'))
+        self.state_every = max(1, declare(self, 'state_every', 10, 'publish ~/state every '
+                                          'n-th state'))
+        self.source = StateSource(self.supervisor.limits.gap_limit,
+                                  declare(self, 'source.max_jump', 0.02, 'largest position '
+                                          'step between consecutive states [rad]'))
         self.command_pub = JointStatePublisher(self, topics.DRIVE_COMMAND, ['drive'], QOS)
         self.reference_pub = JointStatePublisher(self, topics.LINK_REFERENCE, ['link'], QOS)
         self.state_pub = JointStatePublisher(self, '~/state', STATE_NAMES, QOS)
-        self.guard = CallbackGuard(self)
-        self.status_pub = self.guard.status_pub
         self.diag_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, 10)
+        self.counts = dict.fromkeys(('states', 'reentries', 'stale'), 0)
         self.last_stamp = 0
+        self.now = self.last_state_wall = None
+        self.pending = []
+        self.stale = False
+        self.intruders = []
+        self.lockstep = bool(self.count_publishers(topics.CLOCK))
+        self.intake = TrajectoryIntake(self, self.limits, self.apply, self.respond,
+                                       inline=self.lockstep)
         subscribe_joint_states(self, topics.JOINT_STATES, self.on_state, QOS)
-        self.guard.subscribe_message(String, topics.MULTISINE, self.on_multisine, 10)
-        self.guard.subscribe_message(JointTrajectory, topics.TRAJECTORY, self.on_trajectory, 10)
-        self.create_timer(0.05, self.guard.wrap(self.check_stale, 'stale check'),
-                          clock=Clock(clock_type=ClockType.STEADY_TIME))
-        self.now = None
-        self.pending = None
+        self.create_service(Trigger, '~/reset', self.guard.service(self.on_reset, 'reset'))
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(0.05, self.guard.wrap(self.check_stale, 'stale check'), clock=steady)
+        self.create_timer(0.5, self.guard.wrap(self.check_sources, 'source check'),
+                          clock=steady)
 
+    # --- parameters -------------------------------------------------------------------
+    def _set_limits(self, limits):
+        self.supervisor.limits = limits
+        self.source.gap_limit = limits.gap_limit
+
+    def _set_ramp(self, ramp):
+        self.reference.default_ramp = ramp
+        self.limits = CommandLimits(default_ramp=ramp)
+        self.intake.limits = self.limits
+
+    # --- states -----------------------------------------------------------------------
     def on_state(self, msg):
-        """Compute and publish the drive command for one joint state."""
+        """Check one joint state, then compute and publish its drive command."""
+        topic = topics.JOINT_STATES
+        try:
+            measured = check_joint_state(msg.name, msg.position, msg.velocity, msg.effort,
+                                         (self.rod.min_active_length,
+                                          self.rod.max_active_length))
+        except StateRejected as error:
+            self.guard.reject(topic, str(error))
+            return
+        refusal = self.source.check(msg.stamp_ns, measured)
+        if refusal:
+            self.guard.reject(topic, refusal)
+            return
         self.last_state_wall = time.monotonic()
         if self.stale:
             self.stale = False
             self.report_diagnostics('OK', 'joint states are fresh again')
-        index = {name: i for i, name in enumerate(msg.name)}
-        try:
-            p, v = msg.position, msg.velocity
-            i, j, k = index['link'], index['drive'], index['bearing']
-            measured = Measurement(p[i], v[i], p[j], v[j], p[k], v[k], msg.effort[j])
-        except (KeyError, IndexError):
-            return
-        now = msg.stamp_ns / NANOSECONDS
-        self.now, self.last_stamp = now, msg.stamp_ns
-        if not self.reference.started:
-            self.reference.start(link_motion_estimate(measured, self.controller.model,
-                                                      self.controller.rod), now)
-            if self.pending is not None:
-                self.reference.apply(self.pending[0], now)
-                self.pending = None
-        reference = self.reference.derivatives(now)
-        out = self.controller.command(reference, measured)
-        self.command_pub.publish(msg.stamp_ns, effort=(out.torque,))
-        if self.reference_pub.listened():     # the optional topics go only to listeners
-            self.reference_pub.publish(msg.stamp_ns, (reference[0],), (reference[1],),
-                                       (reference[2],))
-        if self.state_pub.listened():
-            self.state_pub.publish(msg.stamp_ns, (
-                out.tracking_error, out.torque, out.feed_forward, out.feedback,
-                float(out.saturated), out.stiffness, 0.0))
-        self.count += 1
-        if self.count % 1000 == 0:
-            self.report_diagnostics('WARN' if out.saturated else 'OK',
-                                    f'tracking {self.reference.description}')
+        t = msg.stamp_ns / NANOSECONDS
+        self.now, self.last_stamp = t, msg.stamp_ns
+        self.control(t, msg.stamp_ns, measured)
 
+    def control(self, t, stamp_ns, measured):
+        """Supervise, re-enter after a gap, run the control law (or the hold); publish."""
+        supervisor, reference = self.supervisor, self.reference
+        mode_before = supervisor.mode
+        reentered = supervisor.gap(t)
+        if reentered:
+            motion = link_motion_estimate(measured, self.controller.model, self.rod)
+            reference.reenter(motion, t) if reference.started else reference.start(motion, t)
+            self.controller.reset()
+            self.counts['reentries'] += reference.started
+        for command, what in self.pending:
+            self.apply(command, what)
+        self.pending = []
+        self.intake.poll()
+        desired = reference.derivatives(t)
+        supervisor.judge(t, measured.link, measured.link_velocity, desired[0] - measured.link)
+        if supervisor.mode == FAULT:
+            out = self.controller.hold(t, measured)
+        else:
+            out = self.controller.command(t, reference.derivatives, measured)
+        self.command_pub.publish(stamp_ns, effort=(out.torque,))
+        self.counts['states'] += 1
+        count = self.counts['states']
+        if count % self.reference_every == 0 and self.reference_pub.listened():
+            self.reference_pub.publish(stamp_ns, (desired[0],), (desired[1],), (desired[2],))
+        if (count % self.state_every == 0 or supervisor.mode != mode_before) and (
+                self.state_pub.listened()):
+            self.state_pub.publish(stamp_ns, (
+                out.tracking_error, out.torque, out.feed_forward, out.feedback,
+                float(out.saturated), out.stiffness, 0.0, MODES[supervisor.mode],
+                float(reentered)))
+        if supervisor.mode != mode_before:
+            self.on_mode_change(mode_before)
+        elif count % 1000 == 0:
+            self.report_diagnostics(*self.level())
+
+    def level(self):
+        """Return the diagnostic level and message for the current mode."""
+        supervisor = self.supervisor
+        if supervisor.mode == FAULT:
+            return 'ERROR', f'fault: {supervisor.reason}; drive on the damped hold'
+        if self.intruders:
+            return 'WARN', (f'second publisher on joint_states ignored: '
+                            f'{", ".join(self.intruders)}')
+        return 'OK', f'{supervisor.mode}: tracking {self.reference.description}'
+
+    def on_mode_change(self, before):
+        """Say what the supervisor did, on ~/status and /diagnostics."""
+        level, message = self.level()
+        if self.supervisor.mode == FAULT:
+            self.guard.report(f'FAULT at t = {self.now:.3f} s: {self.supervisor.reason}; the '
+                              f'drive holds, damped; call ~/reset, then send a new command')
+        self.report_diagnostics(level, message)
+
+    # --- commands ---------------------------------------------------------------------
     def respond(self, accepted, text):
         """Answer a trajectory command on ``~/status`` and in the log."""
         line = f'{"accepted" if accepted else "rejected"}: {text}'
-        # (one severity per call site: rclpy refuses to change it between calls)
         if accepted:
-            self.get_logger().info(line)
+            self.guard.say(line)
         else:
-            self.get_logger().warn(line)
-        self.status_pub.publish(String(data=line))
+            self.guard.report(line)
 
-    def _apply(self, command, what):
-        if self.now is None:      # before the first state: applied when it arrives
-            self.pending = (command, what)
+    def apply(self, command, what):
+        """Blend into a validated command (refused in fault; queued before the first state)."""
+        refusal = self.supervisor.accepts()
+        if refusal:
+            self.respond(False, f'{what}: {refusal}')
+            return
+        if self.now is None or not self.reference.started:
+            self.pending.append((command, what))
             self.respond(True, f'{what} (queued until the first joint state)')
             return
-        self.reference.apply(command, self.now)
+        start = self.reference.apply(command, self.now)
+        self.supervisor.command_accepted()
+        self.intake.echo(command, start)
+        self.controller.set_harmonics(getattr(getattr(command, 'multisine', None),
+                                              'components', ()))
         self.respond(True, what)
 
-    def on_multisine(self, msg):
-        """Validate a multisine/stop document; on success blend into it."""
-        try:
-            command = parse_multisine(msg.data, self.limits)
-        except CommandRejected as error:
-            self.respond(False, str(error))
-            return
-        self._apply(command, type(command).__name__.replace('Command', '').lower())
+    def on_reset(self, request, response):
+        """Service ``~/reset``: leave a fault for a hold of the measured motion."""
+        response.success, response.message = self.supervisor.reset()
+        self.guard.say(f'reset: {response.message}')
+        if response.success:
+            self.reference.target = None
+            self.report_diagnostics(*self.level())
+        return response
 
-    def on_trajectory(self, msg):
-        """Validate a sampled link trajectory; on success blend into its spline."""
-        try:
-            for i, point in enumerate(msg.points):
-                if len(point.positions) != 1:
-                    raise CommandRejected(f'points[{i}].positions has {len(point.positions)} '
-                                          f'values for 1 joint')
-            command = parse_sampled(
-                msg.joint_names,
-                [p.time_from_start.sec + p.time_from_start.nanosec * 1e-9 for p in msg.points],
-                [p.positions[0] for p in msg.points],
-                [p.velocities[0] for p in msg.points if len(p.velocities)],
-                [p.accelerations[0] for p in msg.points if len(p.accelerations)],
-                self.limits)
-        except CommandRejected as error:
-            self.respond(False, str(error))
-            return
-        self._apply(command, f'trajectory of {len(command.times)} points')
-
+    # --- watchdogs --------------------------------------------------------------------
     def check_stale(self):
         """
         Real time: joint states older than ``state_timeout`` (wall) stop the torque.
 
-        Off while a ``/clock`` publisher exists: simulated time may pause (lock-step waits
-        for the slowest node) and a zero torque sent then would overwrite this step's answer.
+        Off in lock-step (a ``/clock`` publisher exists): simulated time may pause, and a
+        zero torque sent then would overwrite this step's answer.
         """
-        if self.last_state_wall is None or self.stale or self.count_publishers('/clock'):
+        if self.last_state_wall is None or self.stale or self.count_publishers(topics.CLOCK):
             return
         if time.monotonic() - self.last_state_wall > self.state_timeout:
             self.stale = True
+            self.counts['stale'] += 1
             now = self.get_clock().now().nanoseconds
             self.command_pub.publish(now, effort=(0.0,))
-            self.state_pub.publish(now, (0.0,) * (len(STATE_NAMES) - 1) + (1.0,))
             self.report_diagnostics('ERROR', f'joint states older than {self.state_timeout:g} '
                                     f's: torque command set to zero')
 
+    def check_sources(self):
+        """Report a second publisher on joint_states (its states are refused by the rules)."""
+        intruders = other_publishers(self, self.resolve_topic_name(topics.JOINT_STATES))
+        if intruders != self.intruders:
+            self.intruders = intruders
+            if intruders:
+                self.guard.report(f'more than one publisher on joint_states: '
+                                  f'{", ".join(intruders)}; only the source\'s states are used')
+            self.report_diagnostics(*self.level())
+
     def report_diagnostics(self, level, message):
         """Publish one status on /diagnostics."""
+        values = {**self.counts, 'mode': self.supervisor.mode,
+                  'faults': self.supervisor.faults, 'reason': self.supervisor.reason,
+                  'reference': self.reference.description,
+                  'refused_states': self.source.refused,
+                  'rejected_messages': sum(self.guard.rejected.values()),
+                  'callback_errors': self.guard.errors}
         self.diag_pub.publish(DiagnosticArray(
-            header=Header(stamp=stamp_from_ns(self.last_stamp)), status=[diagnostic_status(
-                self, level, message,
-                {'states': self.count, 'reference': self.reference.description})]))
+            header=Header(stamp=stamp_from_ns(self.last_stamp)),
+            status=[diagnostic_status(self, level, message, values)]))
+
+    def destroy_node(self):
+        """Stop the parsing worker."""
+        self.intake.close()
+        return super().destroy_node()
 
 
 def main(args=None):

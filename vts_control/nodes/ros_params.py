@@ -6,9 +6,10 @@ description, its unit and a floating-point range, so ROS itself refuses an out-o
 value at start-up (with the parameter's name) and at run time.
 """
 
-from dataclasses import fields
+from dataclasses import fields, replace
 
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType
+from rcl_interfaces.msg import (
+    FloatingPointRange, ParameterDescriptor, ParameterType, SetParametersResult)
 from rclpy.exceptions import InvalidParameterValueException
 
 
@@ -48,3 +49,62 @@ def declare(node, name, default, description, read_only=True, **descriptor):
     return node.declare_parameter(
         name, default, ParameterDescriptor(description=description, read_only=read_only,
                                            **descriptor)).value
+
+
+class LiveParameters:
+    """
+    Parameters a user tunes while the node runs, as control_toolbox's PidROS does it.
+
+    Each group is a spec-backed dataclass (declared with ``read_only=False``): a change is
+    validated in the on-set callback by building the new dataclass (its ``__post_init__``
+    names the value and the range) and by the group's own ``check`` (e.g. the stability of a
+    sampled loop), refused with that text if it fails, and applied in the post-set callback.
+    Every other parameter of the node stays read-only and says so in its descriptor.
+    """
+
+    def __init__(self, node):
+        """Register the on-set and post-set callbacks on ``node`` (under its guard)."""
+        self.node, self.groups, self.pending = node, {}, {}
+        node.add_on_set_parameters_callback(node.guard.parameters(self._on_set))
+        node.add_post_set_parameters_callback(node.guard.wrap(self._post_set, 'post-set'))
+
+    def group(self, prefix, cls, spec, apply, check=None, defaults=None):
+        """Declare ``prefix.*`` live; return the initial dataclass (already checked)."""
+        values = declare_spec(self.node, prefix, spec, defaults, read_only=False)
+        names = {f.name for f in fields(cls)}
+        current = cls(**{k: v for k, v in values.items() if k in names})
+        if check is not None:
+            check(current)
+        self.groups[prefix] = [cls, current, apply, check]
+        return current
+
+    def value(self, name, default, description, apply, check=None, **descriptor):
+        """Declare one live scalar parameter; return its value."""
+        value = declare(self.node, name, default, description, read_only=False, **descriptor)
+        if check is not None:
+            check(value)
+        self.groups[name] = [None, value, apply, check]
+        return value
+
+    def _on_set(self, parameters):
+        self.pending = {}
+        for key, (cls, current, _, check) in self.groups.items():
+            if cls is None:
+                changed = [p.value for p in parameters if p.name == key]
+                candidate = changed[-1] if changed else None
+            else:
+                updates = {p.name[len(key) + 1:]: p.value for p in parameters
+                           if p.name.startswith(key + '.')}
+                candidate = replace(current, **updates) if updates else None
+            if candidate is None:
+                continue
+            if check is not None:
+                check(candidate)          # raises ValueError naming the value and the limit
+            self.pending[key] = candidate
+        return SetParametersResult(successful=True)
+
+    def _post_set(self, _parameters):
+        pending, self.pending = self.pending, {}
+        for key, candidate in pending.items():
+            self.groups[key][1] = candidate
+            self.groups[key][2](candidate)

@@ -15,7 +15,6 @@ import math
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState
-from std_msgs.msg import String
 from vts_control.core.tone_estimation import ToneEstimator
 from vts_control.nodes import topics
 from vts_control.nodes.guard import CallbackGuard
@@ -33,9 +32,8 @@ class ToneEstimatorNode(Node):
         """Declare window, rate and band; subscribe to the reference."""
         super().__init__('tone_estimator', **kwargs)
         self.guard = CallbackGuard(self)
-        self.status_pub = self.guard.status_pub
-        rate = declare(self, 'sample_rate', 1000.0, 'rate of /vts/link_reference [Hz]')
-        self.decimation = max(1, int(declare(self, 'decimation', 5,
+        rate = declare(self, 'sample_rate', 200.0, 'rate of link_reference [Hz]')
+        self.decimation = max(1, int(declare(self, 'decimation', 1,
                                              'keep every n-th reference sample')))
         window = declare(self, 'window', 4.0, 'sliding window length [s]')
         update = declare(self, 'update_period', 0.05, 'estimate every ... s of samples')
@@ -61,10 +59,14 @@ class ToneEstimatorNode(Node):
 
     def on_reference(self, msg):
         """Store the sample; every ``update_period`` of samples publish an estimate."""
+        if list(msg.name) != ['link'] or len(msg.position) != 1 or not math.isfinite(
+                msg.position[0]):
+            self.guard.reject(topics.LINK_REFERENCE, f'expected one finite link position, got '
+                              f'name = {list(msg.name)!r}, position = {list(msg.position)!r}')
+            return
         self.count += 1
         if self.count % self.decimation == 0:
-            value = msg.position[0] if len(msg.position) else math.nan
-            self.samples.append(value)
+            self.samples.append(msg.position[0])
         if self.count % self.every:
             return
         estimate = self.estimator.estimate(self.samples)
@@ -74,10 +76,10 @@ class ToneEstimatorNode(Node):
                               estimate.confidence, 1.0] if tone is not None
                              else [math.nan, math.nan, math.nan, 0.0, 0.0, 0.0])
         self.tone_pub.publish(self.msg)
-        if estimate.status != self.last_status:
-            self.last_status = estimate.status
-            self.status_pub.publish(String(data=estimate.status))
-            self.get_logger().info(f'estimate: {estimate.status}')
+        kind = estimate.status.split(':')[0]
+        if kind != self.last_status:          # 'not enough data: 10 of 800' is said once
+            self.last_status = kind
+            self.guard.say(f'estimate: {estimate.status}')
 
 
 def main(args=None):

@@ -1,0 +1,139 @@
+"""
+The safety supervisor of the link controller: RUN, HOLD and FAULT (no rclpy).
+
+Every accepted joint state is checked against limits on the tracking error, the link angle
+and the link velocity. Beyond any of them the supervisor goes to FAULT on that very state:
+the drive is put on the controller's damped hold (within one period) and stays there until
+``reset()`` and a new command. HOLD is the state before the first command and after a reset:
+the controller holds the measured motion. A gap in the states longer than ``gap_limit`` (a
+few periods) asks the controller to re-enter bumplessly from the measured motion, as at
+start; it is not a fault (real time loses states now and then).
+"""
+
+from dataclasses import dataclass
+import math
+
+from vts_control.core.parameters import ParameterSpec, validate_fields
+
+RUN, HOLD, FAULT = 'run', 'hold', 'fault'
+
+LIMIT_SPEC = {
+    'max_tracking_error': ParameterSpec(
+        math.radians(5.0), 'rad', 1e-4, 1.0, 'tracking error beyond which the drive faults'),
+    'max_link_angle': ParameterSpec(
+        math.radians(62.0), 'rad', 0.01, math.pi, 'link angle beyond which the drive faults '
+        '(commands are limited to 60 deg)'),
+    'max_link_velocity': ParameterSpec(
+        12.0, 'rad/s', 0.01, 100.0, 'link speed beyond which the drive faults '
+        '(commands are limited to 10 rad/s)'),
+    'gap_limit': ParameterSpec(
+        0.005, 's', 1e-4, 10.0, 'a gap in the state stamps longer than this re-enters the '
+        'reference from the measured motion'),
+}
+
+
+@dataclass(frozen=True)
+class SupervisorLimits:
+    """Limits of the supervisor (see :data:`LIMIT_SPEC`)."""
+
+    max_tracking_error: float = LIMIT_SPEC['max_tracking_error'].default
+    max_link_angle: float = LIMIT_SPEC['max_link_angle'].default
+    max_link_velocity: float = LIMIT_SPEC['max_link_velocity'].default
+    gap_limit: float = LIMIT_SPEC['gap_limit'].default
+
+    def __post_init__(self):
+        """Validate against :data:`LIMIT_SPEC`."""
+        validate_fields(self, LIMIT_SPEC)
+
+
+class Supervisor:
+    """The mode machine of the module docstring."""
+
+    def __init__(self, limits=SupervisorLimits()):
+        """Start in HOLD, without a previous state."""
+        self.limits = limits
+        self.mode, self.reason = HOLD, 'no command yet'
+        self.last_time = None
+        self.faults = 0
+        self.fault_time = None
+
+    def violation(self, link, link_velocity, tracking_error):
+        """Return why a state breaks a limit ('' if it does not); angles in rad."""
+        lim = self.limits
+        if abs(link) > lim.max_link_angle:
+            return (f'link angle {math.degrees(link):.2f} deg beyond the limit '
+                    f'{math.degrees(lim.max_link_angle):.1f} deg')
+        if abs(link_velocity) > lim.max_link_velocity:
+            return (f'link velocity {link_velocity:.2f} rad/s beyond the limit '
+                    f'{lim.max_link_velocity:g} rad/s')
+        if self.mode == RUN and abs(tracking_error) > lim.max_tracking_error:
+            return (f'tracking error {math.degrees(tracking_error):.2f} deg beyond the limit '
+                    f'{math.degrees(lim.max_tracking_error):.2f} deg')
+        return ''
+
+    def gap(self, t):
+        """Tell whether a state at time t (s) follows a gap or is the first one."""
+        gap = self.last_time is None or t - self.last_time > self.limits.gap_limit
+        self.last_time = t
+        return gap
+
+    def judge(self, t, link, link_velocity, tracking_error):
+        """Judge one state (time s, link rad, rad/s, error rad); return the mode."""
+        if self.mode != FAULT:
+            reason = self.violation(link, link_velocity, tracking_error)
+            if reason:
+                self.mode, self.reason = FAULT, reason
+                self.faults += 1
+                self.fault_time = t
+        return self.mode
+
+    def command_accepted(self):
+        """Go from HOLD to RUN on a new command (FAULT refuses commands: :meth:`accepts`)."""
+        if self.mode == HOLD:
+            self.mode, self.reason = RUN, 'tracking'
+
+    def accepts(self):
+        """Return '' if a new command may be accepted now, else why not."""
+        if self.mode == FAULT:
+            return f'in fault ({self.reason}): call ~/reset first'
+        return ''
+
+    def reset(self):
+        """Leave FAULT for HOLD (re-entered from the measured motion); return a message."""
+        if self.mode != FAULT:
+            return False, f'not in fault (mode {self.mode})'
+        self.mode, self.reason = HOLD, 'reset: holding, waiting for a new command'
+        self.last_time = None            # the next state re-enters the reference
+        return True, 'fault cleared: holding the measured motion; send a new command'
+
+
+SLIDER_SPEC = {
+    'max_slider_error': ParameterSpec(
+        0.03, 'm', 1e-4, 1.0, 'slider position error beyond which the bearing faults'),
+    'max_slider_velocity': ParameterSpec(
+        0.6, 'm/s', 1e-3, 10.0, 'slider speed beyond which the bearing faults (the setpoint '
+        'moves at most pid.rate_limit)'),
+}
+
+
+@dataclass(frozen=True)
+class SliderLimits:
+    """Limits of the stiffness controller's supervisor (see :data:`SLIDER_SPEC`)."""
+
+    max_slider_error: float = SLIDER_SPEC['max_slider_error'].default
+    max_slider_velocity: float = SLIDER_SPEC['max_slider_velocity'].default
+
+    def __post_init__(self):
+        """Validate against :data:`SLIDER_SPEC`."""
+        validate_fields(self, SLIDER_SPEC)
+
+
+def slider_violation(limits, error, velocity):
+    """Return why the slider breaks a limit ('' if it does not); m, m/s."""
+    if abs(error) > limits.max_slider_error:
+        return (f'slider error {1e3 * error:.1f} mm beyond the limit '
+                f'{1e3 * limits.max_slider_error:.1f} mm')
+    if abs(velocity) > limits.max_slider_velocity:
+        return (f'slider velocity {velocity:.3f} m/s beyond the limit '
+                f'{limits.max_slider_velocity:g} m/s')
+    return ''
