@@ -44,6 +44,9 @@ def sim_diagnostics(node):
         level = 'ERROR'
         message = (f'watchdog: no {" or ".join(tripped)} command for more than '
                    f'{node.settings.watchdog_timeout:g} s, current set to zero')
+    elif any(node.intruders.values()):
+        level, message = 'WARN', 'more than one publisher on a command topic: ' + '; '.join(
+            f'{axis}: {", ".join(names)}' for axis, names in node.intruders.items() if names)
     elif actuator.plant.state.saturated or actuator.plant.state.end_stop:
         level, message = 'WARN', 'saturated or at an end stop'
     values = {'mode': node.settings.mode, 'sim_time': f'{actuator.time:.3f}',

@@ -9,8 +9,8 @@ The plant runs on; only what crosses the "cable" is disturbed, as seen from the 
 - ``drop_probability``: each state is lost with this probability (seeded, so lock-step runs
   repeat exactly);
 - ``nan_at``: the state at these sim times carries a NaN link position (a broken encoder read);
-- ``ignore_windows``: commands answering states in these spans never reach the plant (a
-  stalled controller, as the plant sees it);
+- ``ignore_windows``: commands of the ``ignore_axes`` answering states in these spans never
+  reach the plant (a stalled controller, as the plant sees it);
 - ``late_burst`` = (count, every): the commands of ``count`` of every ``every`` states take
   effect one period later than the latency model says (a late command stream).
 
@@ -35,6 +35,7 @@ class FaultPlan:
     drop_probability: float = 0.0
     nan_at: Tuple[float, ...] = ()
     ignore_windows: Tuple[Tuple[float, float], ...] = ()
+    ignore_axes: Tuple[str, ...] = ('drive', 'bearing')
     late_burst: Tuple[int, int] = (0, 1)
     seed: int = 0
 
@@ -60,7 +61,8 @@ def _burst(name, values):
 
 
 def fault_plan(drop_windows=(0.0, 0.0), drop_burst=(0, 1), drop_probability=0.0,
-               nan_at=(-1.0,), ignore_windows=(0.0, 0.0), late_burst=(0, 1), seed=0):
+               nan_at=(-1.0,), ignore_windows=(0.0, 0.0), ignore_axes=('drive', 'bearing'),
+               late_burst=(0, 1), seed=0):
     """Build a validated :class:`FaultPlan` from flat parameter values (negative times: none)."""
     if not (math.isfinite(drop_probability) and 0.0 <= drop_probability < 1.0):
         raise ParameterError('faults.drop_probability', drop_probability,
@@ -68,10 +70,14 @@ def fault_plan(drop_windows=(0.0, 0.0), drop_burst=(0, 1), drop_probability=0.0,
     times = [float(t) for t in nan_at]
     if not all(math.isfinite(t) for t in times):
         raise ParameterError('faults.nan_at', times, 'times must be finite (negative: none)')
+    unknown = [axis for axis in ignore_axes if axis not in ('drive', 'bearing')]
+    if unknown:
+        raise ParameterError('faults.ignore_axes', list(ignore_axes),
+                             f'{unknown[0]!r} is not one of drive, bearing')
     return FaultPlan(_windows('faults.drop_windows', drop_windows),
                      _burst('faults.drop_burst', drop_burst), float(drop_probability),
                      tuple(t for t in times if t >= 0.0),
-                     _windows('faults.ignore_windows', ignore_windows),
+                     _windows('faults.ignore_windows', ignore_windows), tuple(ignore_axes),
                      _burst('faults.late_burst', late_burst), int(seed))
 
 
@@ -103,9 +109,9 @@ class FaultInjector:
         """Tell whether the state of ``step`` carries a NaN link position."""
         return step in self.nan_steps
 
-    def ignores_command(self, step):
-        """Tell whether a command answering the state of ``step`` is lost on its way."""
-        return self._inside(step, self.plan.ignore_windows)
+    def ignores_command(self, step, axis):
+        """Tell whether the ``axis`` command answering the state of ``step`` is lost."""
+        return axis in self.plan.ignore_axes and self._inside(step, self.plan.ignore_windows)
 
     def extra_delay(self, step):
         """Return the extra delay (s) of the commands answering ``step``."""

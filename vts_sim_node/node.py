@@ -29,6 +29,7 @@ from vts_control.nodes.guard import CallbackGuard
 from vts_control.nodes.messages import (
     diagnostic_status, JointStatePublisher, NANOSECONDS, stamp_from_ns, subscribe_joint_states)
 from vts_control.nodes.runner import run_node
+from vts_control.nodes.source import other_publishers
 from vts_sim_node.actuator import AXES, SimulatedActuator
 from vts_sim_node.commands import CommandError, parse_command
 from vts_sim_node.diagnostics import sim_diagnostics
@@ -97,6 +98,9 @@ class VtsSimNode(Node):
         self.add_on_set_parameters_callback(self.guard.parameters(self.on_parameters))
         self.gate_timer = self.create_timer(0.02, self.guard.wrap(self.check_start, 'start'),
                                             clock=steady)
+        self.intruders = {}
+        self.create_timer(0.5, self.guard.wrap(self.check_publishers, 'publisher check'),
+                          clock=steady)
         self.get_logger().info(
             f'{self.settings.mode} at {self.settings.control_rate:g} Hz, physics step '
             f'{plant_config.physics_step:g} s x {self.actuator.substeps}, K_s = '
@@ -177,6 +181,11 @@ class VtsSimNode(Node):
             self.guard.report(f'rejected {axis} command: {error}; keeping '
                               f'{self.actuator.newest(axis):g} {unit}')
             return
+        problem = self.stamp_problem(axis, msg.stamp_ns)
+        if problem:
+            self.counts['rejected'] += 1
+            self.guard.report(f'rejected {axis} command: {problem}')
+            return
         if clamped:
             self.counts['clamped'] += 1
             self.guard.report(f'clamped {axis} command {msg.effort[0]:g} {unit} to the '
@@ -193,10 +202,48 @@ class VtsSimNode(Node):
             if axis == 'drive':
                 self.clock.on_command(msg.stamp_ns)
 
+    def stamp_problem(self, axis, stamp_ns):
+        """
+        Return why a command's stamp answers no state of this sim ('' if it does).
+
+        A command answers one published state: its stamp sits on the period grid, is not in
+        the future, not older than the watchdog timeout, and newer than the last command of
+        that axis. The first answer to a state wins; a second one (another publisher) is
+        refused.
+        """
+        if not self.started:
+            return 'the clock has not started'
+        step, rest = divmod(stamp_ns - self.stamp_ns(0), self.period_ns)
+        when = f'stamp {stamp_ns / NANOSECONDS:.6f} s'
+        if rest:
+            return f'{when} answers no state (off the {self.period * 1e3:g} ms grid)'
+        if step > self.actuator.step:
+            return (f'{when} is newer than the newest state '
+                    f'{self.stamp_ns() / NANOSECONDS:.6f} s')
+        if (self.actuator.step - step) * self.period > self.settings.watchdog_timeout:
+            return (f'{when} answers a state older than the watchdog timeout '
+                    f'{self.settings.watchdog_timeout:g} s')
+        last = self.answered_stamps[axis]
+        if last is not None and stamp_ns <= last:
+            return (f'{when}: the {axis} command for that state came already (a second '
+                    f'publisher?)')
+        return ''
+
+    def check_publishers(self):
+        """Report more than one publisher on a command topic (a second one is refused)."""
+        for axis, subscription in self.command_subs.items():
+            names = other_publishers(self, subscription.topic_name)
+            if names != self.intruders.get(axis, []):
+                self.intruders[axis] = names
+                if names:
+                    self.guard.report(f'more than one publisher on {axis}/command: '
+                                      f'{", ".join(names)}; only the first answer to each '
+                                      f'state is used')
+
     def _schedule_lockstep(self, axis, value, stamp_ns):
         """Lock-step: the command stamped t takes effect at t + command_delay."""
         step = int(round(stamp_ns / self.period_ns))
-        if self.faults.ignores_command(step):
+        if self.faults.ignores_command(step, axis):
             self.counts['ignored'] += 1
             return
         stamp = stamp_ns / NANOSECONDS

@@ -114,6 +114,7 @@ FAULT_PARAMETERS = {
     'nan_at': ([-1.0], 'sim times whose state carries a NaN link position [s; negative: none]'),
     'ignore_windows': ([0.0, 0.0], 'commands answering states in [start, end) never reach the '
                        'plant: a stalled controller [s, pairs]'),
+    'ignore_axes': (['drive', 'bearing'], 'the axes whose commands ignore_windows drops'),
     'late_burst': ([0, 1], 'commands of COUNT of every EVERY states take effect a period later'),
 }
 

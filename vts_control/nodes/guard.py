@@ -54,8 +54,9 @@ class CallbackGuard:
 
     def reject(self, topic, text):
         """Count and report a message that fails validation (``text`` names value and limit)."""
-        self.rejected[topic] = self.rejected.get(topic, 0) + 1
-        self.report(f'rejected a message on {topic}: {text}')
+        name = self.node.resolve_topic_name(topic)
+        self.rejected[name] = self.rejected.get(name, 0) + 1
+        self.report(f'rejected a message on {name}: {text}')
 
     def wrap(self, function, what):
         """Return ``function`` wrapped so that no exception escapes it."""

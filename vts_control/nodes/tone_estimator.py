@@ -51,6 +51,7 @@ class ToneEstimatorNode(Node):
         self.samples = deque(maxlen=self.estimator.window)
         self.every = max(1, int(round(update * rate)))
         self.count = 0
+        self.last_stamp = None
         self.last_status = None
         self.tone_pub = self.create_publisher(JointState, topics.DOMINANT_TONE, 10)
         self.msg = JointState(name=TONE_NAMES)
@@ -59,11 +60,17 @@ class ToneEstimatorNode(Node):
 
     def on_reference(self, msg):
         """Store the sample; every ``update_period`` of samples publish an estimate."""
-        if list(msg.name) != ['link'] or len(msg.position) != 1 or not math.isfinite(
-                msg.position[0]):
-            self.guard.reject(topics.LINK_REFERENCE, f'expected one finite link position, got '
-                              f'name = {list(msg.name)!r}, position = {list(msg.position)!r}')
+        if list(msg.name) != ['link'] or len(msg.position) != 1 or not abs(
+                msg.position[0]) <= math.pi:
+            self.guard.reject(topics.LINK_REFERENCE, f'expected one link position within '
+                              f'+-pi rad, got name = {list(msg.name)!r}, position = '
+                              f'{list(msg.position)!r}')
             return
+        if self.last_stamp is not None and msg.stamp_ns <= self.last_stamp:
+            self.guard.reject(topics.LINK_REFERENCE, f'stamp {msg.stamp_ns * 1e-9:.6f} s is '
+                              f'not newer than the last sample (a second publisher?)')
+            return
+        self.last_stamp = msg.stamp_ns
         self.count += 1
         if self.count % self.decimation == 0:
             self.samples.append(msg.position[0])
