@@ -108,6 +108,11 @@ class Graph(GraphDriver):
         if topic not in self.fuzzers:
             self.fuzzers[topic] = self.harness.probe_node.create_publisher(kind, topic, QOS)
             self.harness.wait_until(lambda: self.fuzzers[topic].get_subscription_count() > 0)
+            # messages of the topic fuzzed before may still be on their way: let them land
+            step = self.sim.step
+            assert self.harness.wait_until(lambda: self.sim.step > step + 100, timeout=20.0)
+            for store in self.outputs.values():
+                store.clear()
         node = next(n for n in self.nodes if n.get_name() == consumer)
         status = self.statuses[consumer]
 
@@ -176,9 +181,16 @@ def test_joint_states_to_the_controllers(graph, message):
 
 
 @FUZZ
-@given(JOINT_STATES | raw(JOINT_STATES), st.sampled_from(['drive', 'bearing']))
-def test_actuator_commands_to_the_sim(graph, message, axis):
-    lines = graph.fuzz(f'/vts/{axis}/command', JointState, message, 'vts_sim_node')
+@given(JOINT_STATES | raw(JOINT_STATES))
+def test_drive_commands_to_the_sim(graph, message):
+    lines = graph.fuzz('/vts/drive/command', JointState, message, 'vts_sim_node')
+    assert _refused_or_fine(lines), lines
+
+
+@FUZZ
+@given(JOINT_STATES | raw(JOINT_STATES))
+def test_bearing_commands_to_the_sim(graph, message):
+    lines = graph.fuzz('/vts/bearing/command', JointState, message, 'vts_sim_node')
     assert _refused_or_fine(lines), lines
 
 
