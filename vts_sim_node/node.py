@@ -60,7 +60,8 @@ class VtsSimNode(Node):
         self.limits = {'drive': (gain * plant_config.limits.drive_current_limit, 'N*m'),
                        'bearing': (plant.force_for_current(
                                    plant_config.limits.bearing_current_limit), 'N')}
-        self.counts = dict.fromkeys(('rejected', 'clamped', 'ignored', 'dropped_states'), 0)
+        self.counts = dict.fromkeys(('drive_commands', 'bearing_commands', 'rejected', 'clamped',
+                                     'ignored', 'dropped_states'), 0)
         self.answered_stamps = dict.fromkeys(AXES, None)
         self.started = self.start_requested = False
         self.lockstep = self.settings.mode == 'lockstep'
@@ -186,6 +187,7 @@ class VtsSimNode(Node):
             self.counts['rejected'] += 1
             self.guard.report(f'rejected {axis} command: {problem}')
             return
+        self.counts[f'{axis}_commands'] += 1
         if clamped:
             self.counts['clamped'] += 1
             self.guard.report(f'clamped {axis} command {msg.effort[0]:g} {unit} to the '

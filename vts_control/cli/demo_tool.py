@@ -4,17 +4,17 @@
 The default scenario (``config/scenarios/figure9_10.yaml``) is the paper's Figure 9 run then
 Figure 10: the link starts detuned at K_s = 56.3 N*m/rad and tracks 5 deg at 1.6 Hz;
 adaptation is switched on at 13.6 s; at 20 s the trajectory blends into the dual sine 5 deg at
-1.6 Hz + 2.5 deg at 0.8 Hz; the run ends at 30 s. The bag is then analysed from its measured
-data (``vts energy``) and a report with figures is written.
+1.6 Hz + 2.5 deg at 0.8 Hz; the run ends at 30 s. A scenario may hold several actuators
+(``config/scenarios/two_actuators.yaml``): each runs in its namespace, one lock-step clock
+steps them all, one bag records them all. The bag is then analysed from its measured data
+(``vts energy``) and a report with figures is written (:mod:`vts_control.cli.demo_report`).
 """
 
-import json
 import os
 import time
 
 from vts_control.cli.common import output_dir, UsageError
 from vts_control.nodes import topics
-from vts_control.nodes.topics import DEFAULT_NAMESPACE as NAMESPACE
 
 DEFAULT_SCENARIO = 'scenarios/figure9_10.yaml'
 
@@ -31,76 +31,97 @@ def add_parser(subparsers):
     return parser
 
 
-def _play(scenario, graph, driver, publisher, log):
-    """
-    Play the scenario's events against the running graph at exact steps of sim time.
+class Driver:
+    """Applies a scenario's events to the running graph at exact steps of sim time."""
 
-    The simulator holds its clock at each event (``lockstep.pause_at``); the event is
-    applied and answered while the graph stands still, then the clock runs on to the next
-    one. So every event lands on the same step and a run repeats bit for bit.
-    """
-    from rclpy.parameter import Parameter
-    from rclpy.task import Future
-    from std_msgs.msg import String
-    from std_srvs.srv import SetBool
-    from vts_control.nodes.runner import spin_until
-    client = driver.create_client(
-        SetBool, topics.private(NAMESPACE, 'stiffness_controller', 'enable'))
-    answers = []
-    driver.create_subscription(String, topics.private(NAMESPACE, 'link_controller', 'status'),
-                               lambda msg: answers.append(msg.data), 10)
-    sim = graph.nodes['vts_sim_node']
-    started = time.monotonic()
+    def __init__(self, graph, scenario, log):
+        """Create the driver node, one command publisher and enable client per actuator."""
+        import rclpy
+        from std_msgs.msg import String
+        from std_srvs.srv import SetBool
+        self.graph, self.scenario, self.log = graph, scenario, log
+        self.node = rclpy.create_node('vts_demo', context=graph.context)
+        graph.add_side_node(self.node)
+        self.answers = []
+        self.publishers, self.clients = {}, {}
+        for namespace in scenario.namespaces:
+            # created before the start gate, so that the recorder has them matched
+            self.publishers[namespace] = self.node.create_publisher(
+                String, topics.resolve(namespace, topics.MULTISINE), 10)
+            self.clients[namespace] = self.node.create_client(
+                SetBool, topics.private(namespace, 'stiffness_controller', 'enable'))
+            self.node.create_subscription(
+                String, topics.private(namespace, 'link_controller', 'status'),
+                lambda msg, ns=namespace: self.answers.append((ns, msg.data)), 10)
+        self.sim = graph.nodes['vts_sim_node']           # the clock master
 
-    def wait_for(condition, timeout):
+    def wait_for(self, condition, timeout):
+        """Run the graph until ``condition()`` holds (checked every 20 ms of wall time)."""
+        from rclpy.task import Future
+        from vts_control.nodes.runner import spin_until
         done = Future()
-        timer = driver.create_timer(0.02, lambda: condition() and not done.done()
-                                    and done.set_result(True))
-        spin_until(graph.executor, done, timeout)
-        driver.destroy_timer(timer)
+        timer = self.node.create_timer(0.02, lambda: condition() and not done.done()
+                                       and done.set_result(True))
+        spin_until(self.graph.executor, done, timeout)
+        self.node.destroy_timer(timer)
         return done.done()
 
-    def reach(seconds):
+    def reach(self, seconds, started):
+        """Run until the clock master holds at ``seconds`` of sim time, with progress."""
+        from rclpy.parameter import Parameter
         last = [0.0]
 
         def report():
-            now = sim.step * 1e-3
+            now = self.sim.step * 1e-3
             if now - last[0] >= 2.0:
                 last[0] = now
-                log(f'  sim time {now:5.1f} s / {scenario.duration:g} s  '
-                    f'({time.monotonic() - started:5.1f} s wall)')
-        progress = driver.create_timer(0.2, report)
-        sim.set_parameters([Parameter('lockstep.pause_at', value=float(seconds))])
-        if not wait_for(lambda: sim.paused and sim.answered(), 600.0):
+                self.log(f'  sim time {now:5.1f} s / {self.scenario.duration:g} s  '
+                         f'({time.monotonic() - started:5.1f} s wall)')
+        progress = self.node.create_timer(0.2, report)
+        self.sim.set_parameters([Parameter('lockstep.pause_at', value=float(seconds))])
+        if not self.wait_for(lambda: self.sim.paused and self.sim.answered(), 600.0):
             raise UsageError(f'the graph did not reach {seconds:g} s of sim time')
-        driver.destroy_timer(progress)
+        self.node.destroy_timer(progress)
 
-    for event in scenario.events:
-        reach(event.at)
+    def apply(self, event):
+        """Send an event's command (and wait for its answer) or switch the adaptation."""
+        from std_msgs.msg import String
+        from std_srvs.srv import SetBool
+        from vts_control.nodes.runner import spin_until
+        ns, now = event.namespace, f'{self.sim.step * 1e-3:5.2f}'
+        label = '' if len(self.scenario.namespaces) == 1 else f'{ns}: '
         if event.multisine is not None:
-            count = len(answers)
-            publisher.publish(String(data=event.multisine))
-            wait_for(lambda: len(answers) > count, 10.0)
-            log(f'  t = {sim.step * 1e-3:5.2f} s: {answers[-1] if answers else "no answer"}')
+            count = len(self.answers)
+            self.publishers[ns].publish(String(data=event.multisine))
+            self.wait_for(lambda: any(n == ns for n, _ in self.answers[count:]), 10.0)
+            answer = next((text for n, text in self.answers[count:] if n == ns), 'no answer')
+            self.log(f'  t = {now} s: {label}{answer}')
         else:
-            reply = client.call_async(SetBool.Request(data=event.adaptation))
-            spin_until(graph.executor, reply, 10.0)
-            log(f'  t = {sim.step * 1e-3:5.2f} s: stiffness adaptation '
-                f'{"on" if event.adaptation else "off"}')
-    reach(scenario.duration)
-    spin_until(graph.executor, Future(), 0.3)      # the recorder takes the last messages
+            reply = self.clients[ns].call_async(SetBool.Request(data=event.adaptation))
+            spin_until(self.graph.executor, reply, 10.0)
+            self.log(f'  t = {now} s: {label}stiffness adaptation '
+                     f'{"on" if event.adaptation else "off"}')
+
+    def play(self, started):
+        """Hold the clock at each event, apply it while the graph stands still, run on."""
+        from rclpy.task import Future
+        from vts_control.nodes.runner import spin_until
+        for event in self.scenario.events:
+            self.reach(event.at, started)
+            self.apply(event)
+        self.reach(self.scenario.duration, started)
+        spin_until(self.graph.executor, Future(), 0.3)    # the recorder takes the last ones
 
 
 def run(args):
     """Run the scenario, record, analyse and report."""
     import rclpy
-    from vts_control.bringup.composed import ComposedGraph
     from rclpy.parameter import Parameter
-    from std_msgs.msg import String
-    from vts_control.nodes.recorder import RecorderNode
-
+    from vts_control.bringup.composed import ComposedGraph
+    from vts_control.cli.demo_report import report
     from vts_control.core.parameters import package_config_path
     from vts_control.core.scenario import load_scenario
+    from vts_control.nodes.recorder import RecorderNode
     scenario = load_scenario(args.scenario or package_config_path(DEFAULT_SCENARIO))
     out = output_dir(args.out)
     bag = os.path.join(out, 'bag')
@@ -111,27 +132,27 @@ def run(args):
     def log(text):
         print(text, flush=True)
     log(f'vts demo: scenario {scenario.name}: {scenario.description}')
-    log(f'lock-step, composed, recording to {bag}')
+    log(f'lock-step, composed, {", ".join(scenario.namespaces)}, recording to {bag}')
     started = time.monotonic()
-    graph = ComposedGraph(lockstep=True, overrides={
-        'vts_sim_node': {'initial.slider_position': graph_length(scenario.initial_stiffness)}},
-        context=rclpy.Context())
-    recorder = RecorderNode(context=graph.context, namespace=NAMESPACE, parameter_overrides=[
-        Parameter('output', value=bag), Parameter('use_sim_time', value=True)])
-    graph.executor.add_node(recorder)
-    driver = rclpy.create_node('vts_demo', context=graph.context)
-    graph.executor.add_node(driver)
-    # created before the start gate, so that the recorder has it matched
-    publisher = driver.create_publisher(String, topics.resolve(NAMESPACE, topics.MULTISINE),
-                                        10)
+    graph = ComposedGraph(lockstep=True, context=rclpy.Context(), namespaces=scenario.namespaces,
+                          overrides={topics.resolve(a.namespace, 'vts_sim_node'): {
+                              'initial.slider_position': graph_length(a.initial_stiffness)}
+                              for a in scenario.actuators})
+    recorder = RecorderNode(context=graph.context, namespace=scenario.namespaces[0],
+                            parameter_overrides=[
+                                Parameter('output', value=bag),
+                                Parameter('use_sim_time', value=True),
+                                Parameter('namespaces', value=list(scenario.namespaces))])
+    graph.add_side_node(recorder)
+    driver = Driver(graph, scenario, log)
     try:
         if graph.connect(ready=recorder.caught_up):
             raise UsageError('the node graph did not connect')
         graph.start_clock()
-        _play(scenario, graph, driver, publisher, log)
+        driver.play(started)
     finally:
         recorder.destroy_node()
-        driver.destroy_node()
+        driver.node.destroy_node()
         graph.close()
     log(f'run finished in {time.monotonic() - started:.1f} s wall; analysing {bag}')
     return report(bag, out, log, started, scenario)
@@ -141,30 +162,3 @@ def graph_length(stiffness):
     """Slider position (m) for a stiffness with the configured rod map, eq. (11)."""
     from vts_control.core.parameters import default_config_path, load_config
     return load_config(default_config_path()).rod.torsional_rigidity / stiffness
-
-
-def report(bag, out, log, started, scenario):
-    """Analyse the bag, write figures and report.md, print the before/after table."""
-    from vts_control.analysis.bag_energy import analyse
-    from vts_control.analysis.figures import plot_run
-    from vts_control.bag.reader import read_joint_topics
-    from vts_control.cli.energy_tool import format_summary, report_dict
-    data = read_joint_topics(bag)
-    result = analyse(data)
-    lines = format_summary(result)
-    for line in lines:
-        log(line)
-    figure = plot_run(data, os.path.join(out, 'run.png'), f'vts demo: {scenario.name}')
-    with open(os.path.join(out, 'energy.json'), 'w', encoding='utf-8') as stream:
-        json.dump(report_dict(result), stream, indent=1, default=float)
-    with open(os.path.join(out, 'report.md'), 'w', encoding='utf-8') as stream:
-        stream.write('# vts demo\n\n')
-        stream.write(f'Scenario `{scenario.name}`: {scenario.description} Initial stiffness '
-                     f'{scenario.initial_stiffness:g} N*m/rad, {scenario.duration:g} s, '
-                     f'lock-step at 1 kHz. Energies from the measured data of `bag/` '
-                     f"(vts energy), true values from the simulator's ground truth.\n\n```\n")
-        stream.write('\n'.join(lines))
-        stream.write(f'\n```\n\n![run]({os.path.basename(figure)})\n\nTotal time '
-                     f'{time.monotonic() - started:.1f} s.\n')
-    log(f'wrote {os.path.join(out, "report.md")}, {figure}, {os.path.join(out, "energy.json")}')
-    return 0
