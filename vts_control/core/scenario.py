@@ -55,12 +55,12 @@ class Scenario:
 
     @property
     def initial_stiffness(self):
-        """The initial stiffness of the first actuator (N*m/rad)."""
+        """Return the initial stiffness of the first actuator (N*m/rad)."""
         return self.actuators[0].initial_stiffness
 
     @property
     def namespaces(self):
-        """The actuators' namespaces, in file order."""
+        """Return the actuators' namespaces, in file order."""
         return tuple(a.namespace for a in self.actuators)
 
 
