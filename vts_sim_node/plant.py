@@ -128,7 +128,9 @@ class EnergyLedger:
 
     __slots__ = ('electrical_drive', 'electrical_bearing', 'copper', 'friction_link',
                  'friction_drive', 'friction_slider', 'mechanical_drive', 'brake', 'end_stop',
-                 'mechanical_drive_abs')     # the last: integral of |tau q_a'| (eq. (7), abs)
+                 # the abs convention at the physics step: |tau q_a'| (7), |U I| (10) of the
+                 # drive, and the drive's own copper loss R I^2 (``copper`` adds the bearing's)
+                 'mechanical_drive_abs', 'electrical_drive_abs', 'copper_drive')
 
     def __init__(self):
         """Start every counter at zero."""
@@ -191,7 +193,7 @@ class Plant:
         q_l, v_l, q_a, v_a, q_s, v_s = s.q_l, s.v_l, s.q_a, s.v_a, s.q_s, s.v_s
         i_a, i_s, brake = s.i_a, s.i_s, s.brake
         e_el_a = e_el_s = e_cu = e_fl = e_fa = e_fs = e_mech = e_brake = e_stop = 0.0
-        e_mech_abs = 0.0
+        e_mech_abs = e_el_a_abs = e_cu_a = 0.0
         saturated, end_stop, u_a, u_s = sat_cmd, 0, s.u_a, s.u_s
         for _ in range(steps):
             # 1. electrics: each current follows its loop; U I enters the motor
@@ -216,9 +218,12 @@ class Plant:
                 i_s = (i_s0 + dt / ind_s * (u_s - emf)) / (1.0 + dt * res_s / ind_s)
                 saturated = True
             i_a_mid, i_s_mid = 0.5 * (i_a0 + i_a), 0.5 * (i_s0 + i_s)
-            e_el_a += u_a * i_a_mid
+            p_el_a, p_cu_a = u_a * i_a_mid, res_a * i_a_mid * i_a_mid
+            e_el_a += p_el_a
+            e_el_a_abs += abs(p_el_a)
             e_el_s += u_s * i_s_mid
-            e_cu += res_a * i_a_mid * i_a_mid + res_s * i_s_mid * i_s_mid
+            e_cu_a += p_cu_a
+            e_cu += p_cu_a + res_s * i_s_mid * i_s_mid
 
             # 2. velocities with Coulomb friction at velocity level (stick if it can stop)
             twist = q_a - q_l
@@ -286,6 +291,8 @@ class Plant:
         ledger.friction_slider += e_fs * dt
         ledger.mechanical_drive += e_mech * dt
         ledger.mechanical_drive_abs += e_mech_abs * dt
+        ledger.electrical_drive_abs += e_el_a_abs * dt
+        ledger.copper_drive += e_cu_a * dt
         ledger.brake += e_brake * dt
         ledger.end_stop += e_stop
 
