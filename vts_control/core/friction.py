@@ -73,10 +73,11 @@ def drive_friction(velocity, model, smoothing=0.0):
     ``tau = s(v) (tau_coul + (tau_stri - tau_coul) exp(-|v/V_S|^delta)) + sigma v`` with
     ``s = sign`` or its smooth version.
     """
-    velocity = np.asarray(velocity, dtype=float)
+    if not isinstance(velocity, float):
+        velocity = np.asarray(velocity, dtype=float)
     level = model.drive_coulomb_friction + (
         model.drive_stribeck_friction - model.drive_coulomb_friction) * stribeck_shape(
-            np.abs(velocity), model)
+            abs(velocity), model)
     return smooth_sign(velocity, smoothing) * level + model.drive_viscous_friction * velocity
 
 
