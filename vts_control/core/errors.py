@@ -21,3 +21,7 @@ class InfeasibleError(VtsError, ValueError):
 
 class ConfigFileError(VtsError):
     """A configuration file cannot be read or does not have the expected layout."""
+
+
+class UnstableGainsError(VtsError, ValueError):
+    """Gains or observer settings that make the sampled, delayed closed loop unstable."""
