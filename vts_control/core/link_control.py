@@ -1,66 +1,45 @@
 """
-Link control: feedback linearization of the elastic joint with friction feed-forward.
+The link controller: flatness feed-forward (5), (6) plus feedback that sees states, not noise.
 
-The link angle is the flat output. From the reference q_l,d..q_l,d^(4):
+``mode: observer`` (default), per state stamped t (time steps from the stamps):
 
-- feed-forward actuator motion q_a,d, qdot_a,d, qdd_a,d from eq. (5) with the *current*
-  stiffness K_s = G I_t / q_s (measured bearing position; its rate enters qdot_a,d);
-- outer link loop: the spring torque the link needs for a_cmd = qdd_l,d + k_d e' + k_p e
-  gives the actuator position reference q_a,ref = q_l + (I_l a_cmd + G_l(q_l) + tau_f,l)/K_s;
-- inner drive loop with the spring torque cancelled (feedback linearization):
-  tau = I_a qdd_a,d + K_s (q_a - q_l) + tau_f,a(qdot_a,d) + k_p,a (q_a,ref - q_a)
-  + k_d,a (qdot_a,d - qdot_a), then saturated.
+1. K_s = G I_t / q_s (11) from the slider; the observer (:mod:`vts_control.core.observer`,
+   Kalman gain scheduled with K_s) predicts to t with the commands as the plant saw them
+   and corrects with the encoders; a gap longer than ``gap_limit`` re-initialises it from
+   the measurement (``reentered``; the torque of that step is the feed-forward of the
+   measured motion, and the feedback fades in over ``ENGAGE_TIME``, so there is no bump);
+2. the state is predicted to t + d, when this command acts (d = ``delay``);
+3. feed-forward of the reference at t + d (eqs. (5), (6), K_s(t) and its rate) with the
+   adapted tone correction (:mod:`vts_control.core.harmonic_feedforward`); state feedback
+   placed on the sampled loop (:mod:`vts_control.core.loop_design`);
+4. while the drive stands still, the spring torque is held partly by its static friction
+   (:mod:`vts_control.core.friction_hold`); saturation at ``torque_limit``.
 
-Near zero velocity: both friction signs are evaluated on *desired* velocities (smooth,
-noise-free) with explicit smoothing widths, ``tanh(v / width)``. At antiresonance the drive
-barely moves, so a ``sign()`` on the measured drive speed would chatter between +-tau_coul.
+``mode: classic`` is the first controller (:mod:`vts_control.core.classic_control`).
+:meth:`LinkController.hold` is the damped hold for faults (:mod:`vts_control.core.damped_hold`).
+Every gain change is checked on the sampled, delayed loop (:mod:`vts_control.core.gain_check`).
 """
 
-from dataclasses import dataclass
 import math
 from typing import NamedTuple
 
-from vts_control.core.friction import drive_friction, link_friction, smooth_sign, smooth_sign_rates
-from vts_control.core.inverse_dynamics import link_load_torque
-from vts_control.core.parameters import ParameterSpec, validate_fields
+from vts_control.core.classic_control import ClassicLaw
+from vts_control.core.damped_hold import DampedHold
+from vts_control.core.feed_forward import feed_forward
+from vts_control.core.friction import drive_friction, link_friction
+from vts_control.core.friction_hold import held_torque, stillness
+from vts_control.core.gain_check import validate_gains
+from vts_control.core.gains import LinkControlGains
+from vts_control.core.harmonic_feedforward import HarmonicFeedForward
+from vts_control.core.observer import JointObserver
 
-GAIN_SPEC = {
-    'link_bandwidth': ParameterSpec(3.0, 'Hz', 0.01, 50.0, 'outer link loop bandwidth'),
-    'link_damping': ParameterSpec(0.9, '1', 0.05, 5.0, 'outer link loop damping ratio'),
-    'drive_bandwidth': ParameterSpec(10.0, 'Hz', 0.1, 200.0, 'inner drive loop bandwidth'),
-    'drive_damping': ParameterSpec(0.9, '1', 0.05, 5.0, 'inner drive loop damping ratio'),
-    'link_friction_smoothing': ParameterSpec(
-        0.3, 'rad/s', 1e-4, 10.0, 'width of the link friction sign (3) in eq. (5)'),
-    'drive_friction_smoothing': ParameterSpec(
-        0.05, 'rad/s', 1e-4, 10.0, 'width of the drive friction sign (4) feed-forward'),
-    'torque_limit': ParameterSpec(80.0, 'N*m', 0.1, 1e4, 'drive torque saturation'),
-    'velocity_filter': ParameterSpec(
-        15.0, 'Hz', 0.1, 1e4, 'low-pass on the velocity errors used by the feedback'),
-    'control_period': ParameterSpec(1e-3, 's', 1e-5, 1.0, 'period of the control loop'),
-}
-
-
-@dataclass(frozen=True)
-class LinkControlGains:
-    """Gains and widths of the link controller (see :data:`GAIN_SPEC`)."""
-
-    link_bandwidth: float = GAIN_SPEC['link_bandwidth'].default
-    link_damping: float = GAIN_SPEC['link_damping'].default
-    drive_bandwidth: float = GAIN_SPEC['drive_bandwidth'].default
-    drive_damping: float = GAIN_SPEC['drive_damping'].default
-    link_friction_smoothing: float = GAIN_SPEC['link_friction_smoothing'].default
-    drive_friction_smoothing: float = GAIN_SPEC['drive_friction_smoothing'].default
-    torque_limit: float = GAIN_SPEC['torque_limit'].default
-    velocity_filter: float = GAIN_SPEC['velocity_filter'].default
-    control_period: float = GAIN_SPEC['control_period'].default
-
-    def __post_init__(self):
-        """Validate against :data:`GAIN_SPEC`."""
-        validate_fields(self, GAIN_SPEC)
+#: after a (re)start of the observer the feedback fades in over this time (s): its first
+#: velocities are the driver's noisy differences, the feed-forward carries the motion
+ENGAGE_TIME = 0.1
 
 
 class Measurement(NamedTuple):
-    """Measured joint state (rad, rad/s; bearing in m, m/s)."""
+    """Measured joint state (rad, rad/s; bearing in m, m/s; drive torque N*m from the current)."""
 
     link: float
     link_velocity: float
@@ -80,6 +59,7 @@ class ControlOutput(NamedTuple):
     saturated: bool
     tracking_error: float
     stiffness: float
+    reentered: bool = False       # the observer was re-initialised after a gap
 
 
 def link_motion_estimate(measured, model, rod, smoothing=0.05):
@@ -107,65 +87,127 @@ def link_motion_estimate(measured, model, rod, smoothing=0.05):
     return q, v, acceleration, jerk, snap
 
 
+def _usable(measured):
+    return all(math.isfinite(x) for x in measured) and measured.bearing > 0.0
+
+
 class LinkController:
-    """The control law of the module docstring for one model, rod and gain set."""
+    """The control laws of the module docstring for one model, rod, gain set and delay."""
 
-    def __init__(self, model, rod, gains=LinkControlGains()):
-        """Precompute the loop gains."""
-        self.model, self.rod, self.gains = model, rod, gains
-        w_l = 2.0 * math.pi * gains.link_bandwidth
-        w_a = 2.0 * math.pi * gains.drive_bandwidth
-        self.kp_link, self.kd_link = w_l ** 2, 2.0 * gains.link_damping * w_l
-        self.kp_drive = model.actuator_inertia * w_a ** 2
-        self.kd_drive = 2.0 * gains.drive_damping * model.actuator_inertia * w_a
-        self.alpha = 1.0 - math.exp(-2.0 * math.pi * gains.velocity_filter
-                                    * gains.control_period)
-        self.velocities = None
+    def __init__(self, model, rod, gains=LinkControlGains(), delay=1e-3, schedule=None):
+        """Validate the gains on the delayed loop (see :meth:`set_gains`) and start idle."""
+        self.model, self.rod, self.delay = model, rod, float(delay)
+        self.gains = self.tones = None
+        self.observer = JointObserver(model, gains.sample_period)
+        self.set_gains(gains, schedule)
+        self.reset()
 
-    def filter_velocity_errors(self, link_error_rate, drive_error_rate):
+    def set_gains(self, gains, schedule=None):
         """
-        Low-pass the velocity errors (first order, ``velocity_filter`` Hz).
+        Use new gains, refused (UnstableGainsError) if the sampled loop is unstable anywhere.
 
-        Velocity noise times the feedback gains is what costs energy in closed loop
-        (DESIGN.md section 10). The *error* is filtered, not the measurement, so the
-        tracked motion itself sees no filter lag; only the noise and the error are smoothed.
+        ``schedule`` is what :func:`~vts_control.core.gain_check.validate_gains` returned for
+        these gains (the node may run that check off the control path); without it the
+        check runs here (about 0.2 s). The tones carry over; a change of ``mode`` starts the
+        new law afresh.
         """
-        if self.velocities is None:
-            self.velocities = [link_error_rate, drive_error_rate]
-        else:
-            self.velocities[0] += self.alpha * (link_error_rate - self.velocities[0])
-            self.velocities[1] += self.alpha * (drive_error_rate - self.velocities[1])
-        return self.velocities
+        if schedule is None:
+            schedule = validate_gains(self.model, self.rod, gains, self.delay, self.gains)
+        if self.gains is not None and gains.mode != self.gains.mode:
+            self.observer.clear()
+        frequencies = self.tones.frequencies() if self.tones else []
+        self.gains, self.schedule = gains, schedule
+        self.classic = ClassicLaw(self.model, gains)
+        self.fault_hold = DampedHold(self.model, self.rod, gains)
+        self.tones = HarmonicFeedForward(self.model, gains)
+        self.tones.set_frequencies(frequencies, self.observer.time)
 
-    def command(self, reference, measured):
-        """Return the drive torque for a reference stack (q..q^(4)) and a measurement."""
-        m, g = self.model, self.gains
+    def reset(self):
+        """Forget every state: the next command starts afresh (observer, tones, filters)."""
+        self.observer.clear()
+        self.tones.reset()
+        self.classic.reset()
+        self.fault_hold.release()
+        self.time, self.last, self.engaged = None, None, None
+
+    def set_harmonics(self, frequencies):
+        """Adapt the feed-forward at these frequencies (Hz): the command's or the estimate's."""
+        self.tones.set_frequencies(frequencies, self.observer.time)
+
+    def command(self, t, reference, measured):
+        """Return the :class:`ControlOutput` for the state stamped ``t`` (see the module doc)."""
+        if not _usable(measured) or (self.time is not None and t <= self.time):
+            return self.last or ControlOutput(0.0, 0.0, 0.0, False, 0.0, math.nan)
+        g, m = self.gains, self.model
         stiffness = self.rod.torsional_rigidity / measured.bearing
-        stiffness_rate = -stiffness * measured.bearing_velocity / measured.bearing
-        link = [float(x) for x in reference]     # floats: the math path of the helpers
-        sign = smooth_sign(link[1], g.link_friction_smoothing)
-        rates = smooth_sign_rates(link[1], link[2], link[3], g.link_friction_smoothing)
-        h, h_dot, h_ddot = link_load_torque(link, m, sign, rates)
-        # eq. (5) with K_s(t): q_a,d = q_l,d + h / K_s
-        q_a_d = link[0] + h / stiffness
-        v_a_d = link[1] + h_dot / stiffness - h * stiffness_rate / stiffness ** 2
-        a_a_d = link[2] + h_ddot / stiffness - 2.0 * h_dot * stiffness_rate / stiffness ** 2
-        friction_ff = drive_friction(v_a_d, m, g.drive_friction_smoothing)
-        feed_forward = m.actuator_inertia * a_a_d + stiffness * (q_a_d - link[0]) + friction_ff
-        # outer link loop -> actuator position reference
-        link_rate, drive_rate = self.filter_velocity_errors(
-            link[1] - measured.link_velocity, v_a_d - measured.drive_velocity)
-        error = link[0] - measured.link
-        a_cmd = link[2] + self.kd_link * link_rate + self.kp_link * error
-        h_ref = m.link_inertia * a_cmd + m.gravity_stiffness * math.sin(measured.link) + (
-            m.link_coulomb_friction * sign)
-        q_a_ref = measured.link + h_ref / stiffness
-        torque = (m.actuator_inertia * a_a_d + stiffness * (measured.drive - measured.link)
-                  + friction_ff + self.kp_drive * (q_a_ref - measured.drive)
-                  + self.kd_drive * drive_rate)
-        limit = g.torque_limit
-        saturated = abs(torque) > limit
+        rate = -stiffness * measured.bearing_velocity / measured.bearing
+        dt = g.sample_period if self.time is None else t - self.time
+        gap = self.time is not None and dt > g.gap_limit
+        self.fault_hold.release()
+        if g.mode == 'classic':
+            if gap:
+                self.classic.reset()
+            ff = feed_forward(reference(t), stiffness, rate, m, g.link_friction_smoothing,
+                              g.drive_friction_smoothing)
+            torque = self.classic.torque(dt, ff, measured, stiffness)
+            error = ff.link[0] - measured.link
+        else:
+            ff, torque, error = self._observer_law(t, dt, gap, reference, measured, stiffness,
+                                                   rate)
+        saturated = abs(torque) > g.torque_limit
         if saturated:
-            torque = math.copysign(limit, torque)
-        return ControlOutput(torque, feed_forward, torque - feed_forward, saturated, error,
-                             stiffness)
+            torque = math.copysign(g.torque_limit, torque)
+        if not math.isfinite(torque):
+            return self.last or ControlOutput(0.0, 0.0, 0.0, False, 0.0, stiffness)
+        if g.mode == 'observer':
+            self.observer.push(t + self.delay, torque)
+        self.time = t
+        self.last = ControlOutput(torque, ff.torque, torque - ff.torque, saturated, error,
+                                  stiffness, gap)
+        return self.last
+
+    def _observer_law(self, t, dt, gap, reference, measured, stiffness, rate):
+        g, m, obs = self.gains, self.model, self.observer
+        feedback, gain = self.schedule.at(stiffness)
+        if gap or not obs.started:
+            obs.start(t, measured, measured.drive_torque)
+            self.tones.reset(t)
+            self.engaged = t
+            motion = link_motion_estimate(measured, m, self.rod)
+            desired = motion             # this step tracks what it sees: no bump
+        else:
+            obs.update(t, measured, stiffness, gain)
+            desired = reference(t + self.delay)
+        x = obs.predict(self.delay, stiffness)
+        self.tones.schedule(stiffness, feedback)
+        error = desired[0] - x[0]
+        self.tones.step(dt, t, error, not gap and self.last is not None
+                        and not self.last.saturated)
+        ff = feed_forward(desired, stiffness, rate, m, g.link_friction_smoothing,
+                          g.drive_friction_smoothing, self.tones.correction())
+        u = min(1.0, (t - self.engaged) / ENGAGE_TIME)
+        torque = ff.torque + u * u * (3.0 - 2.0 * u) * (
+            feedback[0] * (ff.link[0] - x[0]) + feedback[1] * (ff.link[1] - x[1])
+            + feedback[2] * (ff.drive - x[2]) + feedback[3] * (ff.drive_velocity - x[3]))
+        torque = held_torque(torque, stiffness * (x[2] - x[0]), m.drive_coulomb_friction,
+                             g.friction_hold, stillness(ff.drive_velocity, x[3], g.hold_speed))
+        return ff, torque, error
+
+    def hold(self, t, measured):
+        """
+        Command the safe damped hold for faults: the drive holds still, the link is damped.
+
+        Tones are dropped; the observer keeps the commands, so a short hold is bridged and a
+        long one re-initialises it at the next :meth:`command` (``reentered``).
+        """
+        torque, saturated = self.fault_hold.torque(measured)
+        self.tones.reset(t)
+        obs = self.observer
+        if obs.started and t - obs.time <= self.gains.gap_limit:
+            obs.push(t + self.delay, torque)
+        else:
+            obs.clear()
+        stiffness = (self.rod.torsional_rigidity / measured.bearing if _usable(measured)
+                     else math.nan)
+        self.last = ControlOutput(torque, 0.0, torque, saturated, 0.0, stiffness)
+        return self.last
