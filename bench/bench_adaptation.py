@@ -1,8 +1,9 @@
 """
 Benchmarks of the stiffness strategy in closed loop (issue 5), figures printed with targets.
 
-Closed loop without ROS: the true plant and encoders of ``vts_sim_node`` and the link
-controller's control law, at fixed stiffness (the slider held by a PD), nominal parameters.
+Closed loop without ROS (:mod:`closed_loop`): the true plant and encoders of
+``vts_sim_node``, one period of command latency and the link controller's control law, at
+fixed stiffness (the slider held by a PD), nominal parameters.
 
 1. Figure 11: energy per oscillation versus frequency at K_s = 75 and 150 N*m/rad (10 deg);
    the minimum must lie within 3 % of the antiresonance (1.635 and 2.167 Hz).
@@ -17,47 +18,26 @@ import os
 import sys
 import time
 
-import numpy as np
-
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-from vts_control.core.link_control import LinkController, Measurement  # noqa: E402
+from closed_loop import controller_for, PERIOD, run, Scenario  # noqa: E402
+import numpy as np  # noqa: E402
+from vts_control.core.gains import LinkControlGains  # noqa: E402
 from vts_control.core.parameters import ModelParameters, RodParameters  # noqa: E402
-from vts_control.core.reference import Blend, Hold, Shifted  # noqa: E402
 from vts_control.core.stiffness_control import stiffness_target  # noqa: E402
 from vts_control.core.tone_estimation import Tone, ToneEstimator  # noqa: E402
-from vts_control.core.trajectory import Multisine  # noqa: E402
-from vts_sim_node.plant import Plant, PlantConfig, PlantState  # noqa: E402
-from vts_sim_node.sensors import EncoderConfig, Encoders  # noqa: E402
 
 MODEL, ROD = ModelParameters(), RodParameters()
 
 
-def energy_at(frequency, stiffness, amplitude_deg=10.0, periods=4, settle=2.0):
+def energy_at(frequency, stiffness, amplitude_deg=10.0, periods=4, settle=2.0,
+              gains=LinkControlGains()):
     """Mechanical and electrical drive energy per oscillation (abs) in closed loop."""
-    slider = ROD.torsional_rigidity / stiffness
-    plant = Plant(PlantConfig(), PlantState(0.0, 0.0, slider))
-    encoders = Encoders(EncoderConfig(), 1e-3)
-    controller = LinkController(MODEL, ROD)
-    reference = Blend(Hold(0.0), Shifted(Multisine.sine(math.radians(amplitude_deg),
-                                                        frequency), 0.0), 0.0, 1.0)
-    period = 1.0 / frequency
-    steps = int(round((settle + periods * period) * 1000))
-    start = steps - int(round(periods * period * 1000))
-    mechanical, electrical = [], []
-    for k in range(steps):
-        s = plant.state
-        position, velocity = encoders.measure(s.q_l, s.q_a, s.q_s)
-        out = controller.command(reference.derivatives(k * 1e-3), Measurement(
-            position[0], velocity[0], position[1], velocity[1], position[2], velocity[2]))
-        hold = 2e4 * (slider - position[2]) - 500.0 * velocity[2]
-        e_mech, e_el = s.energy.mechanical_drive, s.energy.electrical_drive
-        plant.step(plant.current_for_torque(out.torque), plant.current_for_force(hold), 10)
-        if k >= start:
-            mechanical.append(s.energy.mechanical_drive - e_mech)
-            electrical.append(s.energy.electrical_drive - e_el)
-    return (float(np.sum(np.abs(mechanical))) / periods,
-            float(np.sum(np.abs(electrical))) / periods)
+    scenario = Scenario(tones=((math.radians(amplitude_deg), frequency),), stiffness=stiffness,
+                        seconds=settle + periods / frequency, settle=settle)
+    result = run(scenario, controller_for(gains, PERIOD))
+    return result.mechanical, result.electrical
 
 
 def figure_11():

@@ -1,70 +1,46 @@
 """
 Benchmark of the link controller (issue 4): compute time per step and tracking vs mismatch.
 
-Closed loop without ROS (the same control law the node runs): the true plant and encoders
-of ``vts_sim_node``, 10 deg at 1.6 Hz at antiresonance (K_s = 70.8 N*m/rad), the plant's I_l,
-m_l and friction scaled by 1 + mismatch against the controller's nominal model.
+Closed loop without ROS (the same control law the node runs, :mod:`closed_loop`): the true
+plant and encoders of ``vts_sim_node``, one period of command latency, 10 deg at 1.6 Hz at
+antiresonance (K_s = 70.8 N*m/rad), the plant's I_l, m_l and friction scaled by
+1 + mismatch against the controller's nominal model.
 """
 
 import math
 import os
 import sys
-import time
-
-import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-from vts_control.core.link_control import LinkController, Measurement  # noqa: E402
-from vts_control.core.parameters import ModelParameters, RodParameters  # noqa: E402
-from vts_control.core.reference import Blend, Hold, Shifted  # noqa: E402
-from vts_control.core.trajectory import Multisine  # noqa: E402
-from vts_sim_node.plant import Plant, PlantConfig, PlantState  # noqa: E402
-from vts_sim_node.sensors import EncoderConfig, Encoders  # noqa: E402
+from closed_loop import controller_for, PERIOD, reference_for, run, Scenario  # noqa: E402
+import numpy as np  # noqa: E402
+from vts_control.core.gains import LinkControlGains  # noqa: E402
+from vts_sim_node.sensors import EncoderConfig  # noqa: E402
 
 
 def closed_loop(mismatch, seconds=6.0, stiffness=70.8, physics_step=1e-4, amplitude_deg=10.0,
-                result=None, periods=3, encoders=EncoderConfig()):
+                result=None, periods=3, encoders=EncoderConfig(), gains=LinkControlGains()):
     """
     Return (RMS error deg, max error deg, per-step controller times in s).
 
-    ``result`` (a dict), when given, also receives the link angle series and the mechanical
-    drive energy per oscillation averaged over the last ``periods`` periods (abs convention).
+    ``result`` (a dict), when given, also receives the link angle after each period and the
+    mechanical drive energy per oscillation over the last ``periods`` periods (abs, at the
+    physics step).
     """
-    nominal = ModelParameters()
-    factor = 1.0 + mismatch
-    true = nominal.scaled(link_inertia=factor, link_mass=factor, link_coulomb_friction=factor,
-                          drive_coulomb_friction=factor, drive_stribeck_friction=factor)
-    slider = 15.0 / stiffness
-    plant = Plant(PlantConfig(model=true, physics_step=physics_step),
-                  PlantState(0.0, 0.0, slider))
-    substeps = int(round(1e-3 / physics_step))
-    encoders = Encoders(encoders, 1e-3)
-    controller = LinkController(nominal, RodParameters())
-    reference = Blend(Hold(0.0), Shifted(Multisine.sine(math.radians(amplitude_deg), 1.6), 0.0),
-                      0.0, 1.0)
-    errors, times, angles, power = [], [], [], []
-    for k in range(int(seconds * 1000)):
-        t = k * 1e-3
-        s = plant.state
-        position, velocity = encoders.measure(s.q_l, s.q_a, s.q_s)
-        desired = reference.derivatives(t)
-        start = time.perf_counter()
-        out = controller.command(desired, Measurement(position[0], velocity[0], position[1],
-                                                      velocity[1], position[2], velocity[2]))
-        times.append(time.perf_counter() - start)
-        hold = 2e4 * (slider - position[2]) - 500.0 * velocity[2]
-        if t >= 3.0:
-            errors.append(desired[0] - s.q_l)
-        before = plant.state.energy.mechanical_drive
-        plant.step(plant.current_for_torque(out.torque), plant.current_for_force(hold), substeps)
-        angles.append(plant.state.q_l)
-        power.append((plant.state.energy.mechanical_drive - before) / 1e-3)
+    scenario = Scenario(tones=((math.radians(amplitude_deg), 1.6),), stiffness=stiffness,
+                        seconds=seconds, settle=seconds - periods / 1.6, mismatch=mismatch,
+                        encoders=encoders, physics_step=physics_step)
+    outcome = run(scenario, controller_for(gains, PERIOD))
+    angles = np.array(outcome.series['angle'])       # q_l at t_(k+1)
     if result is not None:
-        result['angles'] = np.array(angles)
-        result['energy'] = float(np.sum(np.abs(power[-625 * periods:])) * 1e-3 / periods)
-    errors = np.degrees(errors)
-    return float(np.sqrt(np.mean(errors ** 2))), float(np.max(np.abs(errors))), times
+        result['angles'], result['energy'] = angles, outcome.mechanical
+    reference = reference_for(scenario)
+    first = int(round(3.0 / PERIOD))
+    errors = np.degrees([reference(k * PERIOD)[0] - angles[k - 1]
+                         for k in range(first, len(angles))])
+    return float(np.sqrt(np.mean(errors ** 2))), float(np.max(np.abs(errors))), outcome.times
 
 
 def main():

@@ -1,0 +1,190 @@
+"""
+The closed loop without ROS, as the lock-step graph runs it: plant, encoders, latency, controller.
+
+The true plant of ``vts_sim_node`` (physics step 1e-4 s, 10 sub-steps per 1 ms period), the
+default encoders, the command latency of :class:`vts_sim_node.latency.CommandSchedule` (a
+command computed from the state sampled at t_k takes effect at t_k + delay and is held), the
+slider held by a PD, and the link controller called with the state's stamp. Figures per
+oscillation come from the plant's ledger at the physics step (abs convention).
+
+Used by the benchmarks and by ``test/core`` (pure Python, deterministic).
+"""
+
+from dataclasses import dataclass, field
+import math
+import time
+from typing import Callable, Optional, Tuple
+
+from vts_control.core.link_control import link_motion_estimate, LinkController, Measurement
+from vts_control.core.parameters import ModelParameters, RodParameters
+from vts_control.core.reference import Blend, Hold, Shifted
+from vts_control.core.reference_generator import ReferenceGenerator
+from vts_control.core.trajectory import Multisine, SineComponent
+from vts_sim_node.latency import CommandSchedule
+from vts_sim_node.plant import Plant, PlantConfig, PlantState
+from vts_sim_node.sensors import EncoderConfig, Encoders
+
+PERIOD, PHYSICS_STEP = 1e-3, 1e-4
+LEDGER = ('mechanical_drive_abs', 'electrical_drive_abs', 'copper_drive')
+
+
+@dataclass
+class Scenario:
+    """One closed-loop run: the multisine, the stiffness, mismatch, latency and faults."""
+
+    tones: Tuple[Tuple[float, float], ...] = ((math.radians(5.0), 1.6),)   # (rad, Hz)
+    stiffness: float = 70.8
+    seconds: float = 10.0
+    settle: float = 5.0              # s before the figures are taken
+    mismatch: float = 0.0            # plant I_l, m_l and friction scaled by 1 + mismatch
+    delay: float = PERIOD            # command latency of the plant (s)
+    encoders: EncoderConfig = EncoderConfig()
+    ramp: float = 1.0
+    gaps: Tuple[Tuple[float, int], ...] = ()          # (time s, states missed)
+    disturbance: Optional[Callable[[float], float]] = None   # link torque (N*m) at t
+    start: Tuple[float, float] = (0.0, 0.0)           # initial (q_l, v_l) of the plant
+    physics_step: float = PHYSICS_STEP
+    reenter: bool = True     # on ``reentered`` restart the reference as the node does
+
+    @property
+    def fundamental(self):
+        """Return the frequency (Hz) whose period every tone repeats in (0.1 Hz grid)."""
+        tenths = [int(round(10 * f)) for _, f in self.tones]
+        return math.gcd(*tenths) / 10.0
+
+    @property
+    def dominant(self):
+        """Return the frequency (Hz) of the largest tone: energy is per its oscillation."""
+        return max(self.tones)[1]
+
+
+@dataclass
+class Result:
+    """Figures of one run (per oscillation of the dominant tone) and the sampled series."""
+
+    mechanical: float = 0.0
+    electrical: float = 0.0
+    copper: float = 0.0
+    residual: float = 0.0            # rms N*m of the torque after fitting 5 harmonics
+    tracking: float = 0.0            # rms deg, true link vs reference after settling
+    peak_torque: float = 0.0         # max |torque| after settling
+    times: list = field(default_factory=list)         # per-call compute time (s)
+    series: dict = field(default_factory=dict)
+
+
+def plant_model(mismatch):
+    """Return the true plant's mechanics: Table 1 with I_l, m_l and friction scaled."""
+    f = 1.0 + mismatch
+    return ModelParameters().scaled(link_inertia=f, link_mass=f, link_coulomb_friction=f,
+                                    drive_coulomb_friction=f, drive_stribeck_friction=f)
+
+
+def multisine_for(scenario):
+    """Return the scenario's :class:`Multisine` (zero phases)."""
+    return Multisine(tuple(SineComponent(a, f) for a, f in scenario.tones))
+
+
+def reference_for(scenario, piece=False):
+    """Return the blended multisine reference (a callable t -> q..q^(4), or the piece)."""
+    reference = Blend(Hold(0.0), Shifted(multisine_for(scenario), 0.0), 0.0, scenario.ramp)
+    return reference if piece else reference.derivatives
+
+
+def reentered_reference(scenario, measured, t):
+    """
+    Re-enter after a gap as the node does at start: from the measured motion (eq. (1)).
+
+    The entry piece (:class:`ReferenceGenerator`: the harmonic motion that matches the
+    measurement, or a braking polynomial) blends back into the *same* multisine, phase
+    continuous, over the scenario's ramp.
+    """
+    generator = ReferenceGenerator(scenario.ramp)
+    generator.start(link_motion_estimate(measured, ModelParameters(), RodParameters()), t)
+    return Blend(generator.piece, reference_for(scenario, piece=True), t,
+                 scenario.ramp).derivatives
+
+
+def run(scenario, controller, harmonics=True, probe=None):
+    """
+    Run ``scenario`` against ``controller`` (a LinkController-like object).
+
+    ``probe(t, plant, controller)``, when given, is called after each command (tests).
+    """
+    rod = RodParameters()
+    slider = rod.torsional_rigidity / scenario.stiffness
+    plant = Plant(PlantConfig(model=plant_model(scenario.mismatch),
+                              physics_step=scenario.physics_step),
+                  PlantState(scenario.start[0], scenario.start[0], slider))
+    plant.state.v_l = scenario.start[1]
+    substeps = int(round(PERIOD / scenario.physics_step))
+    encoders = Encoders(scenario.encoders, PERIOD)
+    schedule = CommandSchedule(0.0)
+    reference = reference_for(scenario)
+    if harmonics and hasattr(controller, 'set_harmonics'):
+        controller.set_harmonics([f for _, f in scenario.tones])
+    missing = set()
+    for start, count in scenario.gaps:
+        k0 = int(round(start / PERIOD))
+        missing.update(range(k0, k0 + count))
+    steps = int(round(scenario.seconds / PERIOD))
+    first = int(round(scenario.settle / PERIOD))
+    periods = (scenario.seconds - scenario.settle) * scenario.dominant
+    out = {name: [] for name in ('t', 'torque', 'link', 'reference', 'angle', 'drive',
+                                 'reentered', 'output')}
+    result = Result()
+    ledger0 = None
+    inertia = plant.config.model.link_inertia
+    for k in range(steps):
+        t = k * PERIOD
+        s = plant.state
+        position, velocity = encoders.measure(s.q_l, s.q_a, s.q_s)
+        if k == first:
+            ledger0 = [getattr(s.energy, name) for name in LEDGER]
+        if k not in missing:
+            measured = Measurement(position[0], velocity[0], position[1], velocity[1],
+                                   position[2], velocity[2], plant.drive_torque())
+            begin = time.perf_counter()
+            command = controller.command(t, reference, measured)
+            result.times.append(time.perf_counter() - begin)
+            schedule.push(t + scenario.delay, command.torque)
+            if getattr(command, 'reentered', False):
+                out['reentered'].append(t)
+                if scenario.reenter:
+                    reference = reentered_reference(scenario, measured, t)
+            out['output'].append((t, command))
+            if probe is not None:
+                probe(t, plant, controller)
+            if k >= first:
+                out['t'].append(t)
+                out['torque'].append(command.torque)
+                out['link'].append(s.q_l)
+                out['reference'].append(reference(t)[0])
+                out['drive'].append(s.q_a)
+        if scenario.disturbance is not None:
+            s.v_l += scenario.disturbance(t) * PERIOD / inertia
+        hold = 2e4 * (slider - position[2]) - 500.0 * velocity[2]
+        for count, torque in schedule.runs(t, substeps, scenario.physics_step):
+            plant.step(plant.current_for_torque(torque), plant.current_for_force(hold), count)
+        out['angle'].append(plant.state.q_l)
+    energy = [(getattr(plant.state.energy, n) - e0) / periods for n, e0 in zip(LEDGER, ledger0)]
+    result.mechanical, result.electrical, result.copper = energy
+    result.series = out
+    summarise(result, scenario.fundamental)
+    return result
+
+
+def summarise(result, fundamental):
+    """Fill the torque residual, the tracking RMS and the torque peak from the series."""
+    from vts_control.analysis.harmonics import harmonic_residual
+    import numpy as np
+    s = result.series
+    t, torque = np.array(s['t']), np.array(s['torque'])
+    result.residual = float(np.sqrt(np.mean(harmonic_residual(t, torque, fundamental, 5) ** 2)))
+    error = np.degrees(np.array(s['reference']) - np.array(s['link']))
+    result.tracking = float(np.sqrt(np.mean(error ** 2)))
+    result.peak_torque = float(np.max(np.abs(torque)))
+
+
+def controller_for(gains, delay=PERIOD, model=ModelParameters()):
+    """Return a :class:`LinkController` with the nominal model and the default rod."""
+    return LinkController(model, RodParameters(), gains, delay=delay)
