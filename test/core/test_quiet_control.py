@@ -1,0 +1,126 @@
+"""
+The observer-based link controller in closed loop on the true plant (pure Python, seeded).
+
+The loop of ``bench/closed_loop.py``: ``vts_sim_node`` plant and default encoders, one period
+of command latency (``CommandSchedule``), 5 deg at 1.6 Hz at antiresonance (70.8 N*m/rad).
+"""
+
+import math
+
+from closed_loop import controller_for, run, Scenario
+import numpy as np
+import pytest
+from vts_control.core.gains import LinkControlGains
+from vts_control.core.link_control import Measurement
+
+
+def window(result, start, stop=math.inf):
+    """Return (torque, error deg) of the series between two times."""
+    t = np.array(result.series['t'])
+    sel = (t >= start) & (t < stop)
+    error = np.degrees(np.array(result.series['reference']) - np.array(result.series['link']))
+    return np.array(result.series['torque'])[sel], error[sel]
+
+
+@pytest.fixture(scope='module')
+def nominal():
+    return run(Scenario(seconds=9.0, settle=5.0), controller_for(LinkControlGains()))
+
+
+def test_no_torque_chatter_at_antiresonance(nominal):
+    # what is not the 1.6 Hz motion (5 harmonics fitted) is noise: 4.6 N*m rms before
+    assert nominal.residual <= 0.5
+    assert nominal.tracking <= 0.01
+    assert nominal.mechanical <= 0.020 and nominal.electrical <= 0.45
+
+
+def test_the_observer_converges_from_a_wrong_state_within_0_2_s():
+    errors = []
+
+    def probe(t, plant, controller):
+        s, x = plant.state, controller.observer.state
+        if abs(t - 3.0) < 1e-9:      # 2 mrad, 0.3 rad/s, 2 N*m wrong
+            x = controller.observer.state = [x[0] + 2e-3, x[1] + 0.3, x[2] - 2e-3,
+                                             x[3] - 0.3, x[4] + 0.5, x[5] - 2.0]
+        spring = plant.stiffness() * ((x[2] - x[0]) - (s.q_a - s.q_l))
+        errors.append((t, abs(x[1] - s.v_l), abs(x[3] - s.v_a), abs(spring)))
+
+    run(Scenario(seconds=4.0, settle=1.0), controller_for(LinkControlGains()), probe=probe)
+    errors = np.array(errors)
+    before = errors[(errors[:, 0] >= 2.0) & (errors[:, 0] < 3.0), 1:].max(axis=0)
+    wrong = errors[np.isclose(errors[:, 0], 3.0), 1:][0]
+    after = errors[errors[:, 0] >= 3.2, 1:].max(axis=0)
+    assert np.all(wrong > 20 * before)
+    assert np.all(after <= 2.0 * before), (before, after)
+
+
+def test_a_link_torque_step_is_rejected_and_the_error_returns():
+    def step(t):
+        return 0.2 if 4.0 <= t < 6.0 else 0.0
+
+    result = run(Scenario(seconds=9.0, settle=2.0, disturbance=step),
+                 controller_for(LinkControlGains()))
+    _, before = window(result, 2.0, 4.0)
+    _, during = window(result, 4.0, 6.0)
+    _, late = window(result, 8.0)
+    assert np.abs(during).max() < 0.5                    # bounded: 0.2 N*m, 15x tau_f,l
+    assert np.abs(during[-500:]).max() < 0.6 * np.abs(during).max()   # integral action
+    assert np.sqrt(np.mean(late ** 2)) < 3.0 * np.sqrt(np.mean(before ** 2)) + 0.005
+
+
+@pytest.mark.parametrize('missing, margin', [(5, 1.03), (50, 1.05)])
+def test_a_gap_gives_no_torque_above_the_steady_peak(nominal, missing, margin):
+    result = run(Scenario(seconds=9.0, settle=5.0, gaps=((6.0, missing),), reenter=False),
+                 controller_for(LinkControlGains()))
+    steady, _ = window(nominal, 5.0)
+    after, error = window(result, 6.0)
+    # the steady peak varies by +-2 % from period to period (stick-slip of the drive); a
+    # gap beyond gap_limit re-initialises the observer and resets the tone adaptation,
+    # whose re-convergence over about a second adds up to 4 % (measured 3.2 %)
+    assert np.abs(after).max() <= margin * np.abs(steady).max()
+    assert (result.series['reentered'] != []) == (missing * 1e-3 > LinkControlGains().gap_limit)
+    assert np.abs(error).max() < 0.1
+
+
+def test_irregular_states_from_the_stamps_give_no_spike(nominal):
+    rng = np.random.default_rng(1)
+    gaps = tuple((float(t), int(rng.integers(1, 4))) for t in np.arange(5.3, 8.7, 0.05))
+    result = run(Scenario(seconds=9.0, settle=5.0, gaps=gaps), controller_for(LinkControlGains()))
+    assert result.series['reentered'] == []
+    assert result.peak_torque <= 1.03 * nominal.peak_torque
+    assert result.tracking <= 0.01
+
+
+def test_a_non_finite_state_is_ignored():
+    controller = controller_for(LinkControlGains())
+    state = Measurement(0.0, 0.0, 0.0, 0.0, 0.2, 0.0, 0.0)
+
+    def rest(t):
+        return (0.0, 0.0, 0.0, 0.0, 0.0)
+
+    good = controller.command(0.0, rest, state)
+    assert controller.command(1e-3, rest, state._replace(link=math.nan)) == good
+    assert controller.command(2e-3, rest, state._replace(bearing=0.0)) == good
+    assert math.isfinite(controller.command(3e-3, rest, state).torque)
+
+
+def test_the_damped_hold_stops_the_swing_within_its_torque_limit():
+    class Faulted:
+        def __init__(self):
+            self.controller = controller_for(LinkControlGains())
+
+        def set_harmonics(self, frequencies):
+            self.controller.set_harmonics(frequencies)
+
+        def command(self, t, reference, measured):
+            if t < 4.0:
+                return self.controller.command(t, reference, measured)
+            return self.controller.hold(t, measured)
+
+    result = run(Scenario(tones=((math.radians(10.0), 1.6),), seconds=8.0, settle=3.0),
+                 Faulted())
+    t, link = np.array(result.series['t']), np.degrees(result.series['link'])
+    swing = np.ptp(link[(t >= 3.0) & (t < 4.0)])
+    assert np.ptp(link[t >= 7.0]) < 0.05 * swing
+    torque, _ = window(result, 4.0)
+    assert np.abs(torque).max() <= LinkControlGains().fault_torque_limit
