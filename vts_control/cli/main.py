@@ -5,12 +5,12 @@ import os
 import sys
 
 from vts_control.cli import (
-    bag_tool, calibrate_tool, demo_tool, energy_tool, map_tool, play_tool, record_tool,
-    rod_tool, send_tool, sweep_tool, up_tool)
+    bag_tool, calibrate_tool, demo_tool, energy_tool, gains_tool, map_tool, play_tool,
+    record_tool, rod_tool, send_tool, sweep_tool, up_tool)
 from vts_control.core.errors import VtsError
 
 TOOLS = (map_tool, sweep_tool, rod_tool, up_tool, send_tool, record_tool, energy_tool,
-         calibrate_tool, bag_tool, play_tool, demo_tool)
+         calibrate_tool, bag_tool, play_tool, demo_tool, gains_tool)
 
 
 class OneLineErrorParser(argparse.ArgumentParser):

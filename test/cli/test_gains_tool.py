@@ -1,0 +1,44 @@
+"""``vts gains``: the designed gains and closed-loop poles, and its bad-input behaviour."""
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+def vts(*args):
+    return subprocess.run([sys.executable, '-m', 'vts_control.cli.main', 'gains', *args],
+                          cwd=ROOT, capture_output=True, text=True, timeout=120,
+                          env={**os.environ, 'PYTHONPATH': ROOT})
+
+
+def test_gains_prints_the_poles_of_the_law_and_the_hold_with_and_without_margin():
+    result = vts('--stiffness', '70.8', '--delay', '1e-3', '--json')
+    assert result.returncode == 0, result.stderr
+    report = json.loads(result.stdout)
+    assert report['mode'] == 'observer' and set(report['feedback']) == {
+        'link_angle', 'link_velocity', 'drive_angle', 'drive_velocity'}
+    loops = {(loop['loop'], loop['plant_delay']): loop for loop in report['loops']}
+    assert set(loops) == {('observer law', 1e-3), ('damped hold', 1e-3),
+                          ('observer law', 2e-3), ('damped hold', 2e-3)}
+    poles = loops[('observer law', 1e-3)]['poles']
+    assert any(f == pytest.approx(1.5, rel=1e-2) and z == pytest.approx(0.9, rel=1e-2)
+               for _, f, z in poles)
+    assert all(loop['spectral_radius'] < 1.0 for loop in report['loops'])
+    text = vts('--stiffness', '70.8', '--mode', 'classic')
+    assert text.returncode == 0 and 'classic law, commands 1 ms late: max |z|' in text.stdout
+
+
+@pytest.mark.parametrize('args, message', [
+    (('--stiffness', '500'), 'stiffness 500 N*m/rad is outside the rod range [37.5, 375]'),
+    (('--delay=-1e-3',), 'delay -0.001 s is outside the allowed range [0, 0.1] s'),
+    (('--delay', 'nan'), "'nan' is not finite"),
+])
+def test_bad_input_is_one_line_and_exit_2(args, message):
+    result = vts(*args)
+    assert result.returncode == 2
+    assert message in result.stderr and len(result.stderr.strip().splitlines()) == 1
