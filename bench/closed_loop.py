@@ -130,7 +130,7 @@ def run(scenario, controller, harmonics=True, probe=None):
     first = int(round(scenario.settle / PERIOD))
     periods = (scenario.seconds - scenario.settle) * scenario.dominant
     out = {name: [] for name in ('t', 'torque', 'link', 'reference', 'angle', 'drive',
-                                 'reentered', 'output')}
+                                 'reentered', 'output', 'measured')}
     result = Result()
     ledger0 = None
     inertia = plant.config.model.link_inertia
@@ -152,6 +152,7 @@ def run(scenario, controller, harmonics=True, probe=None):
                 if scenario.reenter:
                     reference = reentered_reference(scenario, measured, t)
             out['output'].append((t, command))
+            out['measured'].append(measured)
             if probe is not None:
                 probe(t, plant, controller)
             if k >= first:
