@@ -58,11 +58,11 @@ def test_a_link_torque_step_is_rejected_and_the_error_returns():
     def step(t):
         return 0.2 if 4.0 <= t < 6.0 else 0.0
 
-    result = run(Scenario(seconds=9.0, settle=2.0, disturbance=step),
+    result = run(Scenario(seconds=11.0, settle=2.0, disturbance=step),
                  controller_for(LinkControlGains()))
     _, before = window(result, 2.0, 4.0)
     _, during = window(result, 4.0, 6.0)
-    _, late = window(result, 8.0)
+    _, late = window(result, 10.0)          # the adapted offset unlearns in ~1 s, rings ~3 s
     assert np.abs(during).max() < 0.5                    # bounded: 0.2 N*m, 15x tau_f,l
     assert np.abs(during[-500:]).max() < 0.6 * np.abs(during).max()   # integral action
     assert np.sqrt(np.mean(late ** 2)) < 3.0 * np.sqrt(np.mean(before ** 2)) + 0.005

@@ -44,10 +44,10 @@ GAIN_SPEC = {
     'delay_margin': ParameterSpec(
         1.0, 'periods', 0.0, 5.0, 'extra command latency the loop must stay stable with'),
     'observer_torque_noise': ParameterSpec(
-        0.1, 'N*m*s^0.5', 1e-6, 1e3, 'Kalman: white torque noise on the drive (the link '
+        0.02, 'N*m*s^0.5', 1e-6, 1e3, 'Kalman: white torque noise on the drive (the link '
         'gets 1/10 of it)'),
     'observer_disturbance_rate': ParameterSpec(
-        3.0, 'N*m/s^0.5', 1e-6, 1e4, 'Kalman: random-walk rate of the drive torque '
+        5.0, 'N*m/s^0.5', 1e-6, 1e4, 'Kalman: random-walk rate of the drive torque '
         'disturbance (friction); the link disturbance gets 1/100 of it'),
     'link_resolution': ParameterSpec(
         9.587e-5, 'rad', 1e-9, 0.1, 'link encoder step (2^16 counts/rev): measurement noise'),
