@@ -88,7 +88,8 @@ def link_motion_estimate(measured, model, rod, smoothing=0.05):
 
 
 def _usable(measured):
-    return all(math.isfinite(x) for x in measured) and measured.bearing > 0.0
+    # a sum of floats is finite only if every term is (and nothing overflows)
+    return math.isfinite(math.fsum(measured)) and measured.bearing > 0.0
 
 
 class LinkController:
@@ -116,7 +117,7 @@ class LinkController:
         if self.gains is not None and gains.mode != self.gains.mode:
             self.observer.clear()
         frequencies = self.tones.frequencies() if self.tones else []
-        self.gains, self.schedule = gains, schedule
+        self.gains, self.schedule, self.scheduled = gains, schedule, (None, None)
         self.classic = ClassicLaw(self.model, gains)
         self.fault_hold = DampedHold(self.model, self.rod, gains)
         self.tones = HarmonicFeedForward(self.model, gains)
@@ -168,7 +169,9 @@ class LinkController:
 
     def _observer_law(self, t, dt, gap, reference, measured, stiffness, rate):
         g, m, obs = self.gains, self.model, self.observer
-        feedback, gain = self.schedule.at(stiffness)
+        if self.scheduled[0] != stiffness:            # the slider moved: interpolate anew
+            self.scheduled = (stiffness, self.schedule.at(stiffness))
+        feedback, gain = self.scheduled[1]
         if gap or not obs.started:
             obs.start(t, measured, measured.drive_torque)
             self.tones.reset(t)
