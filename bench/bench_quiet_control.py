@@ -20,10 +20,11 @@ import time
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-from closed_loop import controller_for, plant_model, reference_for, run, Scenario  # noqa: E402
+from closed_loop import (  # noqa: E402
+    controller_for, floor, plant_model, reference_for, run, Scenario)
 import numpy as np  # noqa: E402
-from vts_control.core.energy_map import compute_energy_map  # noqa: E402
 from vts_control.core.gains import CLASSIC_GAINS, LinkControlGains  # noqa: E402
+from vts_control.core.natural_dynamics import antiresonance_stiffness  # noqa: E402
 from vts_control.core.parameters import ModelParameters, RodParameters  # noqa: E402
 from vts_control.core.stiffness_control import stiffness_target  # noqa: E402
 from vts_control.core.tone_estimation import Tone  # noqa: E402
@@ -40,8 +41,8 @@ def deg(*tones):
 
 
 def anti(frequency):
-    """Return the antiresonance stiffness of a frequency, eq. (2)."""
-    return MODEL.link_inertia * (2.0 * math.pi * frequency) ** 2 - MODEL.gravity_stiffness
+    """Return the antiresonance stiffness of a frequency (Hz), eq. (2)."""
+    return float(antiresonance_stiffness(2.0 * math.pi * frequency, MODEL))
 
 
 def closed(scenario, gains, delay=None, model=MODEL):
@@ -93,14 +94,6 @@ def case_detuned():
     """Run before adaptation (K_s 56.3): electrical <= 0.95 J, tracking no worse."""
     figures('detuned', Scenario(stiffness=56.3, seconds=14.0, settle=8.0), {
         'electrical': 0.95, 'tracking': lambda old: old.tracking})
-
-
-def floor(model, stiffness, tone):
-    """Return the inverse-dynamics (mechanical, electrical) energy of eqs. (5)-(10), one tone."""
-    amplitude, frequency = tone
-    result = compute_energy_map(model, np.array([stiffness]), np.array([frequency]),
-                                amplitude, cases=('friction', 'all'))
-    return float(result.energy['friction'][0, 0]), float(result.energy['all'][0, 0])
 
 
 def case_mismatch(nominal):

@@ -15,6 +15,9 @@ import math
 import time
 from typing import Callable, Optional, Tuple
 
+import numpy as np
+from vts_control.analysis.harmonics import harmonic_residual
+from vts_control.core.energy_map import compute_energy_map
 from vts_control.core.link_control import link_motion_estimate, LinkController, Measurement
 from vts_control.core.parameters import ModelParameters, RodParameters
 from vts_control.core.reference import Blend, Hold, Shifted
@@ -45,6 +48,7 @@ class Scenario:
     start: Tuple[float, float] = (0.0, 0.0)           # initial (q_l, v_l) of the plant
     physics_step: float = PHYSICS_STEP
     reenter: bool = True     # on ``reentered`` restart the reference as the node does
+    retune: Optional[Tuple[float, float]] = None      # (time s, new K_s): the slider moves
 
     @property
     def fundamental(self):
@@ -163,6 +167,9 @@ def run(scenario, controller, harmonics=True, probe=None):
                 out['drive'].append(s.q_a)
         if scenario.disturbance is not None:
             s.v_l += scenario.disturbance(t) * PERIOD / inertia
+        if scenario.retune is not None and t >= scenario.retune[0]:    # 0.4 m/s, as the PID
+            target = rod.torsional_rigidity / scenario.retune[1]
+            slider += max(-4e-4, min(4e-4, target - slider))
         hold = 2e4 * (slider - position[2]) - 500.0 * velocity[2]
         for count, torque in schedule.runs(t, substeps, scenario.physics_step):
             plant.step(plant.current_for_torque(torque), plant.current_for_force(hold), count)
@@ -176,14 +183,20 @@ def run(scenario, controller, harmonics=True, probe=None):
 
 def summarise(result, fundamental):
     """Fill the torque residual, the tracking RMS and the torque peak from the series."""
-    from vts_control.analysis.harmonics import harmonic_residual
-    import numpy as np
     s = result.series
     t, torque = np.array(s['t']), np.array(s['torque'])
     result.residual = float(np.sqrt(np.mean(harmonic_residual(t, torque, fundamental, 5) ** 2)))
     error = np.degrees(np.array(s['reference']) - np.array(s['link']))
     result.tracking = float(np.sqrt(np.mean(error ** 2)))
     result.peak_torque = float(np.max(np.abs(torque)))
+
+
+def floor(model, stiffness, tone):
+    """Return the inverse-dynamics (mechanical, electrical) energy of eqs. (5)-(10), one tone."""
+    amplitude, frequency = tone
+    result = compute_energy_map(model, np.array([stiffness]), np.array([frequency]),
+                                amplitude, cases=('friction', 'all'))
+    return float(result.energy['friction'][0, 0]), float(result.energy['all'][0, 0])
 
 
 def controller_for(gains, delay=PERIOD, model=ModelParameters()):
