@@ -68,7 +68,7 @@ def test_a_link_torque_step_is_rejected_and_the_error_returns():
     assert np.sqrt(np.mean(late ** 2)) < 3.0 * np.sqrt(np.mean(before ** 2)) + 0.005
 
 
-@pytest.mark.parametrize('missing, margin', [(5, 1.03), (50, 1.05)])
+@pytest.mark.parametrize('missing, margin', [(5, 1.03), (9, 1.03), (50, 1.05)])
 def test_a_gap_gives_no_torque_above_the_steady_peak(nominal, missing, margin):
     result = run(Scenario(seconds=9.0, settle=5.0, gaps=((6.0, missing),), reenter=False),
                  controller_for(LinkControlGains()))

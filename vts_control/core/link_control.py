@@ -143,7 +143,7 @@ class LinkController:
         stiffness = self.rod.torsional_rigidity / measured.bearing
         rate = -stiffness * measured.bearing_velocity / measured.bearing
         dt = g.sample_period if self.time is None else t - self.time
-        gap = self.time is not None and dt > g.gap_limit
+        gap = self.time is not None and dt > g.gap_limit + 1e-9     # (stamps in float s)
         self.fault_hold.release()
         if g.mode == 'classic':
             if gap:
