@@ -29,7 +29,7 @@ from vts_control.core.feed_forward import feed_forward
 from vts_control.core.friction import drive_friction, link_friction
 from vts_control.core.friction_hold import held_torque, stillness
 from vts_control.core.gain_check import validate_gains
-from vts_control.core.gains import LinkControlGains
+from vts_control.core.gains import GAIN_SPEC, LinkControlGains  # noqa: F401  (the node's import)
 from vts_control.core.harmonic_feedforward import HarmonicFeedForward
 from vts_control.core.observer import JointObserver
 
