@@ -27,7 +27,7 @@ from std_srvs.srv import Trigger
 from vts_control.nodes import topics
 from vts_control.nodes.guard import CallbackGuard
 from vts_control.nodes.messages import (
-    diagnostic_status, JointStatePublisher, NANOSECONDS, stamp_from_ns, subscribe_joint_states)
+    diagnostic_status, NANOSECONDS, stamp_from_ns, subscribe_joint_states)
 from vts_control.nodes.runner import run_node
 from vts_control.nodes.source import other_publishers
 from vts_sim_node.actuator import AXES, SimulatedActuator
@@ -35,6 +35,7 @@ from vts_sim_node.commands import CommandError, parse_command
 from vts_sim_node.diagnostics import sim_diagnostics
 from vts_sim_node.faults import FaultInjector
 from vts_sim_node.lockstep import LockstepClock
+from vts_sim_node.outputs import SimOutputs
 from vts_sim_node.realtime import RealtimeClock
 from vts_sim_node.settings import declare_faults, declare_settings, fault_parameter_update
 
@@ -65,18 +66,11 @@ class VtsSimNode(Node):
         self.answered_stamps = dict.fromkeys(AXES, None)
         self.started = self.start_requested = False
         self.lockstep = self.settings.mode == 'lockstep'
-        self.last_energy, self.last_published = (0.0, 0.0, 0.0, 0.0), 0
         self.diag_every = max(1, int(round(self.settings.diagnostics_period / self.period)))
         self.guard = CallbackGuard(self)
         self.wall_started = self.last_diagnostics = time.monotonic()
-        # the 1 kHz topics go out as CDR bytes (vts_control.nodes.cdr)
-        self.joint_pub = JointStatePublisher(self, topics.JOINT_STATES,
-                                             ['link', 'drive', 'bearing'], STATE_QOS)
-        self.motor_pub = JointStatePublisher(self, topics.MOTOR_STATE, ['drive', 'bearing'],
-                                             STATE_QOS)
-        self.truth_pub = JointStatePublisher(
-            self, topics.GROUND_TRUTH, ['link', 'drive', 'bearing', 'drive_motor',
-                                        'bearing_motor', 'drive_power'], STATE_QOS)
+        self.outputs = SimOutputs(self, STATE_QOS)
+        self.joint_pub = self.outputs.joint_pub
         self.diag_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, 10)
         self.command_subs = {
             axis: subscribe_joint_states(self, topics.AXIS_COMMANDS[axis],
@@ -260,41 +254,15 @@ class VtsSimNode(Node):
         self.publish_state()
 
     def publish_state(self):
-        """Publish the measured state, the electrics and the ground truth of this step."""
-        actuator = self.actuator
-        step, stamp = actuator.step, self.stamp_ns()
+        """Publish this step's state (unless a fault loses it), electrics and ground truth."""
+        step, stamp = self.actuator.step, self.stamp_ns()
         lost = step > 0 and self.faults.drops_state(step)
-        if lost:
-            self.counts['dropped_states'] += 1
-        else:
-            positions, velocities = actuator.measurement
-            if self.faults.poisons_state(step):
-                positions = (math.nan,) + tuple(positions[1:])
-            s, plant = actuator.plant.state, actuator.plant
-            torque, force = plant.drive_torque(), plant.force_for_current(s.i_s)
-            self.joint_pub.publish(stamp, positions, velocities, (math.nan, torque, force))
-            self._publish_optional(stamp, torque, force)
+        self.counts['dropped_states'] += lost
+        self.outputs.publish(self.actuator, stamp, lost, self.faults.poisons_state(step))
         if self.lockstep:
             self.clock.published(stamp, not lost)
             if step % self.diag_every == 0:
                 self.publish_diagnostics()
-
-    def _publish_optional(self, stamp, torque, force):
-        """Publish the electrics and the ground truth to their listeners (power averaged)."""
-        s, step = self.actuator.plant.state, self.actuator.step
-        ledger = s.energy
-        energy = (ledger.electrical_drive, ledger.electrical_bearing, ledger.mechanical_drive,
-                  ledger.mechanical_drive_abs)
-        elapsed = max(1, step - self.last_published) * self.period
-        power = [(a - b) / elapsed for a, b in zip(energy, self.last_energy)]
-        self.last_energy, self.last_published = energy, step
-        if self.motor_pub.listened():         # the optional topics go only to listeners
-            self.motor_pub.publish(stamp, (s.i_a, s.i_s), (s.u_a, s.u_s), power[:2])
-        if self.truth_pub.listened():
-            spring = self.actuator.plant.stiffness() * (s.q_a - s.q_l)
-            self.truth_pub.publish(stamp, (s.q_l, s.q_a, s.q_s, s.i_a, s.i_s, power[2]),
-                                   (s.v_l, s.v_a, s.v_s, s.u_a, s.u_s, power[3]),
-                                   (spring, torque, force, power[0], power[1], 0.0))
 
     def publish_diagnostics(self):
         """Publish rates, misses, latency, watchdog and saturation on /diagnostics."""

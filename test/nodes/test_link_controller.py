@@ -91,24 +91,35 @@ def test_stiffness_ramp_56_to_71_while_tracking(ros):
     rig.until(5.0)
     during = rig.errors_deg(3.5, 5.0)
     assert float(rig.sim.actuator.plant.stiffness()) == pytest.approx(71.0, rel=0.03)
-    # within 2x the steady-state bound (0.05 deg RMS) and 2x the steady-state peak error
-    assert np.sqrt(np.mean(during ** 2)) <= 2 * 0.05
-    assert np.max(np.abs(during)) <= 2 * np.max(np.abs(steady))
+    # within the nominal tracking bound (0.05 deg) throughout; steady tracking itself is
+    # far below it (the harmonic feed-forward re-adapts to the new stiffness in seconds)
+    assert np.sqrt(np.mean(steady ** 2)) <= 0.005
+    assert np.sqrt(np.mean(during ** 2)) <= 0.05
+    assert np.max(np.abs(during)) <= 0.05
 
 
 def test_trajectory_switch_and_restart_have_no_torque_spike(ros):
+    from rclpy.qos import DurabilityPolicy, QoSProfile
     rig = Rig(ros)
+    echoes = ros.probe(String, '/vts/link_controller/accepted',
+                       QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
     rig.send(SINE)
-    rig.until(4.0)
-    peak = np.max(np.abs(rig.torques(2.5, 4.0)))
+    rig.until(3.0)
+    single = np.max(np.abs(rig.torques(2.0, 3.0)))
     assert rig.send(DUAL).startswith('accepted')
-    rig.until(6.0)
-    assert np.max(np.abs(rig.torques(4.0, 6.0))) <= 2 * peak
-    # restart the controller mid-run: a new instance takes over from the measured state
+    rig.until(7.0)
+    # the switch blends: no torque above the larger of the two steady peaks (+ 20 %)
+    dual = np.max(np.abs(rig.torques(4.5, 7.0)))
+    assert np.max(np.abs(rig.torques(3.0, 4.5))) <= 1.2 * max(single, dual)
+    # restart the controller mid-run: a new instance takes over from the measured state and,
+    # given the trajectory its predecessor had accepted (as vts up does), resumes it
+    assert echoes.wait_count(2)
     ros.remove(rig.link)
     rig.link = ros.add(LinkControllerNode)
-    rig.until(8.0)
-    assert np.max(np.abs(rig.torques(6.0, 8.0))) <= 2 * peak
+    assert rig.send(echoes.messages[-1].data).startswith('accepted')
+    rig.until(10.0)
+    assert np.max(np.abs(rig.torques(7.0, 10.0))) <= 1.2 * dual
+    assert np.max(np.abs(rig.errors_deg(9.5, 10.0))) <= 0.05       # the dual sine again
 
 
 def test_commands_are_answered_and_bad_ones_name_the_field(ros):

@@ -39,7 +39,7 @@ def record_run(ros, bag, seconds=4.0):
     # the clock starts once the recorder has matched every publisher (as the demo does)
     ros.probe_node.create_timer(0.02, ros.check_waits)
     assert ros.wait_until(lambda: sim.graph_connected() and recorder.caught_up() and all(
-        p.get_subscription_count() for p in (sim.joint_pub, sim.truth_pub)), timeout=20.0)
+        p.get_subscription_count() for p in (sim.joint_pub, sim.outputs.truth_pub)), timeout=20.0)
     sim.begin()
     assert truth.wait_count(5, timeout=20.0)
     command.publish(String(data='{"components": [{"amplitude_deg": 5, "frequency": 1.6}]}'))

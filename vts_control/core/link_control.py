@@ -31,23 +31,12 @@ from vts_control.core.friction_hold import held_torque, stillness
 from vts_control.core.gain_check import validate_gains
 from vts_control.core.gains import GAIN_SPEC, LinkControlGains  # noqa: F401  (the node's import)
 from vts_control.core.harmonic_feedforward import HarmonicFeedForward
+from vts_control.core.measurement import Measurement  # noqa: F401  (one definition)
 from vts_control.core.observer import JointObserver
 
 #: after a (re)start of the observer the feedback fades in over this time (s): its first
 #: velocities are the driver's noisy differences, the feed-forward carries the motion
 ENGAGE_TIME = 0.1
-
-
-class Measurement(NamedTuple):
-    """Measured joint state (rad, rad/s; bearing in m, m/s; drive torque N*m from the current)."""
-
-    link: float
-    link_velocity: float
-    drive: float
-    drive_velocity: float
-    bearing: float
-    bearing_velocity: float
-    drive_torque: float = 0.0
 
 
 class ControlOutput(NamedTuple):

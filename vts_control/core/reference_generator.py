@@ -60,7 +60,7 @@ class ReferenceGenerator:
             self.start(motion, now)
             return
         piece, _ = self._from_measured(motion, now)
-        self.piece = Blend(piece, self.target, now, max(self.default_ramp, 0.2))
+        self.piece = Blend(piece, self.target, now, max(2.0 * self.default_ramp, 1.0))
 
     def apply(self, command, now):
         """

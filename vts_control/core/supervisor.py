@@ -5,9 +5,10 @@ Every accepted joint state is checked against limits on the tracking error, the 
 and the link velocity. Beyond any of them the supervisor goes to FAULT on that very state:
 the drive is put on the controller's damped hold (within one period) and stays there until
 ``reset()`` and a new command. HOLD is the state before the first command and after a reset:
-the controller holds the measured motion. A gap in the states longer than ``gap_limit`` (a
-few periods) asks the controller to re-enter bumplessly from the measured motion, as at
-start; it is not a fault (real time loses states now and then).
+the controller holds the measured motion. A gap in the states longer than a few periods
+asks the controller to re-enter bumplessly from the measured motion, as at
+start; it is not a fault (real time loses states now and then). The gap limit is the link
+controller's (``gains.gap_limit``): the one its observer bridges.
 """
 
 from dataclasses import dataclass
@@ -26,9 +27,6 @@ LIMIT_SPEC = {
     'max_link_velocity': ParameterSpec(
         12.0, 'rad/s', 0.01, 100.0, 'link speed beyond which the drive faults '
         '(commands are limited to 10 rad/s)'),
-    'gap_limit': ParameterSpec(
-        0.005, 's', 1e-4, 10.0, 'a gap in the state stamps longer than this re-enters the '
-        'reference from the measured motion'),
 }
 
 
@@ -39,7 +37,6 @@ class SupervisorLimits:
     max_tracking_error: float = LIMIT_SPEC['max_tracking_error'].default
     max_link_angle: float = LIMIT_SPEC['max_link_angle'].default
     max_link_velocity: float = LIMIT_SPEC['max_link_velocity'].default
-    gap_limit: float = LIMIT_SPEC['gap_limit'].default
 
     def __post_init__(self):
         """Validate against :data:`LIMIT_SPEC`."""
@@ -71,9 +68,9 @@ class Supervisor:
                     f'{math.degrees(lim.max_tracking_error):.2f} deg')
         return ''
 
-    def gap(self, t):
-        """Tell whether a state at time t (s) follows a gap or is the first one."""
-        gap = self.last_time is None or t - self.last_time > self.limits.gap_limit
+    def gap(self, t, gap_limit):
+        """Tell whether a state at time t (s) follows a gap longer than ``gap_limit`` (s)."""
+        gap = self.last_time is None or t - self.last_time > gap_limit + 1e-9
         self.last_time = t
         return gap
 

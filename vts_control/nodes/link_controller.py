@@ -21,7 +21,9 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from std_msgs.msg import Header
 from std_srvs.srv import Trigger
-from vts_control.core.link_control import GAIN_SPEC, link_motion_estimate, LinkControlGains
+from vts_control.core.gain_check import validate_gains
+from vts_control.core.gains import GAIN_SPEC, LinkControlGains, MODES
+from vts_control.core.link_control import link_motion_estimate, LinkController
 from vts_control.core.measurement import check_joint_state, StateRejected
 from vts_control.core.parameters import MODEL_SPEC, ModelParameters, ROD_SPEC, RodParameters
 from vts_control.core.reference_generator import ReferenceGenerator
@@ -29,7 +31,6 @@ from vts_control.core.supervisor import FAULT, LIMIT_SPEC, Supervisor, Superviso
 from vts_control.core.trajectory_commands import CommandLimits
 from vts_control.nodes import topics
 from vts_control.nodes.guard import CallbackGuard
-from vts_control.nodes.link_control_adapter import ControllerAdapter
 from vts_control.nodes.messages import (
     diagnostic_status, JointStatePublisher, NANOSECONDS, stamp_from_ns, subscribe_joint_states)
 from vts_control.nodes.ros_params import build, declare, LiveParameters
@@ -40,7 +41,7 @@ from vts_control.nodes.trajectory_intake import TrajectoryIntake
 QOS = QoSProfile(depth=10)
 STATE_NAMES = ['tracking_error', 'torque', 'torque_feed_forward', 'torque_feedback',
                'saturated', 'stiffness', 'stale', 'mode', 'reentered']
-MODES = {'hold': 0.0, 'run': 1.0, 'fault': 2.0}
+MODE_VALUES = {'hold': 0.0, 'run': 1.0, 'fault': 2.0}     # ~/state 'mode'
 
 
 class LinkControllerNode(Node):
@@ -51,13 +52,15 @@ class LinkControllerNode(Node):
         super().__init__('link_controller', **kwargs)
         self.guard = CallbackGuard(self)
         live = LiveParameters(self)
-        model = build(ModelParameters, self, 'model', MODEL_SPEC)
+        self.model = build(ModelParameters, self, 'model', MODEL_SPEC)
         self.rod = build(RodParameters, self, 'rod', ROD_SPEC)
-        delay = declare(self, 'command_delay', 1e-3, 'latency from a state to its command '
-                        'taking effect, compensated by the controller [s]')
-        self.controller = ControllerAdapter(model, self.rod, LinkControlGains(), delay)
-        live.group('gains', LinkControlGains, GAIN_SPEC, self.controller.set_gains,
-                   check=self.controller.check_gains)
+        self.delay = declare(self, 'command_delay', 1e-3, 'latency from a state to its '
+                             'command taking effect, compensated by the controller [s]')
+        self.schedule = self.controller = None
+        gains = live.group('gains', LinkControlGains, GAIN_SPEC, self._set_gains,
+                           check=self._check_gains, extra={'mode': (
+                               'observer', f'control law: one of {", ".join(MODES)}')})
+        self.controller = LinkController(self.model, self.rod, gains, self.delay, self.schedule)
         self.supervisor = Supervisor(live.group('supervisor', SupervisorLimits, LIMIT_SPEC,
                                                 self._set_limits))
         self.reference = ReferenceGenerator(live.value(
@@ -70,9 +73,9 @@ class LinkControllerNode(Node):
                                               'link_reference every n-th state'))
         self.state_every = max(1, declare(self, 'state_every', 10, 'publish ~/state every '
                                           'n-th state'))
-        self.source = StateSource(self.supervisor.limits.gap_limit,
-                                  declare(self, 'source.max_jump', 0.02, 'largest position '
-                                          'step between consecutive states [rad]'))
+        self.source = StateSource(gains.gap_limit, declare(
+            self, 'source.max_jump', 0.02, 'largest position step between consecutive states '
+            'within gains.gap_limit [rad]'))
         self.command_pub = JointStatePublisher(self, topics.DRIVE_COMMAND, ['drive'], QOS)
         self.reference_pub = JointStatePublisher(self, topics.LINK_REFERENCE, ['link'], QOS)
         self.state_pub = JointStatePublisher(self, '~/state', STATE_NAMES, QOS)
@@ -94,9 +97,17 @@ class LinkControllerNode(Node):
                           clock=steady)
 
     # --- parameters -------------------------------------------------------------------
+    def _check_gains(self, gains):
+        """Design and check the gains on the sampled, delayed loop (refused if unstable)."""
+        current = self.controller.gains if self.controller else None
+        self.schedule = validate_gains(self.model, self.rod, gains, self.delay, current)
+
+    def _set_gains(self, gains):
+        self.controller.set_gains(gains, self.schedule)
+        self.source.gap_limit = gains.gap_limit
+
     def _set_limits(self, limits):
         self.supervisor.limits = limits
-        self.source.gap_limit = limits.gap_limit
 
     def _set_ramp(self, ramp):
         self.reference.default_ramp = ramp
@@ -130,11 +141,12 @@ class LinkControllerNode(Node):
         """Supervise, re-enter after a gap, run the control law (or the hold); publish."""
         supervisor, reference = self.supervisor, self.reference
         mode_before = supervisor.mode
-        reentered = supervisor.gap(t)
+        # a gap longer than the controller bridges: its observer starts again from this state,
+        # and the reference re-enters from the measured motion (before the limits judge it)
+        reentered = supervisor.gap(t, self.controller.gains.gap_limit)
         if reentered:
-            motion = link_motion_estimate(measured, self.controller.model, self.rod)
+            motion = link_motion_estimate(measured, self.model, self.rod)
             reference.reenter(motion, t) if reference.started else reference.start(motion, t)
-            self.controller.reset()
             self.counts['reentries'] += reference.started
         for command, what in self.pending:
             self.apply(command, what)
@@ -155,7 +167,7 @@ class LinkControllerNode(Node):
                 self.state_pub.listened()):
             self.state_pub.publish(stamp_ns, (
                 out.tracking_error, out.torque, out.feed_forward, out.feedback,
-                float(out.saturated), out.stiffness, 0.0, MODES[supervisor.mode],
+                float(out.saturated), out.stiffness, 0.0, MODE_VALUES[supervisor.mode],
                 float(reentered)))
         if supervisor.mode != mode_before:
             self.on_mode_change(mode_before)
@@ -202,8 +214,9 @@ class LinkControllerNode(Node):
         start = self.reference.apply(command, self.now)
         self.supervisor.command_accepted()
         self.intake.echo(command, start)
-        self.controller.set_harmonics(getattr(getattr(command, 'multisine', None),
-                                              'components', ()))
+        multisine = getattr(command, 'multisine', None)
+        self.controller.set_harmonics([c.frequency for c in multisine.components]
+                                      if multisine is not None else [])
         self.respond(True, what)
 
     def on_reset(self, request, response):

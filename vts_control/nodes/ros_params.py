@@ -68,9 +68,17 @@ class LiveParameters:
         node.add_on_set_parameters_callback(node.guard.parameters(self._on_set))
         node.add_post_set_parameters_callback(node.guard.wrap(self._post_set, 'post-set'))
 
-    def group(self, prefix, cls, spec, apply, check=None, defaults=None):
-        """Declare ``prefix.*`` live; return the initial dataclass (already checked)."""
+    def group(self, prefix, cls, spec, apply, check=None, defaults=None, extra=None):
+        """
+        Declare ``prefix.*`` live; return the initial dataclass (already checked).
+
+        ``extra``: {field: (default, description)} of fields outside the numeric spec
+        (a mode string, say), declared live under the same prefix.
+        """
         values = declare_spec(self.node, prefix, spec, defaults, read_only=False)
+        for name, (default, description) in (extra or {}).items():
+            values[name] = declare(self.node, f'{prefix}.{name}', default, description,
+                                   read_only=False)
         names = {f.name for f in fields(cls)}
         current = cls(**{k: v for k, v in values.items() if k in names})
         if check is not None:

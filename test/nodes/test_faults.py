@@ -1,0 +1,175 @@
+"""
+Faults in lock-step (deterministic): stalls, lost states, a NaN, a rogue, limits crossed.
+
+The full graph tracks 5 deg at 1.6 Hz at antiresonance with adaptation on; at 5 s a fault is
+injected (the simulator's ``faults.*``, a rogue publisher, or a limit lowered under the
+motion). Judged from the ground truth: the drive torque stays near its steady peak, the link
+within +-65 deg, and the trajectory resumes; a limit crossing faults within 20 ms and the
+damped hold brings the link to rest until ``~/reset`` and a new command.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from rclpy.parameter import Parameter
+from ros_harness import GraphDriver, stamp_ms
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+
+from vts_control.nodes.link_controller import LinkControllerNode
+from vts_control.nodes.stiffness_controller import StiffnessControllerNode
+from vts_control.nodes.tone_estimator import ToneEstimatorNode
+from vts_sim_node.node import VtsSimNode
+
+SINE = {'components': [{'amplitude_deg': 5, 'frequency': 1.6}]}
+COULOMB = 2.4          # N*m: the drive's Coulomb friction, paid again whenever it must move
+
+
+class FaultRig(GraphDriver):
+    """The node set at antiresonance (70.8 N*m/rad), tracking SINE from 0.05 s."""
+
+    def __init__(self, harness):
+        """Start the graph and the sine; run to 4.9 s."""
+        self.harness = harness
+        self.sim = harness.add(VtsSimNode, **{'initial.slider_position': 15.0 / 70.8})
+        self.link = harness.add(LinkControllerNode)
+        self.estimator = harness.add(ToneEstimatorNode)
+        self.stiffness = harness.add(StiffnessControllerNode, enabled=True)
+        self.reference = harness.probe(JointState, '/vts/link_reference')
+        self.link_status = harness.probe(String, '/vts/link_controller/status')
+        self.attach(harness)
+        assert self.send(SINE).startswith('accepted')
+        self.until(4.9)
+
+    def series(self, start, end):
+        """Return (t, link angle, drive torque) of the ground truth in [start, end)."""
+        rows = [(stamp_ms(m) / 1e3, m.position[0], m.effort[1]) for m in self.truth.messages
+                if start * 1e3 <= stamp_ms(m) < end * 1e3]
+        return tuple(np.array(column) for column in zip(*rows))
+
+    def steady_peak(self):
+        """Return the drive torque peak of the steady motion before the fault."""
+        return float(np.max(np.abs(self.series(3.0, 4.9)[2])))
+
+    def tracking_error_deg(self, start, end):
+        """Max |reference - true link| (deg) in [start, end)."""
+        truth = {stamp_ms(m): m.position[0] for m in self.truth.messages}
+        return max(abs(math.degrees(m.position[0] - truth[stamp_ms(m)]))
+                   for m in self.reference.messages
+                   if start * 1e3 <= stamp_ms(m) < end * 1e3 and stamp_ms(m) in truth)
+
+
+@pytest.fixture
+def rig(ros):
+    return FaultRig(ros)
+
+
+def inject(rig, **faults):
+    rig.sim.set_parameters([Parameter(f'faults.{k}', value=v) for k, v in faults.items()])
+
+
+def judge(rig, peak, ratio, resumed_by, end=9.0):
+    """Run to ``end``; check torque, excursion, that nothing faulted and the sine resumed."""
+    rig.until(end)
+    _, link, torque = rig.series(4.9, end)
+    assert np.max(np.abs(torque)) <= ratio * peak, (np.max(np.abs(torque)), peak)
+    assert np.max(np.abs(link)) <= math.radians(65.0)
+    assert rig.link.supervisor.mode == 'run', rig.link.supervisor.reason
+    assert rig.tracking_error_deg(resumed_by, end) <= 0.05
+    return float(np.max(np.abs(torque)) / peak)
+
+
+def test_a_burst_of_50_lost_states_is_bridged(rig):
+    peak = rig.steady_peak()
+    inject(rig, drop_windows=[5.0, 5.05])
+    judge(rig, peak, 1.2, resumed_by=6.0)
+    assert rig.sim.counts['dropped_states'] == 50
+
+
+def test_a_nan_state_is_refused_and_changes_nothing(rig):
+    peak = rig.steady_peak()
+    inject(rig, nan_at=[5.0])
+    judge(rig, peak, 1.2, resumed_by=5.1)
+    assert any('not finite' in m.data for m in rig.link_status.messages)
+
+
+def test_five_of_every_hundred_states_lost(rig):
+    peak = rig.steady_peak()
+    inject(rig, drop_burst=[5, 100])
+    judge(rig, peak, 1.2, resumed_by=6.0)
+
+
+def test_a_stiffness_controller_stall_of_half_a_second(rig):
+    # its commands stop reaching the slider for 0.5 s (the slider's watchdog zeroes them)
+    peak = rig.steady_peak()
+    inject(rig, ignore_windows=[5.0, 5.5], ignore_axes=['bearing'])
+    judge(rig, peak, 1.2, resumed_by=5.1)
+
+
+def test_a_stall_of_half_a_second_re_enters_and_resumes_the_sine(rig):
+    # a stalled simulator, or a stalled link controller, as the loop sees either: no states
+    # and no commands for 0.5 s; the drive's watchdog zeroes its current after 50 ms
+    peak = rig.steady_peak()
+    inject(rig, drop_windows=[5.0, 5.5])
+    ratio = judge(rig, peak, 1.0 + (1.05 * COULOMB) / peak, resumed_by=8.0)
+    # at antiresonance the steady torque is only the spring's: re-synchronising the link
+    # moves the drive, which pays its Coulomb friction on top (measured ratio ~1.24)
+    assert ratio > 1.0 and rig.link.counts['reentries'] >= 1
+
+
+def test_a_tone_estimator_stall_leaves_the_stiffness_where_it_is(rig):
+    stiffness = rig.sim.actuator.plant.stiffness()
+    rig.harness.executor.remove_node(rig.estimator)
+    rig.until(5.5)
+    rig.harness.executor.add_node(rig.estimator)
+    peak = rig.steady_peak()
+    judge(rig, peak, 1.2, resumed_by=5.0)
+    assert abs(rig.sim.actuator.plant.stiffness() / stiffness - 1.0) < 0.01
+
+
+def test_a_rogue_state_publisher_is_refused_and_reported(rig):
+    from diagnostic_msgs.msg import DiagnosticArray
+    diagnostics = rig.harness.probe(DiagnosticArray, '/diagnostics')
+    rogue = rig.harness.probe_node.create_publisher(JointState, '/vts/joint_states', 100)
+    peak = rig.steady_peak()
+    start = len(rig.truth.messages)
+
+    def spoof(msg):           # every true state answered by a rogue one: wrong, but plausible
+        fake = JointState(header=msg.header, name=['link', 'drive', 'bearing'],
+                          position=[0.3, 0.3, msg.position[2]], velocity=[0.0, 0.0, 0.0],
+                          effort=[math.nan, 0.0, 0.0])
+        fake.header.stamp.nanosec = (fake.header.stamp.nanosec + 500_000) % 1_000_000_000
+        rogue.publish(fake)
+    rig.harness.probe_node.create_subscription(JointState, '/vts/ground_truth', spoof, 100)
+    judge(rig, peak, 1.2, resumed_by=5.0, end=7.0)
+    assert len(rig.truth.messages) - start > 1500
+    assert rig.link.source.refused > 1000
+    assert diagnostics.wait_for(lambda m: any(
+        'second publisher on joint_states' in s.message for d in m for s in d.status))
+
+
+def test_a_limit_crossed_faults_within_20_ms_then_holds_until_reset(rig):
+    limit = math.radians(4.0)
+    rig.link.set_parameters([Parameter('supervisor.max_link_angle', value=limit)])
+    rig.until(6.0)
+    t, link, torque = rig.series(4.9, 6.0)
+    crossed = t[np.argmax(np.abs(link) > limit)]
+    assert rig.link.supervisor.mode == 'fault'
+    assert 0.0 <= rig.link.supervisor.fault_time - crossed <= 0.020
+    # commands are refused in the fault; the damped hold brings the link to rest
+    assert 'in fault' in rig.send(SINE)
+    rig.until(8.0)
+    t, link, torque = rig.series(rig.link.supervisor.fault_time, 8.0)
+    assert np.max(np.abs(torque)) <= rig.link.controller.gains.fault_torque_limit + 1e-9
+    assert np.max(np.abs(link[t > 7.0])) < limit
+    assert np.ptp(link[t > 7.5]) < math.radians(0.5)
+    # reset (the limit back), a new command: tracking again
+    rig.link.set_parameters([Parameter('supervisor.max_link_angle', value=math.radians(62))])
+    assert rig.reset().success and rig.link.supervisor.mode == 'hold'
+    assert rig.send(SINE).startswith('accepted')
+    rig.until(11.0)
+    assert rig.link.supervisor.mode == 'run'
+    assert rig.tracking_error_deg(10.5, 11.0) <= 0.05
+    # (a new command blends in from rest: a start, not a recovery; the drive stays unsaturated)
+    assert np.max(np.abs(rig.series(8.0, 11.0)[2])) < rig.link.controller.gains.torque_limit

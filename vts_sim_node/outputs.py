@@ -1,0 +1,51 @@
+"""
+What the simulated driver sends each period: the measured state, its electrics, the truth.
+
+``joint_states`` (measured: encoders, driver velocities, torque and force from the motor
+currents) and ``motor_state`` (measured electrics) cross the "cable" and are lost with it
+when a fault drops a state; ``ground_truth`` is the simulator's own channel, for validation,
+and is always sent. The optional topics go out only while someone listens. Power is the
+energy ledger's difference over the periods since the last one sent.
+"""
+
+import math
+
+from vts_control.nodes import topics
+from vts_control.nodes.messages import JointStatePublisher
+
+TRUTH_NAMES = ['link', 'drive', 'bearing', 'drive_motor', 'bearing_motor', 'drive_power']
+
+
+class SimOutputs:
+    """The three JointState topics of the simulator (CDR bytes, :mod:`vts_control.nodes.cdr`)."""
+
+    def __init__(self, node, qos):
+        """Create the publishers on ``node``."""
+        self.joint_pub = JointStatePublisher(node, topics.JOINT_STATES,
+                                             ['link', 'drive', 'bearing'], qos)
+        self.motor_pub = JointStatePublisher(node, topics.MOTOR_STATE, ['drive', 'bearing'], qos)
+        self.truth_pub = JointStatePublisher(node, topics.GROUND_TRUTH, TRUTH_NAMES, qos)
+        self.last_energy, self.last_step = (0.0, 0.0, 0.0, 0.0), 0
+
+    def publish(self, actuator, stamp, lost=False, poisoned=False):
+        """Send the state of ``actuator``'s current step (``lost``: only the truth goes)."""
+        s, plant = actuator.plant.state, actuator.plant
+        torque, force = plant.drive_torque(), plant.force_for_current(s.i_s)
+        if not lost:
+            positions, velocities = actuator.measurement
+            if poisoned:                       # a broken encoder read
+                positions = (math.nan,) + tuple(positions[1:])
+            self.joint_pub.publish(stamp, positions, velocities, (math.nan, torque, force))
+        ledger = s.energy
+        energy = (ledger.electrical_drive, ledger.electrical_bearing, ledger.mechanical_drive,
+                  ledger.mechanical_drive_abs)
+        elapsed = max(1, actuator.step - self.last_step) * actuator.period
+        power = [(a - b) / elapsed for a, b in zip(energy, self.last_energy)]
+        self.last_energy, self.last_step = energy, actuator.step
+        if not lost and self.motor_pub.listened():
+            self.motor_pub.publish(stamp, (s.i_a, s.i_s), (s.u_a, s.u_s), power[:2])
+        if self.truth_pub.listened():
+            spring = plant.stiffness() * (s.q_a - s.q_l)
+            self.truth_pub.publish(stamp, (s.q_l, s.q_a, s.q_s, s.i_a, s.i_s, power[2]),
+                                   (s.v_l, s.v_a, s.v_s, s.u_a, s.u_s, power[3]),
+                                   (spring, torque, force, power[0], power[1], 0.0))
