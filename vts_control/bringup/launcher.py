@@ -106,7 +106,8 @@ def run_processes(options, log=print):
             return unmatched_edges(monitor, options.namespaces, lockstep=options.lockstep)
 
         def watch():
-            if supervisor.check_children(restorer.remembered) and not stop.done():
+            if supervisor.check_children(restorer.remembered, restorer.restarting) and (
+                    not stop.done()):
                 stop.set_result('node died')
             if not connected.done() and not missing():
                 connected.set_result(True)

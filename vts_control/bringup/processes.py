@@ -81,13 +81,15 @@ class Supervisor:
                                                 self.namespaces, extra), env={**os.environ},
                                    preexec_fn=self.preexec.get(spec.name))
         self.children[name] = (namespace, spec, process)
-        self.log(f'started {name} (pid {process.pid})')
+        given = ', '.join(f'{k} = {v!r}' for k, v in (remembered or {}).items())
+        self.log(f'started {name} (pid {process.pid})' + (f' with {given}' if given else ''))
 
-    def check_children(self, remembered=lambda name: {}):
+    def check_children(self, remembered=lambda name: {}, restarting=lambda name: None):
         """
         Report nodes that exited; restart them within the budget. Return the dead ones.
 
-        ``remembered(name)`` gives the run-time parameters a restarted node gets back.
+        ``remembered(name)`` gives the run-time parameters a restarted node gets back;
+        ``restarting(name)`` is told before the new process starts.
         """
         dead = []
         for name, (namespace, spec, process) in list(self.children.items()):
@@ -99,6 +101,7 @@ class Supervisor:
             if used < self.restart_budget:
                 self.restarts[name] = used + 1
                 self.log(f'restarting {name} ({used + 1}/{self.restart_budget})')
+                restarting(name)
                 self._spawn(namespace, spec, remembered(name))
                 self.restarted.append(name)
             else:

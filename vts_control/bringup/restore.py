@@ -3,12 +3,15 @@ Restarts that restore: what ``vts up`` gives back to a node it restarted.
 
 - its run-time parameters: every change seen on ``/parameter_events`` for that node (the
   stiffness controller's ``enabled``, live gains, ...) is passed to the new process;
-- a restarted simulator is started again (``~/start``) once its edges are matched;
+- a restarted simulator is started again (``~/start``);
 - a restarted link controller gets the last trajectory it had accepted (it echoes each
   accepted command on ``~/accepted``, with absolute start times) and blends into it from
   the measured motion, or holds where there was none; it says which on its ``~/status``.
 
-The graph is reported whole again once every edge is matched after the restart.
+A killed process stays in the DDS graph until its lease runs out, so edge counts cannot
+tell the new instance from the ghost of the old one: the restorer waits until an endpoint
+with a new GID appears on the node's ``~/status`` (and, before it resends a trajectory, on
+the command topic) before it acts.
 """
 
 from rcl_interfaces.msg import ParameterEvent
@@ -21,6 +24,10 @@ from vts_control.nodes import topics
 LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
+def _gids(infos):
+    return {bytes(info.endpoint_gid) for info in infos}
+
+
 class RestartRestorer:
     """Remember run-time state of the nodes; restore it after a restart."""
 
@@ -30,6 +37,8 @@ class RestartRestorer:
         self.parameters = {}          # fully qualified node name -> {parameter: value}
         self.accepted = {}            # namespace -> last accepted document (String data)
         self.publishers = {}
+        self.known = {}               # name -> endpoint GIDs of the instance that died
+        self.calls = {}               # name -> pending ~/start call of a restarted sim
         node.create_subscription(ParameterEvent, '/parameter_events', self.on_event, 100)
         for namespace in namespaces:
             controller = topics.resolve(namespace, 'link_controller')
@@ -41,8 +50,6 @@ class RestartRestorer:
 
     def on_event(self, event):
         """Remember run-time parameter changes, by node."""
-        if not event.changed_parameters:
-            return
         values = self.parameters.setdefault(event.node, {})
         for parameter in event.changed_parameters:
             values[parameter.name] = parameter_value_to_python(parameter.value)
@@ -51,25 +58,52 @@ class RestartRestorer:
         """Return the run-time parameters of the node ``name`` (fully qualified)."""
         return dict(self.parameters.get(name, {}))
 
+    def restarting(self, name):
+        """Note the endpoints of the instance of ``name`` that died (before its restart)."""
+        node = self.node
+        namespace = name.rpartition('/')[0] or '/'
+        self.known[name] = (_gids(node.get_publishers_info_by_topic(f'{name}/status')),
+                            _gids(node.get_subscriptions_info_by_topic(
+                                topics.resolve(namespace, topics.MULTISINE))))
+
+    def _new_instance(self, name):
+        old = self.known.get(name, (set(), set()))[0]
+        return bool(_gids(self.node.get_publishers_info_by_topic(f'{name}/status')) - old)
+
     def restore(self, name):
-        """Bring the restarted node ``name`` back: start a simulator, resend a trajectory."""
+        """Bring the restarted node ``name`` back; return True once it is done."""
+        if not self._new_instance(name):
+            return False
         namespace, _, node_name = name.rpartition('/')
         namespace = namespace or '/'
         if node_name == 'vts_sim_node':
-            client = self.node.create_client(Trigger, f'{name}/start')
-            if client.service_is_ready():
-                client.call_async(Trigger.Request())
-                self.log(f'{name}: clock started again')
-                return True
-            return False
+            return self._start(name)
         if node_name == 'link_controller':
-            document = self.accepted.get(namespace)
-            if document is None:
-                self.log(f'{name}: no trajectory had been accepted; it holds')
-                return True
-            publisher = self.publishers[namespace]
-            if publisher.get_subscription_count() == 0:
+            return self._resend(name, namespace)
+        return True
+
+    def _start(self, name):
+        call = self.calls.get(name)
+        if call is None:
+            client = self.node.create_client(Trigger, f'{name}/start')
+            if not client.service_is_ready():
                 return False
-            publisher.publish(String(data=document))
-            self.log(f'{name}: resent the last accepted trajectory')
+            self.calls[name] = call = client.call_async(Trigger.Request())
+        if not call.done():
+            return False
+        del self.calls[name]
+        self.log(f'{name}: clock started again')
+        return True
+
+    def _resend(self, name, namespace):
+        document = self.accepted.get(namespace)
+        if document is None:
+            self.log(f'{name}: no trajectory had been accepted; it holds')
+            return True
+        topic = topics.resolve(namespace, topics.MULTISINE)
+        old = self.known.get(name, (set(), set()))[1]
+        if not _gids(self.node.get_subscriptions_info_by_topic(topic)) - old:
+            return False
+        self.publishers[namespace].publish(String(data=document))
+        self.log(f'{name}: resent the last accepted trajectory')
         return True

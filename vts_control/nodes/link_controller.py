@@ -129,6 +129,8 @@ class LinkControllerNode(Node):
         if refusal:
             self.guard.reject(topic, refusal)
             return
+        if self.source.restarted:
+            self.new_session(msg.stamp_ns)
         self.last_state_wall = time.monotonic()
         if self.stale:
             self.stale = False
@@ -173,6 +175,16 @@ class LinkControllerNode(Node):
             self.on_mode_change(mode_before)
         elif count % 1000 == 0:
             self.report_diagnostics(*self.level())
+
+    def new_session(self, stamp_ns):
+        """The states restarted (a rebooted driver, time set back): start over, holding."""
+        self.guard.report(f'joint states restarted at {stamp_ns / NANOSECONDS:.3f} s (before '
+                          f'{self.last_stamp / NANOSECONDS:.3f} s): re-entering from the '
+                          f'measured motion and holding; send the trajectory again')
+        self.reference.piece = self.reference.target = None
+        self.controller.reset()
+        self.supervisor.last_time = None
+        self.supervisor.mode = 'hold' if self.supervisor.mode != FAULT else FAULT
 
     def level(self):
         """Return the diagnostic level and message for the current mode."""

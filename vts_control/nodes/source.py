@@ -29,6 +29,7 @@ class StateSource:
         self.gap_limit, self.max_jump, self.silence = gap_limit, max_jump, silence
         self.forget()
         self.refused = 0
+        self.restarted = False       # the last accepted state began a new session
 
     def forget(self):
         """Start afresh: the next state defines the source."""
@@ -42,8 +43,10 @@ class StateSource:
     def check(self, stamp_ns, measured):
         """Return '' if the state is the source's (and take it), else why it is refused."""
         wall = time.monotonic()
+        previous = self.last_stamp
         if self.last_wall is not None and wall - self.last_wall > self.silence:
             self.forget()
+        self.restarted = previous is not None and stamp_ns <= previous
         if self.last_stamp is not None:
             reason = self._refusal(stamp_ns, measured)
             if reason:

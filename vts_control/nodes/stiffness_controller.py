@@ -136,6 +136,8 @@ class StiffnessControllerNode(Node):
         if refusal:
             self.guard.reject(topics.JOINT_STATES, refusal)
             return
+        if self.source.restarted:             # a rebooted driver: hold where the slider is
+            self.last_stamp = self.hold = None
         position = measured.bearing
         dt = None if self.last_stamp is None else (msg.stamp_ns - self.last_stamp) / NANOSECONDS
         self.last_stamp = msg.stamp_ns

@@ -11,6 +11,7 @@ line on ``~/status``. The estimator is :mod:`vts_control.core.tone_estimation`.
 
 from collections import deque
 import math
+import time
 
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
@@ -22,6 +23,7 @@ from vts_control.nodes.messages import stamp_from_ns, subscribe_joint_states
 from vts_control.nodes.ros_params import declare
 from vts_control.nodes.runner import run_node
 
+SILENCE_S = 0.5        # after this long without samples, older stamps start afresh
 TONE_NAMES = ['frequency', 'amplitude', 'phase', 'power_share', 'confidence', 'valid']
 
 
@@ -66,11 +68,14 @@ class ToneEstimatorNode(Node):
                               f'+-pi rad, got name = {list(msg.name)!r}, position = '
                               f'{list(msg.position)!r}')
             return
+        wall = time.monotonic()
         if self.last_stamp is not None and msg.stamp_ns <= self.last_stamp:
-            self.guard.reject(topics.LINK_REFERENCE, f'stamp {msg.stamp_ns * 1e-9:.6f} s is '
-                              f'not newer than the last sample (a second publisher?)')
-            return
-        self.last_stamp = msg.stamp_ns
+            if wall - self.last_wall <= SILENCE_S:
+                self.guard.reject(topics.LINK_REFERENCE, f'stamp {msg.stamp_ns * 1e-9:.6f} s '
+                                  f'is not newer than the last sample (a second publisher?)')
+                return
+            self.samples.clear()              # the reference restarted: a new window
+        self.last_stamp, self.last_wall = msg.stamp_ns, wall
         self.count += 1
         if self.count % self.decimation == 0:
             self.samples.append(msg.position[0])

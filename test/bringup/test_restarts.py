@@ -1,0 +1,112 @@
+"""
+SIGKILL + restart of each node in processes mode (lock-step): the graph comes back whole.
+
+``vts up --processes --lockstep --restart`` restarts a killed node, gives it back its run-time
+parameters (the stiffness controller's ``enabled``), starts a restarted simulator's clock
+again and resends a restarted link controller the trajectory it had accepted. Judged from
+the ground truth seen by this test: the link is tracking again with no torque above the
+steady peak + the drive's Coulomb friction (a restarted controller re-enters from the
+measured motion, which moves the drive: as after a stall, see test/nodes/test_faults.py).
+"""
+
+import os
+import re
+import signal
+import subprocess
+import sys
+import threading
+
+import numpy as np
+from rclpy.qos import QoSProfile
+from ros_harness import next_domain_id, RosHarness, stamp_ms
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+from std_srvs.srv import SetBool
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+PROFILE = os.path.join(ROOT, 'test', 'udp_loopback_profile.xml')
+COULOMB = 2.4          # N*m, the drive's Coulomb friction
+
+
+class Up:
+    """``vts up`` in processes and lock-step, its output read on a thread."""
+
+    def __init__(self, domain):
+        """Start it (a process this test owns) on ``domain``."""
+        env = {**os.environ, 'ROS_DOMAIN_ID': str(domain), 'PYTHONPATH': ROOT,
+               'FASTRTPS_DEFAULT_PROFILES_FILE': PROFILE}
+        self.process = subprocess.Popen(
+            [sys.executable, '-m', 'vts_control.cli.main', 'up', '--processes', '--lockstep',
+             '--restart', '1'], env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+            text=True)
+        self.lines, self.pids = [], {}
+        self.reader = threading.Thread(target=self._read, daemon=True)
+        self.reader.start()
+
+    def _read(self):
+        for line in self.process.stdout:
+            self.lines.append(line)
+            match = re.search(r'started (/vts/\w+) \(pid (\d+)\)', line)
+            if match:
+                self.pids[match.group(1)] = int(match.group(2))
+
+    def said(self, text, after=0):
+        """Tell whether a line containing ``text`` came after line ``after``."""
+        return any(text in line for line in self.lines[after:])
+
+    def stop(self):
+        """SIGINT it, wait, return its status and output."""
+        self.process.send_signal(signal.SIGINT)
+        self.process.wait(timeout=60.0)
+        self.reader.join(timeout=10.0)
+        return self.process.returncode, ''.join(self.lines)
+
+
+def test_each_killed_node_is_restarted_and_the_graph_restored():
+    harness = RosHarness(next_domain_id())
+    os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = PROFILE
+    up = Up(harness.domain_id)
+    try:
+        truth = harness.probe(JointState, '/vts/ground_truth', QoSProfile(depth=1000))
+        state = harness.probe(JointState, '/vts/stiffness/state')
+        status = harness.probe(String, '/vts/link_controller/status')
+        command = harness.probe_node.create_publisher(String, '/vts/trajectory/multisine', 10)
+        assert harness.wait_until(lambda: up.said('clock started') and len(truth.messages) > 10
+                                  and command.get_subscription_count() > 0, timeout=60.0)
+        command.publish(String(data='{"components": [{"amplitude_deg": 5, "frequency": 1.6}]}'))
+        enable = harness.probe_node.create_client(SetBool, '/vts/stiffness_controller/enable')
+        assert enable.wait_for_service(timeout_sec=10.0)
+        reply = enable.call_async(SetBool.Request(data=True))
+        assert harness.wait_until(reply.done, timeout=10.0) and reply.result().success
+
+        def sim_time():
+            return stamp_ms(truth.messages[-1]) / 1e3 if truth.messages else 0.0
+
+        def torques(start, end):
+            return np.array([m.effort[1] for m in truth.messages
+                             if start <= stamp_ms(m) / 1e3 < end])
+        assert harness.wait_until(lambda: sim_time() > 5.0, timeout=120.0)
+        peak = float(np.max(np.abs(torques(3.0, 5.0))))
+        for name in ('/vts/link_controller', '/vts/stiffness_controller', '/vts/tone_estimator'):
+            mark, killed_at = len(up.lines), sim_time()
+            os.kill(up.pids[name], signal.SIGKILL)       # a child of the vts up we started
+            assert harness.wait_until(lambda: up.said('graph whole again', mark), timeout=60.0)
+            assert harness.wait_until(lambda: sim_time() > killed_at + 3.0, timeout=120.0)
+            assert np.max(np.abs(torques(killed_at, sim_time()))) <= peak + 1.05 * COULOMB, name
+        assert up.said('resent the last accepted trajectory')
+        assert any('accepted' in m.data for m in status.messages[-3:])
+        # the restarted stiffness controller came back enabled (the parameter was remembered)
+        assert state.messages[-1].position[6] == 1.0
+        # a restarted simulator is a rebooted driver: its clock starts again from 0
+        mark, steps = len(up.lines), len(truth.messages)
+        os.kill(up.pids['/vts/vts_sim_node'], signal.SIGKILL)
+        assert harness.wait_until(lambda: up.said('graph whole again', mark), timeout=60.0)
+        assert up.said('clock started again', mark)
+        assert harness.wait_until(lambda: len(truth.messages) > steps + 1000, timeout=120.0)
+    finally:
+        code, output = up.stop()
+        harness.close()
+        os.environ.pop('FASTRTPS_DEFAULT_PROFILES_FILE', None)
+        subprocess.run([os.path.join(os.path.dirname(sys.executable), 'fastdds'), 'shm',
+                        'clean'], capture_output=True, timeout=60.0)
+    assert code == 0, output
