@@ -177,7 +177,7 @@ class LinkControllerNode(Node):
             self.report_diagnostics(*self.level())
 
     def new_session(self, stamp_ns):
-        """The states restarted (a rebooted driver, time set back): start over, holding."""
+        """Start over, holding: the states restarted (a rebooted driver, time set back)."""
         self.guard.report(f'joint states restarted at {stamp_ns / NANOSECONDS:.3f} s (before '
                           f'{self.last_stamp / NANOSECONDS:.3f} s): re-entering from the '
                           f'measured motion and holding; send the trajectory again')
