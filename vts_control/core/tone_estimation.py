@@ -9,13 +9,24 @@ The tone with the most power A^2 / 2 is dominant (as the paper selects it), with
 the previous choice is kept until another tone carries ``1 + hysteresis`` times its power.
 ``power_share`` is the tone's power over the window's variance; the confidence is the share of
 the variance the fit explains.
+
+This is the fixed 4 s window of the first release (``method: window``); it counts samples as
+equally spaced. The stamped trackers (:mod:`vts_control.core.tone_tracking`) resample stamped
+input first and include the fast multi-resolution fit. The fit itself is shared:
+:mod:`vts_control.core.tone_fit`.
 """
 
 from dataclasses import dataclass
 import math
-from typing import Optional
+from typing import Optional, Tuple
 
 import numpy as np
+
+from vts_control.core.tone_fit import fit_tones, spectral_peaks
+
+#: Status codes of :class:`ToneEstimate` (the text in ``status`` carries the numbers).
+OK, NOT_ENOUGH_DATA, NON_FINITE, NO_MOTION, NO_PEAK, BLEND = (
+    'ok', 'not_enough_data', 'non_finite', 'no_motion', 'no_peak', 'blend')
 
 
 @dataclass(frozen=True)
@@ -35,11 +46,23 @@ class Tone:
 
 @dataclass(frozen=True)
 class ToneEstimate:
-    """The dominant tone (or None: not enough data / no tone) and a quality in [0, 1]."""
+    """
+    The dominant tone (or None: not enough data / no tone) and a quality in [0, 1].
+
+    ``status`` is the text (with the numbers), ``code`` one of the status codes above;
+    ``changed`` is true on the first estimate with a new code (log on change).
+    ``frequency_sigma`` is the standard deviation of the frequency (Hz), ``time`` the stamp
+    (s) the estimate refers to, ``tones`` every tone found.
+    """
 
     tone: Optional[Tone]
     confidence: float
     status: str
+    code: str = OK
+    changed: bool = False
+    frequency_sigma: float = math.nan
+    time: float = math.nan
+    tones: Tuple[Tone, ...] = ()
 
 
 class ToneEstimator:
@@ -58,26 +81,9 @@ class ToneEstimator:
 
     def fit(self, signal, frequencies, iterations=8):
         """Jointly fit tones at the given initial frequencies; return (freqs, a, b, resid)."""
-        t = self.times
-        f = np.array(frequencies, dtype=float)
-        count = f.size
-        for _ in range(iterations):
-            angle = 2.0 * math.pi * np.outer(t, f)
-            cos, sin = np.cos(angle), np.sin(angle)
-            basis = np.column_stack([np.ones_like(t), cos, sin])
-            coefficients = np.linalg.lstsq(basis, signal, rcond=None)[0]
-            a, b = coefficients[1:1 + count], coefficients[1 + count:]
-            residual = signal - basis @ coefficients
-            jacobian = np.column_stack([basis, 2.0 * math.pi * t[:, None] * (-a * sin + b * cos)])
-            step = np.linalg.lstsq(jacobian, residual, rcond=None)[0][-count:]
-            f = np.clip(f + step, self.min_frequency, self.max_frequency)
-            if np.max(np.abs(step)) < 1e-9:
-                break
-        angle = 2.0 * math.pi * np.outer(t, f)
-        basis = np.column_stack([np.ones_like(t), np.cos(angle), np.sin(angle)])
-        coefficients = np.linalg.lstsq(basis, signal, rcond=None)[0]
-        residual = signal - basis @ coefficients
-        return f, coefficients[1:1 + count], coefficients[1 + count:], residual
+        result = fit_tones(self.times, signal, frequencies,
+                           (self.min_frequency, self.max_frequency), iterations=iterations)
+        return result.frequencies, result.cosine, result.sine, result.residual
 
     def _tone(self, frequency, a, b, variance):
         # a cos + b sin = A sin(w t + phi): A = hypot(a, b), phi = atan2(a, b); phase at the
@@ -93,33 +99,27 @@ class ToneEstimator:
         samples = np.asarray(samples, dtype=float)
         if samples.size < self.window:
             return ToneEstimate(None, 0.0, f'not enough data: {samples.size} of {self.window} '
-                                f'samples')
+                                f'samples', NOT_ENOUGH_DATA)
         signal = samples[-self.window:]
         if not np.all(np.isfinite(signal)):
-            return ToneEstimate(None, 0.0, 'the window holds NaN or inf samples')
+            return ToneEstimate(None, 0.0, 'the window holds NaN or inf samples', NON_FINITE)
         signal = signal - np.mean(signal)
         variance = float(np.mean(signal ** 2))
         if variance < 1e-14:
-            return ToneEstimate(None, 0.0, 'no motion in the window')
-        size = self.padding * self.window
-        spectrum = np.abs(np.fft.rfft(self.taper * signal, size))
-        freqs = np.fft.rfftfreq(size, 1.0 / self.rate)
-        band = (freqs >= self.min_frequency) & (freqs <= self.max_frequency)
-        interior = np.zeros_like(band)
-        interior[1:-1] = (spectrum[1:-1] >= spectrum[:-2]) & (spectrum[1:-1] > spectrum[2:])
-        candidates = np.nonzero(band & interior)[0]
-        if candidates.size == 0:
-            return ToneEstimate(None, 0.0, 'no spectral peak in the band')
-        strongest = candidates[np.argsort(spectrum[candidates])[::-1][:self.max_peaks]]
-        strongest = strongest[spectrum[strongest] >= 0.05 * spectrum[strongest[0]]]
-        frequencies, a, b, residual = self.fit(signal, freqs[strongest])
+            return ToneEstimate(None, 0.0, 'no motion in the window', NO_MOTION)
+        peaks = spectral_peaks(signal, self.rate, (self.min_frequency, self.max_frequency),
+                               self.max_peaks, self.padding, taper=self.taper)
+        if peaks.size == 0:
+            return ToneEstimate(None, 0.0, 'no spectral peak in the band', NO_PEAK)
+        resolution = self.rate / self.window
+        frequencies, a, b, residual = self.fit(signal, peaks)
         tones = [self._tone(f, ak, bk, variance) for f, ak, bk in zip(frequencies, a, b)]
         explained = max(0.0, 1.0 - float(np.mean(residual ** 2)) / variance)
         best = max(tones, key=lambda tone: tone.amplitude)
         if self.previous is not None:
             kept = min(tones, key=lambda tone: abs(tone.frequency - self.previous))
-            if abs(kept.frequency - self.previous) <= freqs[1] * self.padding and (
+            if abs(kept.frequency - self.previous) <= resolution and (
                     best.amplitude ** 2 <= (1.0 + self.hysteresis) * kept.amplitude ** 2):
                 best = kept
         self.previous = best.frequency
-        return ToneEstimate(best, explained, 'ok')
+        return ToneEstimate(best, explained, 'ok', tones=tuple(tones))
