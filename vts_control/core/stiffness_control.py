@@ -54,7 +54,17 @@ def stiffness_target(tone, model, rod, mode='antiresonance', calibration=None):
 
 @dataclass
 class PidGains:
-    """PID on the slider position: gains (N/m, N/(m s), N s/m) and limits."""
+    """
+    PID on the slider position: gains (N/m, N/(m s), N s/m) and limits.
+
+    The last five shape the setpoint and feed it forward; their defaults keep the first
+    release's PID (a pure rate limit, derivative on the measurement). With an
+    ``acceleration_limit`` (m/s^2, 0: none) the setpoint follows a time-optimal profile
+    that stops at the target; with ``velocity_feed_forward`` the derivative acts on the
+    velocity error, and ``mass`` (kg), ``viscous`` (N s/m) and ``coulomb`` (N) feed the
+    profile's force forward. Without them the slider lags a 0.4 m/s ramp by about 20 mm and
+    overshoots by 2-10 % of K_s at its end (measured).
+    """
 
     kp: float = 20000.0
     ki: float = 30000.0
@@ -62,6 +72,11 @@ class PidGains:
     output_limit: float = 230.0          # N
     rate_limit: float = 0.4              # m/s, on the setpoint
     derivative_filter: float = 50.0      # Hz
+    acceleration_limit: float = 0.0      # m/s^2, 0: none
+    velocity_feed_forward: bool = False
+    mass: float = 0.0                    # kg
+    viscous: float = 0.0                 # N s/m
+    coulomb: float = 0.0                 # N
 
 
 class SliderPid:
@@ -75,26 +90,58 @@ class SliderPid:
         self.integral = 0.0
         self.rate = 0.0
         self.last = None
+        self.velocity = 0.0
 
     def reset(self, position):
         """Hold ``position`` from now on (bumpless: no integral, no derivative kick)."""
         self.setpoint, self.integral, self.rate, self.last = position, 0.0, 0.0, position
+        self.velocity = 0.0
 
-    def update(self, target, position):
-        """Return (force N, saturated) moving the rate-limited setpoint toward ``target``."""
-        g, dt = self.gains, self.period
+    def advance(self, target, dt):
+        """Move the setpoint toward ``target``; return its (velocity, acceleration)."""
+        g = self.gains
+        remaining = target - self.setpoint
+        if g.acceleration_limit <= 0.0:
+            move = max(-g.rate_limit * dt, min(g.rate_limit * dt, remaining))
+            self.setpoint += move
+            return move / dt, 0.0
+        limit = g.acceleration_limit
+        wanted = math.copysign(min(g.rate_limit, math.sqrt(2.0 * limit * abs(remaining))),
+                               remaining)
+        velocity = self.velocity + max(-limit * dt, min(limit * dt, wanted - self.velocity))
+        move = velocity * dt
+        if abs(move) >= abs(remaining) and move * remaining >= 0.0:
+            move, velocity = remaining, 0.0
+        acceleration = (velocity - self.velocity) / dt
+        self.setpoint += move
+        self.velocity = velocity
+        return velocity, acceleration
+
+    def update(self, target, position, dt=None):
+        """
+        Return (force N, saturated) moving the rate-limited setpoint toward ``target``.
+
+        ``dt``: the time (s) since the last update, from the stamps of the states (a lost
+        state is a longer step); default the nominal period.
+        """
+        g = self.gains
+        dt = self.period if dt is None or not dt > 0.0 else dt
         if self.setpoint is None:
             self.reset(position)
-        step = g.rate_limit * dt
-        self.setpoint += max(-step, min(step, target - self.setpoint))
-        self.rate += self.alpha * ((position - self.last) / dt - self.rate)
+        velocity, acceleration = self.advance(target, dt)
+        alpha = self.alpha if dt == self.period else 1.0 - math.exp(
+            -2.0 * math.pi * g.derivative_filter * dt)
+        self.rate += alpha * ((position - self.last) / dt - self.rate)
         self.last = position
         error = self.setpoint - position
-        unsaturated = g.kp * error + self.integral - g.kd * self.rate
+        damping = g.kd * ((velocity if g.velocity_feed_forward else 0.0) - self.rate)
+        feed_forward = g.mass * acceleration + g.viscous * velocity + (
+            math.copysign(g.coulomb, velocity) if velocity else 0.0)
+        unsaturated = g.kp * error + self.integral + damping + feed_forward
         saturated = abs(unsaturated) > g.output_limit
         # clamping anti-windup: integrate only while not pushing further into the limit
         if not saturated or unsaturated * error < 0.0:
             self.integral += g.ki * error * dt
-        force = g.kp * error + self.integral - g.kd * self.rate
+        force = g.kp * error + self.integral + damping + feed_forward
         force = max(-g.output_limit, min(g.output_limit, force))
         return force, saturated
