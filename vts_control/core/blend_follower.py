@@ -12,8 +12,10 @@ transition to now, and tells the tracker what to report:
 - the new motion's dominant tone once it carries ``1 + hysteresis`` times more and its
   frequency agrees within 0.05 % over three updates (a settled fit, not a local minimum);
 - done, once the blend is over and the data after it fills the stationary fit window; or
-  abandoned, when the data is not a blend (the model leaves more than 1 % unexplained after
-  a ramp's worth of data), and the stationary fit takes over.
+  abandoned, when the data is not a blend (half a ramp after the detection the model
+  still leaves more than 1e-6 of the amplitude, or twice the noise, at three updates in a
+  row: a sweep starting, a sampled trajectory; measured 1e-6 to 1e-4 for a sweep's onset,
+  below 1e-10 for a blend), and the stationary fit takes over.
 
 So the reported frequency is the old tone's or the new tone's, never one in between, and it
 changes once.
@@ -23,12 +25,15 @@ import math
 
 import numpy as np
 
-from vts_control.core.tone_blend import blend_rms, blend_search, blend_shape, fit_blend
+from vts_control.core.tone_blend import (
+    blend_rms, blend_search, blend_shape, fit_blend, takeover_fraction)
 
 #: The new tone's frequency must repeat within this share at three consecutive updates.
 STABLE = 5e-4
 #: A blend fit explaining less than this share of the RMS is not a blend.
 MISFIT = 1e-2
+#: Not a blend after this share of the blend ramp with three misfits in a row.
+ABANDON = 0.5
 #: A fit leaving less than this share of the amplitude is exact: no more fresh searches.
 EXACT = 1e-6
 
@@ -36,16 +41,19 @@ EXACT = 1e-6
 class BlendFollower:
     """The state of one blend being followed (see the module docstring)."""
 
-    def __init__(self, settings, held, dominant_amplitude, detected):
+    def __init__(self, settings, held, dominant_amplitude, detected, noise=0.0):
         """
         Start following a blend detected at ``detected`` (s).
 
         ``held``: the old tones' frequencies (Hz), dominant first (none: from rest);
-        ``dominant_amplitude``: its amplitude (rad).
+        ``dominant_amplitude``: its amplitude (rad); ``noise``: the residual RMS (rad) of
+        the stationary fit before the blend (a blend fit leaving no more than twice that
+        is exact).
         """
         self.settings = settings
         self.held = [float(f) for f in held]
         self.amplitude = float(dominant_amplitude)
+        self.noise = float(noise)
         self.detected = float(detected)
         self.origin = detected - 0.5 * settings.blend_ramp - (
             1.0 / self.held[0] if self.held else 0.0)
@@ -54,7 +62,9 @@ class BlendFollower:
         self.previous = None
         self.agreed = 0
         self.updates = 0
+        self.misfits = 0
         self.racing = (False, True)
+        self.coming = None          # (tone index, takeover time s) once the fit has settled
         self.wins = {}
         self.switched = False
 
@@ -97,8 +107,8 @@ class BlendFollower:
 
     @staticmethod
     def resolution(t, start):
-        """Tones closer than half a cycle over the new motion's data are one tone (Hz)."""
-        return 0.5 / max(float(t[-1]) - start, 1e-3)
+        """Tones closer than a quarter cycle over the new motion's data are one tone (Hz)."""
+        return 0.25 / max(float(t[-1]) - start, 1e-3)
 
     def refit(self, t, x, continued, scale):
         """Warm start from the last fit of this variant; a fresh search until one is exact."""
@@ -163,7 +173,11 @@ class BlendFollower:
             return 'old', None
         self.fit = fit
         scale = max(self.amplitude, float(np.max(np.abs(x - np.mean(x)))))
-        if fit.rms > MISFIT * scale and now - self.detected > s.max_ramp:
+        # the blend model is exact for the link controller's blends (to 1e-10 of the
+        # amplitude); a sweep or a sampled trajectory leaves 1e-6 to 1e-4
+        misfit = fit.rms > max(EXACT * scale, 2.0 * self.noise)
+        self.misfits = self.misfits + 1 if misfit else 0
+        if self.misfits >= 3 and now - self.detected > ABANDON * s.blend_ramp:
             return 'abandon', None
         if now - self.detected > 2.0 * s.max_ramp + s.long_window:
             return 'abandon', None
@@ -181,9 +195,13 @@ class BlendFollower:
             return 'old', None
         weight = float(blend_shape(now, fit.start, fit.ramp))
         old_power = ((1.0 - weight) * fit.old[0]) ** 2 if self.held else 0.0
+        settled = index is not None and self.agreed >= 2 and fit.rms <= MISFIT * scale
+        if settled and self.held:
+            # the coming tone and when it takes over: a preview from the data
+            self.coming = (index, fit.start + fit.ramp * takeover_fraction(
+                float(fit.old[0]), float(fit.new[index])))
         if index is not None and (self.switched or (
-                self.agreed >= 2 and fit.rms <= MISFIT * scale
-                and (weight * fit.new[index]) ** 2 > (1.0 + s.hysteresis) * old_power)):
+                settled and (weight * fit.new[index]) ** 2 > (1.0 + s.hysteresis) * old_power)):
             self.switched = True
             return 'new', index
         return 'old', None

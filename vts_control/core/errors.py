@@ -21,3 +21,7 @@ class InfeasibleError(VtsError, ValueError):
 
 class ConfigFileError(VtsError):
     """A configuration file cannot be read or does not have the expected layout."""
+
+
+class PreviewError(ParameterError):
+    """A planned reference (preview) that cannot be used; the last good target stays."""

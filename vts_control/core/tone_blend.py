@@ -39,6 +39,24 @@ def blend_shape(times, start, ramp):
     return np.polyval(SHAPE, np.clip((np.asarray(times, dtype=float) - start) / ramp, 0.0, 1.0))
 
 
+def takeover_fraction(old, new):
+    """
+    Return the blend fraction u where the new motion takes over: s A_new = (1 - s) A_old.
+
+    ``old``, ``new``: the dominant amplitudes (rad) of the old and new motion; 0.5 for
+    equal amplitudes (s is symmetric), bisected otherwise.
+    """
+    share = old / (old + new) if old + new > 0.0 else 0.5
+    low, high = 0.0, 1.0
+    for _ in range(40):
+        middle = 0.5 * (low + high)
+        if blend_shape(middle, 0.0, 1.0) < share:
+            low = middle
+        else:
+            high = middle
+    return 0.5 * (low + high)
+
+
 class BlendFit(NamedTuple):
     """Result of :func:`fit_blend` (frequencies: the held first, then the new)."""
 

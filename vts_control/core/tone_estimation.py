@@ -52,7 +52,8 @@ class ToneEstimate:
     ``status`` is the text (with the numbers), ``code`` one of the status codes above;
     ``changed`` is true on the first estimate with a new code (log on change).
     ``frequency_sigma`` is the standard deviation of the frequency (Hz), ``time`` the stamp
-    (s) the estimate refers to, ``tones`` every tone found.
+    (s) the estimate refers to, ``tones`` every tone found. Inside a blend, ``next_tone`` is
+    the coming motion's dominant tone and ``next_time`` (s) when it takes over.
     """
 
     tone: Optional[Tone]
@@ -63,6 +64,8 @@ class ToneEstimate:
     frequency_sigma: float = math.nan
     time: float = math.nan
     tones: Tuple[Tone, ...] = ()
+    next_tone: Optional[Tone] = None
+    next_time: float = math.nan
 
 
 class ToneEstimator:

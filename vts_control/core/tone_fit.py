@@ -22,6 +22,10 @@ from typing import NamedTuple
 import numpy as np
 
 TWO_PI = 2.0 * math.pi
+#: A tone's amplitude must exceed this many standard deviations of its estimate.
+SIGNIFICANCE = 5.0
+#: A tone's amplitude may differ by this share between the halves of a steady window.
+STEADY = 0.1
 
 
 class ToneFit(NamedTuple):
@@ -160,6 +164,36 @@ def strongest_peak(signal, rate, band, padding=4):
         return math.nan, 0.0
     i = inside[int(np.argmax(spectrum[inside]))]
     return float(freqs[i]), float(2.0 * spectrum[i] / np.sum(taper))
+
+
+def unsteady(fit, times, values, first, rate, band, steady=STEADY, floor=1e-3):
+    """
+    Tell whether a window fitted by ``fit`` is not stationary (a change the fit missed).
+
+    Either a tone's amplitude (each carrying at least a fifth of the dominant one, index
+    ``first``), refitted on each half of the window at the fitted frequencies, differs by
+    more than ``steady`` of it (a blend in from rest, an amplitude change), or the residual
+    holds more than ``floor`` of the dominant amplitude with a spectral peak standing out
+    of it. Noise does neither: it moves amplitudes by about 1 % at 20 dB and is white.
+    Exact data (a planned reference) can be held to far tighter values.
+    """
+    t, x = np.asarray(times, dtype=float), np.asarray(values, dtype=float)
+    amplitudes = fit.amplitudes
+    count, half = amplitudes.size, t.size // 2
+    halves = []
+    for part in (slice(0, half), slice(half, t.size)):
+        angle = _phases(t[part], fit.frequencies, fit.chirp)
+        basis = np.column_stack([np.ones(angle.shape[0]), np.cos(angle), np.sin(angle)])
+        c = np.linalg.lstsq(basis, x[part], rcond=None)[0]
+        halves.append(np.hypot(c[1:1 + count], c[1 + count:]))
+    strong = amplitudes >= 0.2 * amplitudes[first]
+    if np.any(np.abs(halves[1] - halves[0])[strong] > steady * amplitudes[strong]):
+        return True
+    rms = float(np.std(fit.residual))
+    if rms <= floor * float(amplitudes[first]):
+        return False
+    _, peak = strongest_peak(fit.residual, rate, band)
+    return peak > SIGNIFICANCE * rms * math.sqrt(3.0 / fit.residual.size)
 
 
 def frequency_crb(amplitude, sigma, count, rate):

@@ -28,17 +28,14 @@ import numpy as np
 
 from vts_control.core.blend_follower import BlendFollower
 from vts_control.core.tone_estimation import BLEND, NO_MOTION, NO_PEAK, OK, Tone, ToneEstimate
-from vts_control.core.tone_fit import fit_tones, predict, spectral_peaks, strongest_peak
+from vts_control.core.tone_fit import (
+    fit_tones, predict, SIGNIFICANCE, spectral_peaks, strongest_peak, unsteady)
 from vts_control.core.tone_tracking import StampedTracker, TrackerSettings
 
 #: |chirp| above this many of its standard deviations: report the frequency at the end.
 CHIRP_SIGNIFICANCE = 5.0
-#: A tone's amplitude must exceed this many standard deviations of its estimate.
-SIGNIFICANCE = 5.0
 #: At rest, a change of the position by this much (rad) starts a blend from rest.
 REST = 1e-6
-#: The dominant amplitude may differ by this share between the halves of a steady window.
-STEADY = 0.1
 
 
 class MultiResolutionTracker(StampedTracker):
@@ -167,10 +164,12 @@ class MultiResolutionTracker(StampedTracker):
         self.tones = [float(result.frequencies[first])] + [
             float(f) for i, f in enumerate(result.frequencies) if i != first]
         need = self.window_for(self.tones)
-        if values.size < s.samples(need) - 1:
+        if values.size < s.samples(need) - 1 or s.periods / self.tones[0] > s.long_window:
+            # a tone whose periods do not fit the long window cannot be told from a drift
             self.model = None
-            return self.not_enough_data(values.size / s.rate, need)
-        if self.unexplained(result, t, x, first):
+            return self.not_enough_data(values.size / s.rate,
+                                        max(need, s.periods / self.tones[0]))
+        if unsteady(result, t, x, first, s.rate, s.band):
             self.model = None
             if self.dominant is None:
                 return self.not_enough_data(values.size / s.rate, need)
@@ -181,36 +180,6 @@ class MultiResolutionTracker(StampedTracker):
         self.checked = float(times[-1])
         return self.report(result, t, x, first)
 
-    def unexplained(self, result, t, x, first):
-        """
-        Tell whether the window is not stationary (a change the fit did not see).
-
-        Either a tone's amplitude (each carrying at least a fifth of the dominant one),
-        refitted on each half of the window at the fitted frequencies, differs by more
-        than ``STEADY`` (a blend in from rest, an amplitude change), or the residual holds
-        more than 0.1 % of the dominant amplitude with a spectral peak standing out of it.
-        Noise does neither: it moves amplitudes by about 1 % at 20 dB and is white.
-        """
-        amplitudes = result.amplitudes
-        count, half = amplitudes.size, t.size // 2
-        halves = []
-        for part in (slice(0, half), slice(half, t.size)):
-            tt = t[part]
-            angle = 2.0 * math.pi * np.outer(tt, result.frequencies)
-            angle[:, 0] += math.pi * result.chirp * tt ** 2
-            basis = np.column_stack([np.ones_like(tt), np.cos(angle), np.sin(angle)])
-            c = np.linalg.lstsq(basis, x[part], rcond=None)[0]
-            halves.append(np.hypot(c[1:1 + count], c[1 + count:]))
-        strong = amplitudes >= 0.2 * amplitudes[first]
-        if np.any(np.abs(halves[1] - halves[0])[strong] > STEADY * amplitudes[strong]):
-            return True
-        residual = result.residual
-        rms = float(np.std(residual))
-        if rms <= 1e-3 * float(amplitudes[first]):
-            return False
-        _, peak = strongest_peak(residual, self.settings.rate, self.settings.band)
-        return peak > SIGNIFICANCE * rms * math.sqrt(3.0 / residual.size)
-
     def detect(self, times, values):
         """Compare the samples since the last estimate with the model's prediction."""
         fresh = times > self.checked + 1e-9
@@ -220,8 +189,9 @@ class MultiResolutionTracker(StampedTracker):
         result, centre, first = self.model
         if result is None:            # at rest: any motion starts a blend from rest
             error, limit = np.abs(values[fresh] - centre), REST
-            held, amplitude = [], 0.0
+            held, amplitude, noise = [], 0.0, 0.0
         else:
+            noise = float(np.std(result.residual))
             error = np.abs(values[fresh] - predict(result, times[fresh] - centre))
             amplitude = float(result.amplitudes[first])
             limit = max(self.settings.detection * amplitude,
@@ -230,7 +200,26 @@ class MultiResolutionTracker(StampedTracker):
                 float(f) for i, f in enumerate(result.frequencies) if i != first]
         if np.max(error) > limit:
             onset = float(times[fresh][int(np.argmax(error > limit))])
-            self.follower = BlendFollower(self.settings, held, amplitude, onset)
+            if held:
+                held = self.clean_tones(times, values, held, onset)
+            self.follower = BlendFollower(self.settings, held, amplitude, onset, noise)
+
+    def clean_tones(self, times, values, held, onset):
+        """
+        Refit the old tones on two periods that end well before the detected ``onset``.
+
+        The last estimate's window already held the first ~0.2 s of the blend (its change
+        is too small to see there, yet it moves the frequency by ~1e-5), and the blend fit
+        takes the old frequencies as exact.
+        """
+        s = self.settings
+        end = onset - 0.3 * s.blend_ramp
+        keep = (times <= end) & (times > end - s.periods / held[0])
+        if np.count_nonzero(keep) < s.samples(s.min_window):
+            return held
+        t = times[keep] - 0.5 * (times[keep][0] + times[keep][-1])
+        result = fit_tones(t, values[keep], held, s.band, tolerance=1e-10)
+        return [float(f) for f in result.frequencies]
 
     def follow(self, times, values):
         """Report while a blend is followed; None once the stationary fit takes over again."""
@@ -239,8 +228,7 @@ class MultiResolutionTracker(StampedTracker):
         fit = follower.fit
         if what in ('done', 'abandon'):
             self.follower, self.model = None, None
-            self.since = (fit.start + fit.ramp if what == 'done'
-                          else float(times[-1]) - self.settings.min_window)
+            self.since = fit.start + fit.ramp if what == 'done' else -math.inf
             self.tones = []
             if what == 'done' and index is not None:
                 order = [index] + [i for i in np.argsort(fit.new)[::-1] if i != index]
@@ -261,7 +249,12 @@ class MultiResolutionTracker(StampedTracker):
         tone = Tone(frequency, amplitude, math.nan, math.nan)
         scale = max(follower.amplitude, amplitude, 1e-12)
         confidence = 1.0 - min(1.0, fit.rms / scale) if fit is not None else 0.0
-        return ToneEstimate(tone, confidence, text, BLEND, tones=(tone,))
+        coming, when = None, math.nan
+        if what == 'old' and follower.coming is not None:
+            i, when = follower.coming
+            coming = Tone(float(fit.frequencies[i]), float(fit.new[i]), math.nan, math.nan)
+        return ToneEstimate(tone, confidence, text, BLEND, tones=(tone,), next_tone=coming,
+                            next_time=float(when))
 
     def report(self, result, t, x, first):
         """Turn the fit into the estimate at the window's end (tone ``first`` dominant)."""

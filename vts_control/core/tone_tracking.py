@@ -46,7 +46,7 @@ TRACKER_SPEC = {
         'amplitude starts following a blend'),
     'blend_ramp': ParameterSpec(
         1.0, 's', 0.05, 60.0, 'multires: first guess of a blend ramp (the link controller ramp)'),
-    'min_ramp': ParameterSpec(0.2, 's', 0.01, 60.0, 'multires: shortest blend ramp fitted'),
+    'min_ramp': ParameterSpec(0.02, 's', 0.001, 60.0, 'multires: shortest blend ramp fitted'),
     'max_ramp': ParameterSpec(2.0, 's', 0.01, 60.0, 'multires: longest blend ramp fitted'),
     'lock_time': ParameterSpec(1.2, 's', 0.05, 60.0,
                                'notch, kalman: time constant of the frequency adaptation'),

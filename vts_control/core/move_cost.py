@@ -1,0 +1,145 @@
+"""
+Whether moving the counter bearing pays: its energy benefit against the cost of the move.
+
+Benefit: the drive's energy per oscillation at the present stiffness minus that at the new
+one, from the package's inverse-dynamics energy model (eqs. (5)-(7), with friction (3), (4),
+:func:`vts_control.core.energy_map.compute_energy_map`), for the dominant tone's frequency
+and amplitude, times the oscillations in the next ``horizon`` seconds. The loss case
+follows the stiffness mode: ``friction`` (mechanical energy, whose minimum is the
+antiresonance of eq. (2)) for ``antiresonance``, ``all`` (electrical, eqs. (8)-(10)) for
+``loss_aware``, so that a move toward the mode's own optimum is always a benefit.
+
+Cost: the electrical energy of the slider move, from the bearing axis (a ball screw moving
+the slider against Coulomb and viscous friction; :class:`SliderAxis`, the defaults are the
+simulator's ``AXIS_SPEC``): over a distance d at speed v (the PID's setpoint rate limit,
+or the loop's own speed ``d w_loop`` for a short move),
+``E = (F_c + c v) d + R (F / k_F)^2 d / v + m v^2 / 2`` with ``F = F_c + c v`` (friction
+work, copper loss while moving, the kinetic energy given to the equivalent mass and not
+recovered). A change is made only if ``benefit > cost`` and the change is larger than twice
+the stiffness uncertainty of the tone estimate (a change within the estimate's noise is no
+benefit in expectation).
+"""
+
+from dataclasses import dataclass
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from vts_control.core.energy_map import compute_energy_map
+from vts_control.core.parameters import ParameterSpec, validate_fields
+
+SLIDER_SPEC = {
+    'coulomb_friction': ParameterSpec(5.0, 'N', 0.0, 1e4, 'slider Coulomb friction'),
+    'viscous_friction': ParameterSpec(50.0, 'N*s/m', 0.0, 1e6, 'slider viscous friction'),
+    'equivalent_mass': ParameterSpec(
+        0.5 + 5e-6 * (2.0 * math.pi / 0.004) ** 2, 'kg', 1e-4, 1e4,
+        'slider mass plus the motor inertia reflected through the screw'),
+    'force_constant': ParameterSpec(0.03 * 2.0 * math.pi / 0.004, 'N/A', 1e-6, 1e6,
+                                    'slider force per bearing motor current'),
+    'resistance': ParameterSpec(1.0, 'ohm', 1e-6, 1e3, 'bearing motor terminal resistance'),
+}
+
+MOVE_SPEC = {
+    'horizon': ParameterSpec(
+        10.0, 's', 0.0, 3600.0, 'a move must pay within the next ... s of oscillation '
+        '(0: always move)'),
+    'significance': ParameterSpec(
+        2.0, '1', 0.0, 100.0, 'a change must exceed this many standard deviations of K_s'),
+}
+
+
+@dataclass(frozen=True)
+class SliderAxis:
+    """The counter-bearing axis for the move cost (see :data:`SLIDER_SPEC`)."""
+
+    coulomb_friction: float = SLIDER_SPEC['coulomb_friction'].default
+    viscous_friction: float = SLIDER_SPEC['viscous_friction'].default
+    equivalent_mass: float = SLIDER_SPEC['equivalent_mass'].default
+    force_constant: float = SLIDER_SPEC['force_constant'].default
+    resistance: float = SLIDER_SPEC['resistance'].default
+
+    def __post_init__(self):
+        """Validate against :data:`SLIDER_SPEC`."""
+        validate_fields(self, SLIDER_SPEC)
+
+
+def move_energy(distance, axis, speed, loop_omega):
+    """Electrical energy (J) to move the slider by ``distance`` (m); see the module docstring."""
+    distance = abs(distance)
+    if distance == 0.0:
+        return 0.0
+    v = min(speed, distance * loop_omega)
+    force = axis.coulomb_friction + axis.viscous_friction * v
+    copper = axis.resistance * (force / axis.force_constant) ** 2 * distance / v
+    return force * distance + copper + 0.5 * axis.equivalent_mass * v ** 2
+
+
+@dataclass(frozen=True)
+class MoveSettings:
+    """The move rule's settings (see :data:`MOVE_SPEC`)."""
+
+    horizon: float = MOVE_SPEC['horizon'].default
+    significance: float = MOVE_SPEC['significance'].default
+
+    def __post_init__(self):
+        """Validate against :data:`MOVE_SPEC`."""
+        validate_fields(self, MOVE_SPEC)
+
+
+class Decision(NamedTuple):
+    """A proposed stiffness change: whether to make it, and the figures that decided."""
+
+    move: bool
+    benefit: float    # J over the horizon
+    cost: float       # J
+    reason: str
+
+
+class MovePolicy:
+    """The rule of the module docstring for one model, rod and axis."""
+
+    def __init__(self, model, rod, axis=SliderAxis(), settings=MoveSettings(),
+                 mode='antiresonance', rate_limit=0.4, loop_omega=40.0):
+        """``rate_limit`` (m/s) and ``loop_omega`` (rad/s) describe the slider PID."""
+        self.model, self.rod, self.axis = model, rod, axis
+        self.horizon, self.significance = settings.horizon, settings.significance
+        self.case = 'all' if mode == 'loss_aware' else 'friction'
+        self.rate_limit, self.loop_omega = rate_limit, loop_omega
+
+    def saving(self, frequency, amplitude, stiffness_from, stiffness_to):
+        """
+        Drive energy per oscillation (J) saved by going from one K_s to another.
+
+        Evaluated at exactly the two stiffnesses (a grid would blunt the V-shaped minimum
+        at the antiresonance and halve the saving of a small step).
+        """
+        pair = np.array(sorted((stiffness_from, stiffness_to)))
+        energy = compute_energy_map(self.model, pair, np.array([frequency]),
+                                    max(amplitude, 1e-4), cases=(self.case,),
+                                    samples=64).energy[self.case][0]
+        low_first = stiffness_from <= stiffness_to
+        return float(energy[0] - energy[1]) if low_first else float(energy[1] - energy[0])
+
+    def decide(self, tone, stiffness_from, stiffness_to, stiffness_sigma=0.0):
+        """Return the :class:`Decision` for changing K_s,d (N*m/rad) for ``tone``."""
+        length = self.rod.torsional_rigidity
+        cost = move_energy(length / stiffness_to - length / stiffness_from, self.axis,
+                           self.rate_limit, self.loop_omega)
+        change = abs(stiffness_to - stiffness_from)
+        if change == 0.0:
+            return Decision(False, 0.0, 0.0, 'no change')
+        if math.isfinite(stiffness_sigma) and change <= self.significance * stiffness_sigma:
+            return Decision(False, 0.0, cost, f'change {change:.3g} N*m/rad within '
+                            f'{self.significance:g} sigma = '
+                            f'{self.significance * stiffness_sigma:.3g} N*m/rad')
+        if self.horizon == 0.0:
+            return Decision(True, math.inf, cost, 'always move (horizon 0)')
+        per_oscillation = self.saving(tone.frequency, tone.amplitude, stiffness_from,
+                                      stiffness_to)
+        benefit = per_oscillation * tone.frequency * self.horizon
+        if benefit > cost:
+            return Decision(True, benefit, cost, f'pays: {benefit:.3g} J over '
+                            f'{self.horizon:g} s > move {cost:.3g} J')
+        return Decision(False, benefit, cost, f'does not pay: {benefit:.3g} J over '
+                        f'{self.horizon:g} s <= move {cost:.3g} J')

@@ -1,0 +1,170 @@
+"""
+The stiffness controller's core: tones or a preview -> K_s,d schedule -> slider PID (Fig. 5).
+
+One :class:`StiffnessScheduler` per actuator. Each tone estimate proposes the target of
+eq. (2) (or the loss-aware one) via :func:`~vts_control.core.stiffness_control.
+stiffness_target`; the :class:`~vts_control.core.move_cost.MovePolicy` lets it replace the
+committed target only if the move pays (no wander). A preview
+(:class:`~vts_control.core.preview.PlannedReference`) schedules each coming tone's target
+to start early by the bearing's travel time, ``|dq_s| / rate_limit + settle_time``, so that
+the slider arrives when the tone takes over; while a plan covers the present, estimates are
+not used. A refused preview changes nothing (the last good target holds). Every state:
+:meth:`command` gives the slider force of the PID toward the committed target.
+"""
+
+from dataclasses import dataclass
+import math
+from typing import NamedTuple, Optional
+
+from vts_control.core.move_cost import Decision, MovePolicy, SliderAxis
+from vts_control.core.parameters import ParameterSpec, validate_fields
+from vts_control.core.preview import PreviewLimits, Takeover, takeovers
+from vts_control.core.stiffness_control import PidGains, SliderPid, stiffness_target
+
+SCHEDULE_SPEC = {
+    'settle_time': ParameterSpec(
+        0.08, 's', 0.0, 10.0, 'slider time from the end of the setpoint ramp to within 2 %'),
+    'min_confidence': ParameterSpec(
+        0.5, '1', 0.0, 1.0, 'ignore tone estimates explaining less of the signal'),
+}
+
+
+#: The slider PID of the scheduler: a time-optimal setpoint profile (10 m/s^2, 0.4 m/s)
+#: with the axis' inertia and friction fed forward (no lag behind the ramp, no overshoot).
+SLIDER_GAINS = PidGains(acceleration_limit=10.0, velocity_feed_forward=True,
+                        mass=SliderAxis().equivalent_mass,
+                        viscous=SliderAxis().viscous_friction,
+                        coulomb=SliderAxis().coulomb_friction)
+
+
+@dataclass(frozen=True)
+class ScheduleSettings:
+    """Settings of the scheduler (see :data:`SCHEDULE_SPEC`)."""
+
+    settle_time: float = SCHEDULE_SPEC['settle_time'].default
+    min_confidence: float = SCHEDULE_SPEC['min_confidence'].default
+
+    def __post_init__(self):
+        """Validate against :data:`SCHEDULE_SPEC`."""
+        validate_fields(self, SCHEDULE_SPEC)
+
+
+class Scheduled(NamedTuple):
+    """A target to commit at ``start`` (s) so that the slider arrives at ``arrival`` (s)."""
+
+    start: float
+    arrival: float
+    target: object       # StiffnessTarget
+    tone: object         # Tone
+
+
+class StiffnessScheduler:
+    """Committed target, pending preview moves and the slider PID (module docstring)."""
+
+    def __init__(self, model, rod, mode='antiresonance', calibration=None, policy=None,
+                 gains=SLIDER_GAINS, period=1e-3, settings=ScheduleSettings(),
+                 limits=PreviewLimits()):
+        """Nothing committed: the slider holds where it is until a target pays."""
+        self.model, self.rod, self.mode, self.calibration = model, rod, mode, calibration
+        self.policy = policy or MovePolicy(model, rod, mode=mode, rate_limit=gains.rate_limit)
+        self.pid = SliderPid(gains, period)
+        self.settings, self.limits = settings, limits
+        self.target = None          # the committed StiffnessTarget
+        self.tone = None            # the tone it was chosen for
+        self.pending = []           # Scheduled moves of the last preview
+        self.plan_until = -math.inf
+        self.position = None        # last measured slider position (m)
+        self.hold = None            # the position held until a target is committed
+        self.decision = None        # the last Decision, for ~/status
+
+    def current_stiffness(self):
+        """K_s,d now: the committed target's, or the measured position's (N*m/rad)."""
+        if self.target is not None:
+            return self.target.stiffness
+        if self.hold is None:
+            return math.nan
+        return self.rod.torsional_rigidity / self.hold
+
+    def target_for(self, tone):
+        """Return the :class:`StiffnessTarget` of a tone in this scheduler's mode."""
+        return stiffness_target(tone, self.model, self.rod, self.mode, self.calibration)
+
+    def on_estimate(self, estimate, now):
+        """Consider a tone estimate at ``now`` (s); return the Decision, or None (held)."""
+        if now < self.plan_until or estimate.tone is None or (
+                estimate.confidence < self.settings.min_confidence):
+            return None
+        if estimate.next_tone is not None and math.isfinite(estimate.next_time):
+            # a blend the tracker follows: its coming tone, arriving when it takes over
+            self.schedule([Takeover(estimate.next_time, estimate.next_tone)], now)
+            return self.decision
+        tone = estimate.tone
+        target = self.target_for(tone)
+        sigma = estimate.frequency_sigma if math.isfinite(estimate.frequency_sigma) else 0.0
+        # dK/df of eq. (2): 8 pi^2 I_l f
+        stiffness_sigma = 8.0 * math.pi ** 2 * self.model.link_inertia * tone.frequency * sigma
+        return self.propose(tone, target, stiffness_sigma)
+
+    def propose(self, tone, target, stiffness_sigma=0.0):
+        """Commit ``target`` if the move from the present target pays; return the Decision."""
+        current = self.current_stiffness()
+        if not math.isfinite(current):
+            return None
+        decision = self.policy.decide(tone, current, target.stiffness, stiffness_sigma)
+        self.decision = decision
+        if decision.move:
+            self.target, self.tone = target, tone
+        return decision
+
+    def on_preview(self, plan, now):
+        """
+        Schedule the plan's coming tones (raises PreviewError, changing nothing).
+
+        Return the list of :class:`Scheduled` moves.
+        """
+        found = takeovers(plan, self.tone, self.limits)
+        self.plan_until = (plan.start + plan.duration if plan.tones
+                           else float(plan.times[-1]))
+        return self.schedule(found, now)
+
+    def schedule(self, found, now):
+        """Replace the pending moves by those of ``found`` (Takeover list); return them."""
+        pending, stiffness = [], self.current_stiffness()
+        rate = self.pid.gains.rate_limit
+        for takeover in found:
+            if takeover.tone is None:
+                continue
+            target = self.target_for(takeover.tone)
+            if not math.isfinite(stiffness):
+                continue
+            self.decision = self.policy.decide(takeover.tone, stiffness, target.stiffness)
+            if not self.decision.move:
+                continue
+            travel = abs(self.rod.torsional_rigidity / stiffness - target.length) / rate
+            start = takeover.time - travel - self.settings.settle_time
+            pending.append(Scheduled(max(start, now), takeover.time, target, takeover.tone))
+            stiffness = target.stiffness
+        self.pending = pending
+        return pending
+
+    def setpoint(self, now):
+        """Return the slider position wanted at ``now`` (m); due pending moves commit."""
+        while self.pending and self.pending[0].start <= now:
+            move = self.pending.pop(0)
+            self.target, self.tone = move.target, move.tone
+        if self.target is None:
+            return self.hold
+        return self.target.length
+
+    def command(self, now, position, dt=None):
+        """Return (force N, saturated) for the measured slider ``position`` (m) at ``now``."""
+        if self.position is None:
+            self.pid.reset(position)
+            self.hold = position
+        self.position = position
+        return self.pid.update(self.setpoint(now), position, dt)
+
+    def describe(self) -> Optional[str]:
+        """One line on the last decision (for the node's status topic), or None."""
+        decision: Optional[Decision] = self.decision
+        return decision.reason if decision is not None else None
