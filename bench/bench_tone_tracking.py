@@ -25,7 +25,10 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from tone_estimator_figures import accuracy_and_cost, dropped_states  # noqa: E402
 from tone_loop import (  # noqa: E402
-    antiresonance, chirp_command, energy_per_oscillation, Loop, multisine, settle_time)
+    antiresonance, chirp_command, energy_per_oscillation, Loop, MODEL, multisine,
+    OracleScheduler, ROD, settle_time)
+from vts_control.core.stiffness_schedule import (  # noqa: E402
+    ScheduleSettings, StiffnessScheduler)
 
 METHODS = ('window', 'notch', 'kalman', 'multires')
 VARIANTS = [(m, None) for m in METHODS] + [('multires', 'tones'), ('multires', 'points')]
@@ -47,17 +50,24 @@ def header(variants):
     row('figure', 'target', [label(m, p) for m, p in variants])
 
 
+def step_run(f1, f2, method, preview, t0, advance=0.0):
+    """Run a frequency step: the new document sent 1 s ahead with ``start: t0``."""
+    scheduler = StiffnessScheduler(MODEL, ROD, settings=ScheduleSettings(advance=advance))
+    return Loop(method, stiffness=antiresonance(f1), preview=preview, scheduler=scheduler).run(
+        [(0.0, multisine([(7, f1)])), (t0 - 1.0, multisine([(7, f2)], start=t0))], t0 + 6.0)
+
+
 def steps(t0=8.0):
     """Frequency steps: settling of the actual stiffness and its span."""
-    print('1. frequency steps, 7 deg, 1 s blend at t0 (slider K_s = G I_t / q_s, actual):')
+    print('1. frequency steps, 7 deg: the new document sent at t0 - 1 s with start: t0 and the '
+          'default 1 s blend (slider K_s = G I_t / q_s, actual):')
     header(VARIANTS)
     for f1, f2 in ((2.0, 1.4), (1.6, 2.0), (1.4, 2.5)):
         k1, k2 = antiresonance(f1), antiresonance(f2)
         low, high = 0.98 * min(k1, k2), 1.02 * max(k1, k2)
         after_blend, after_start, inside = [], [], []
         for method, preview in VARIANTS:
-            run = Loop(method, stiffness=k1, preview=preview).run(
-                [(0.0, multisine([(7, f1)])), (t0, multisine([(7, f2)], start=t0))], t0 + 6.0)
+            run = step_run(f1, f2, method, preview, t0)
             t, k = run['t'], run['stiffness']
             after_blend.append(settle_time(t, k, k2, 0.02, t0 + 1.0))
             after_start.append(settle_time(t, k, k2, 0.02, t0))
@@ -70,6 +80,18 @@ def steps(t0=8.0):
                                                        after_start])
         row(f'   span in [{low:.1f}, {high:.1f}]', 'inside',
             [f'{a:.1f}..{b:.1f}' + ('' if ok else ' OUT') for a, b, ok in inside])
+    print('  with the exact tones, arriving when the new tone takes over (mid-blend, the '
+          'default) or 0.2 s before it: 2 % after t0 and drive energy over [t0 - 0.5, t0 + 3] s')
+    for f1, f2 in ((2.0, 1.4), (1.6, 2.0), (1.4, 2.5)):
+        cells = []
+        for advance in (0.0, 0.2):
+            run = step_run(f1, f2, CHOSEN, 'tones', t0, advance)
+            t, energy = run['t'], run['energy']
+            i, j = np.searchsorted(t, [t0 - 0.5, t0 + 3.0 - 1e-3])
+            cells.append(f'advance {advance:.1f} s: '
+                         f'{settle_time(t, run["stiffness"], antiresonance(f2), 0.02, t0):.2f} s,'
+                         f' {energy[j] - energy[i]:.2f} J')
+        print(f'    {f1} -> {f2} Hz: ' + '; '.join(cells))
 
 
 def mark(value, met, unit=''):
@@ -81,22 +103,23 @@ def mark(value, met, unit=''):
 def held_energy(frequency):
     """Drive energy per oscillation (J) of a run held at the antiresonance of ``frequency``."""
     run = Loop('multires', stiffness=antiresonance(frequency), adapt_from=math.inf).run(
-        [(0.0, multisine([(7, frequency)]))], 6.0)
-    return energy_per_oscillation(run, 3.0, 6.0, frequency)
+        [(0.0, multisine([(7, frequency)]))], 9.0)
+    return energy_per_oscillation(run, 3.0, 9.0, frequency)
 
 
 def chirp():
     """Print the chirp: stiffness error after 2 s of the sweep, energy against held."""
     print('2. chirp 1.3 -> 2.5 Hz over 30 s, 7 deg (after 4 s at 1.3 Hz; sweep from t = 4 s):')
     command, frequency = chirp_command(7, 1.3, 2.5, 30.0)
-    variants = [(m, None) for m in METHODS] + [(CHOSEN, 'points')]
+    variants = [(m, None) for m in METHODS] + [(CHOSEN, 'points'), ('oracle', None)]
     header(variants)
     checkpoints = (1.5, 1.8, 2.1, 2.4)
     held = {f: held_energy(f) for f in checkpoints}
     errors, ratios = [], []
     for method, preview in variants:
-        run = Loop(method, stiffness=antiresonance(1.3), preview=preview).run(
-            [(0.0, command)], 34.0)
+        oracle = OracleScheduler(frequency, math.radians(7)) if method == 'oracle' else None
+        run = Loop(CHOSEN if oracle else method, stiffness=antiresonance(1.3), preview=preview,
+                   scheduler=oracle).run([(0.0, command)], 34.0)
         t, k = run['t'], run['stiffness']
         err = k / antiresonance(frequency(t)) - 1.0
         late = (t >= 6.0) & (t <= 34.0)
@@ -110,7 +133,8 @@ def chirp():
     row('max |K_s / K_a(f(t)) - 1|', '<= 3 %', [mark(100 * e, e <= 0.03, '%') for e in errors])
     row('energy / held at K_a (worst)', '<= 1.3', [mark(r, r <= 1.3) for r in ratios])
     print('  held at antiresonance [J/oscillation]: ' + ', '.join(
-        f'{f} Hz {e:.4f}' for f, e in held.items()))
+        f'{f} Hz {e:.4f}' for f, e in held.items()) + '; oracle: the scheduler told the true '
+        'frequency (the best any estimate can give)')
 
 
 def dual_sines(t0=6.0):

@@ -25,6 +25,7 @@ from vts_control.core.preview import PlannedReference  # noqa: E402
 from vts_control.core.reference_generator import ReferenceGenerator  # noqa: E402
 from vts_control.core.stiffness_schedule import StiffnessScheduler  # noqa: E402
 from vts_control.core.tone_blend import blend_shape  # noqa: E402
+from vts_control.core.tone_estimation import Tone  # noqa: E402
 from vts_control.core.tone_trackers import make_tracker  # noqa: E402
 from vts_control.core.trajectory_commands import (  # noqa: E402
     MultisineCommand, parse_multisine, parse_sampled)
@@ -88,7 +89,7 @@ class Loop:
     """The closed loop; :meth:`run` plays timed events and records what the bench needs."""
 
     def __init__(self, method='multires', stiffness=70.8, preview=None, drops=None,
-                 adapt_from=0.0):
+                 adapt_from=0.0, scheduler=None):
         """``preview``: None, 'tones' or 'points'; ``drops``: a set of dropped step numbers."""
         self.plant = Plant(PlantConfig(), PlantState(0.0, 0.0, ROD.torsional_rigidity
                                                      / stiffness))
@@ -96,7 +97,7 @@ class Loop:
         self.controller = LinkController(MODEL, ROD)
         self.generator = ReferenceGenerator()
         self.tracker = make_tracker(method)
-        self.scheduler = StiffnessScheduler(MODEL, ROD)
+        self.scheduler = scheduler or StiffnessScheduler(MODEL, ROD)
         self.preview, self.drops, self.adapt_from = preview, drops or set(), adapt_from
         self.hold = ROD.torsional_rigidity / stiffness
         self.estimates = []
@@ -153,6 +154,21 @@ class Loop:
             plant.step(plant.current_for_torque(torque), plant.current_for_force(force), 10)
         return {'t': times, 'stiffness': ROD.torsional_rigidity / slider, 'slider': slider,
                 'energy': energy, 'estimates': self.estimates, 'moves': moves}
+
+
+class OracleScheduler(StiffnessScheduler):
+    """A scheduler told the true instantaneous frequency: the best a schedule can do."""
+
+    def __init__(self, frequency, amplitude):
+        """``frequency(t)`` in Hz, ``amplitude`` in rad."""
+        super().__init__(MODEL, ROD)
+        self.frequency, self.amplitude = frequency, amplitude
+
+    def setpoint(self, now):
+        """Return the slider position of the antiresonance of the true frequency at ``now``."""
+        self.target = self.target_for(Tone(float(self.frequency(now)), self.amplitude,
+                                           math.nan, 1.0))
+        return self.target.length
 
 
 def energy_per_oscillation(run, start, end, frequency):

@@ -25,8 +25,8 @@ import math
 
 import numpy as np
 
-from vts_control.core.tone_blend import (
-    blend_rms, blend_search, blend_shape, fit_blend, takeover_fraction)
+from vts_control.core.blend_search import blend_rms, blend_search
+from vts_control.core.tone_blend import blend_shape, fit_blend, takeover_fraction
 
 #: The new tone's frequency must repeat within this share at three consecutive updates.
 STABLE = 5e-4
@@ -129,7 +129,7 @@ class BlendFollower:
         return best
 
     def variants(self, t, x):
-        """Fit both variants, held tones stopping or going on, until one has won three times."""
+        """Fit both variants, held tones stopping or going on, until one has won twice."""
         scale = max(self.amplitude, float(np.max(np.abs(x - np.mean(x)))))
         fits = [self.refit(t, x, continued, scale) for continued in self.racing]
         fits = [f for f in fits if f is not None]
@@ -149,7 +149,7 @@ class BlendFollower:
             clear = winner.rms <= EXACT * scale and loser.rms > 100.0 * winner.rms
             self.wins[winner.continued] = self.wins.get(winner.continued, 0) + 1 if clear else 0
             self.wins[loser.continued] = 0
-            if self.wins[winner.continued] >= 3:
+            if self.wins[winner.continued] >= 2:
                 self.racing = (winner.continued,)
         return best
 

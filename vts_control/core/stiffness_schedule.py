@@ -26,6 +26,8 @@ SCHEDULE_SPEC = {
         0.08, 's', 0.0, 10.0, 'slider time from the end of the setpoint ramp to within 2 %'),
     'min_confidence': ParameterSpec(
         0.5, '1', 0.0, 1.0, 'ignore tone estimates explaining less of the signal'),
+    'advance': ParameterSpec(
+        0.0, 's', 0.0, 10.0, 'arrive this long before a coming tone takes over'),
 }
 
 
@@ -43,6 +45,7 @@ class ScheduleSettings:
 
     settle_time: float = SCHEDULE_SPEC['settle_time'].default
     min_confidence: float = SCHEDULE_SPEC['min_confidence'].default
+    advance: float = SCHEDULE_SPEC['advance'].default
 
     def __post_init__(self):
         """Validate against :data:`SCHEDULE_SPEC`."""
@@ -141,8 +144,9 @@ class StiffnessScheduler:
             if not self.decision.move:
                 continue
             travel = abs(self.rod.torsional_rigidity / stiffness - target.length) / rate
-            start = takeover.time - travel - self.settings.settle_time
-            pending.append(Scheduled(max(start, now), takeover.time, target, takeover.tone))
+            arrival = takeover.time - self.settings.advance
+            start = arrival - travel - self.settings.settle_time
+            pending.append(Scheduled(max(start, now), arrival, target, takeover.tone))
             stiffness = target.stiffness
         self.pending = pending
         return pending

@@ -26,7 +26,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from vts_control.core.reference import SMOOTHSTEP
+from vts_control.core.reference import SMOOTHSTEP, smoothstep
 from vts_control.core.tone_fit import TWO_PI
 
 #: s(u) and s'(u) coefficients, highest power first (for numpy.polyval).
@@ -48,9 +48,9 @@ def takeover_fraction(old, new):
     """
     share = old / (old + new) if old + new > 0.0 else 0.5
     low, high = 0.0, 1.0
-    for _ in range(40):
+    for _ in range(30):
         middle = 0.5 * (low + high)
-        if blend_shape(middle, 0.0, 1.0) < share:
+        if smoothstep(middle)[0] < share:
             low = middle
         else:
             high = middle
@@ -70,10 +70,11 @@ class BlendFit(NamedTuple):
     continued: bool           # whether the held tones may go on in the new motion
 
 
-class _BlendProblem:
+class BlendProblem:
     """The blend model for one window: design matrix, residual and Jacobian."""
 
     def __init__(self, times, values, held, continued):
+        """Hold the data and the held tones' columns (their frequencies are fixed)."""
         self.t = np.asarray(times, dtype=float)
         self.x = np.asarray(values, dtype=float)
         self.held, self.continued = len(held), continued
@@ -138,9 +139,9 @@ class _BlendProblem:
         return residual, c, -projected
 
 
-def _solve(times, values, frequencies, held, start, ramp, continued=True):
+def solve_linear(times, values, frequencies, held, start, ramp, continued=True):
     """Linear part only: (residual, coefficients) for fixed nonlinear parameters."""
-    problem = _BlendProblem(times, values, list(frequencies[:held]), continued)
+    problem = BlendProblem(times, values, list(frequencies[:held]), continued)
     return problem.evaluate(np.array([start, ramp] + list(frequencies[held:]), dtype=float))[:2]
 
 
@@ -157,7 +158,7 @@ def fit_blend(times, values, held, new, start, ramp, ramp_range=(0.2, 2.0),
     """
     held = [float(f) for f in held]
     count = len(held)
-    problem = _BlendProblem(times, values, held, continued)
+    problem = BlendProblem(times, values, held, continued)
 
     def clamp(p):
         p[1] = min(max(p[1], ramp_range[0]), ramp_range[1])
@@ -167,19 +168,20 @@ def fit_blend(times, values, held, new, start, ramp, ramp_range=(0.2, 2.0),
     theta = clamp(np.array([start, ramp] + [float(f) for f in new]))
     r, c, jacobian = problem.evaluate(theta, jacobian=True)
     cost, damping = float(r @ r), 1e-3
-    for _ in range(iterations):
+    exact = 1e-20 * float(problem.x @ problem.x)
+    for _ in range(iterations if cost > exact else 0):
         normal, gradient = jacobian.T @ jacobian, jacobian.T @ r
         scale = np.diag(np.diag(normal)) + 1e-18 * np.eye(theta.size)
-        improved = False
-        while damping < 1e8:
+        improved, tries = False, 0
+        while damping < 1e8 and tries < 6:
+            tries += 1
             step = -np.linalg.solve(normal + damping * scale, gradient)
             trial = clamp(theta + step)
             r_trial, c_trial, _ = problem.evaluate(trial)
             cost_trial = float(r_trial @ r_trial)
             if cost_trial < cost:
                 # converged: the step is below 1 us / 1 uHz, or the fit is exact to 1e-9
-                done = (np.max(np.abs(step)) < 1e-6
-                        or cost_trial <= 1e-18 * float(problem.x @ problem.x))
+                done = np.max(np.abs(step)) < 1e-6 or cost_trial <= exact
                 theta, r, c, cost = trial, r_trial, c_trial, cost_trial
                 damping, improved = max(damping / 10.0, 1e-9), True
                 break
@@ -195,70 +197,3 @@ def fit_blend(times, values, held, new, start, ramp, ramp_range=(0.2, 2.0),
     new_amplitudes = np.hypot(c[first:first + total], c[first + total:first + 2 * total])
     return BlendFit(frequencies, count, old, new_amplitudes, float(theta[0]), float(theta[1]),
                     math.sqrt(cost / problem.t.size), continued)
-
-
-def blend_residual(times, values, held, start, ramp):
-    """Residual of the blend model with the held tones only (it shows the new tones)."""
-    held = [float(f) for f in held]
-    return _solve(times, values, held, len(held), start, ramp)[0]
-
-
-def blend_search(times, values, held, start, ramp, continued, band, new=(), size=4096):
-    """
-    Find the frequency (Hz) of one more new tone that explains most, for a start and ramp.
-
-    ``new``: new tones already in the model (Hz).
-
-    The exact concentrated least-squares search over a fine frequency grid (the gain of
-    adding the columns s cos, s sin to the held-tone model, with the held part projected
-    out), evaluated for all frequencies at once with FFTs of the weighted residual and of the
-    weighted projection basis (``times`` must be uniform). Return (frequency, gain) or
-    (nan, 0) if the band is empty.
-    """
-    t = np.asarray(times, dtype=float)
-    x = np.asarray(values, dtype=float)
-    held = [float(f) for f in held]
-    problem = _BlendProblem(t, x, held, continued)
-    theta = np.array([start, ramp] + [float(f) for f in new])
-    residual, _, _ = problem.evaluate(theta)
-    s = blend_shape(t, start, ramp)
-    design = problem.design(theta)
-    basis = np.linalg.qr(design)[0]
-    size = max(size, 4 * t.size)
-    step = (t[-1] - t[0]) / (t.size - 1)
-    freqs = np.fft.rfftfreq(size, step)
-    half = freqs.size
-
-    def spectrum(weights):
-        return np.conj(np.fft.fft(weights, size, axis=0))
-
-    c = spectrum(s * residual)[:half]
-    double = spectrum(s * s)
-    # Gram matrix of (s cos, s sin), each minus its part in the held model's span
-    total = float(np.sum(s * s))
-    twice = double[(2 * np.arange(half)) % size]
-    gram_cc = 0.5 * (total + twice.real)
-    gram_ss = 0.5 * (total - twice.real)
-    gram_cs = 0.5 * twice.imag
-    e = spectrum(s[:, None] * basis)[:half]
-    gram_cc -= np.sum(e.real ** 2, axis=1)
-    gram_ss -= np.sum(e.imag ** 2, axis=1)
-    gram_cs -= np.sum(e.real * e.imag, axis=1)
-    det = gram_cc * gram_ss - gram_cs ** 2
-    with np.errstate(divide='ignore', invalid='ignore'):
-        gain = (gram_ss * c.real ** 2 - 2.0 * gram_cs * c.real * c.imag
-                + gram_cc * c.imag ** 2) / det
-    inside = (freqs >= band[0]) & (freqs <= band[1]) & (det > 1e-9 * total ** 2)
-    if not np.any(inside):
-        return math.nan, 0.0
-    gain = np.where(inside, gain, -np.inf)
-    i = int(np.argmax(gain))
-    return float(freqs[i]), float(gain[i])
-
-
-def blend_rms(times, values, held, new, start, ramp, continued):
-    """RMS residual of the blend model at the given (not fitted) nonlinear parameters."""
-    held = [float(f) for f in held]
-    residual = _solve(times, values, held + [float(f) for f in new], len(held), start, ramp,
-                      continued)[0]
-    return float(np.sqrt(np.mean(residual ** 2)))

@@ -31,7 +31,7 @@ class RecursiveTracker(StampedTracker):
     """
     Base: a frequency updated at every grid sample, reported once locked.
 
-    Acquisition: after ``min_window`` of samples the state starts from the strongest peak
+    Acquisition: after ``lock_time`` of samples the state starts from the strongest peak
     of the samples so far (a recursive tracker started far from the tone locks slowly or
     not at all); from then on only the recursion runs.
     """
@@ -46,7 +46,7 @@ class RecursiveTracker(StampedTracker):
     def on_grid_sample(self, t, q):
         """Acquire once enough samples are held, then advance the recursion."""
         if not self.acquired:
-            if self.resampler.size < self.settings.samples(self.settings.min_window):
+            if self.resampler.size < self.settings.samples(self.settings.lock_time):
                 return
             frequency, _ = strongest_peak(self.resampler.window(self.resampler.size)[1],
                                           self.settings.rate, self.settings.band)
@@ -63,7 +63,7 @@ class RecursiveTracker(StampedTracker):
         return min(max(omega, 2.0 * math.pi * low), 2.0 * math.pi * high)
 
     def compute(self):
-        """Report the tracked tone once ``lock_time`` of samples has been seen."""
+        """Report the tracked tone once locked: ``lock_time`` of recursion after acquisition."""
         need = self.settings.lock_time
         if self.seen < need:
             return self.not_enough_data(self.seen, need)
@@ -107,7 +107,7 @@ class NotchTracker(RecursiveTracker):
 class KalmanTracker(RecursiveTracker):
     """Extended Kalman frequency tracker (see the module docstring)."""
 
-    def __init__(self, settings=TrackerSettings(), measurement_noise=2e-3):
+    def __init__(self, settings=TrackerSettings(), measurement_noise=1e-2):
         """Broad prior; process noise of the frequency from ``lock_time``."""
         super().__init__(settings)
         self.x = np.array([0.0, 0.0, 2.0 * math.pi, 0.0])
