@@ -1,12 +1,13 @@
 """
 Planned points: the motion a plan ends in, and when it takes over.
 
-Used by :mod:`vts_control.core.preview`. The points are exact (the link controller's own reference), so the tests of steadiness are
-far tighter than for a measured signal, and the points are interpolated with a cubic
-spline (linear interpolation of 100 Hz points is 0.3 % off at 2.5 Hz). The plan's end: a
-joint fit of its last two periods; if the plan begins in another motion (or the present
-tone differs), the blend model fitted between them gives when the new one takes over. A
-plan that sweeps gives the tone at the centre of each two-period window, every 0.1 s.
+Used by :mod:`vts_control.core.preview`. The points are exact (the link controller's own
+reference), so the tests of steadiness are far tighter than for a measured signal, and
+the points are interpolated with a cubic spline (linear interpolation of 100 Hz points is
+0.3 % off at 2.5 Hz). The plan's end: a joint fit of its last two periods; if the plan
+begins in another motion (or the present tone differs), the blend model fitted between
+them gives when the new one takes over. A plan that sweeps gives the tone at the centre of
+each two-period window, every 0.1 s.
 """
 
 import math
