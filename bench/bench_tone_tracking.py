@@ -76,7 +76,7 @@ def steps(t0=8.0):
         name = f'{f1} -> {f2} Hz ({k1:.1f} -> {k2:.1f})'
         row(name + ': 2 % after blend-in', f'<= {2 / f2:.2f} s (2 T)',
             [mark(v, v <= 2 / f2, 's') for v in after_blend])
-        row('   2 % after t0 (preview)', '<= 0.30 s', [mark(v, v <= 0.3, 's') for v in
+        row('   2 % after t0 (for previews)', '<= 0.30 s', [mark(v, v <= 0.3, 's') for v in
                                                        after_start])
         row(f'   span in [{low:.1f}, {high:.1f}]', 'inside',
             [f'{a:.1f}..{b:.1f}' + ('' if ok else ' OUT') for a, b, ok in inside])

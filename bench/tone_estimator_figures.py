@@ -18,13 +18,14 @@ import time
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, ROOT)
+sys.path.insert(0, os.path.join(ROOT, 'test', 'core'))     # the synthetic references
 
-from vts_control.core.reference_generator import ReferenceGenerator  # noqa: E402
+from tone_references import lost_states, reference  # noqa: E402
 from vts_control.core.tone_estimation import ToneEstimator  # noqa: E402
 from vts_control.core.tone_fit import frequency_crb  # noqa: E402
 from vts_control.core.tone_trackers import make_tracker  # noqa: E402
-from vts_control.core.trajectory_commands import parse_multisine  # noqa: E402
 
 RATE, AMPLITUDE, FREQUENCY = 200.0, math.radians(10.0), 1.6
 WINDOW = {'window': 800, 'multires': 250, 'notch': 240, 'kalman': 240}
@@ -59,16 +60,7 @@ def crb_ratio(method, snr_db, trials=200):
 
 def stream(documents, seconds):
     """Return the 1 kHz reference of the core's reference generator for timed documents."""
-    generator = ReferenceGenerator()
-    generator.start((0.0,) * 5, 0.0)
-    events = sorted(documents)
-    times = np.arange(int(seconds * 1000)) * 1e-3
-    values = np.empty(times.size)
-    for i, t in enumerate(times):
-        while events and events[0][0] <= t + 1e-9:
-            generator.apply(parse_multisine(events.pop(0)[1]), t)
-        values[i] = generator.derivatives(t)[0]
-    return times, values
+    return reference(documents, seconds)
 
 
 def costs(method, times, values):
@@ -110,22 +102,11 @@ def accuracy_and_cost(methods):
           f'(target: well under 1 ms per update, or amortised)')
 
 
-def drop_pattern(count, seed=13):
-    """Return the indices kept of ``count`` 1 kHz states: 5 % singles plus bursts, 13 %."""
-    rng = np.random.default_rng(seed)
-    lost = rng.random(count) < 0.05
-    k = 0
-    while k < count:
-        k += int(rng.integers(150, 350))
-        lost[k:k + int(rng.integers(5, 40))] = True
-    return np.nonzero(~lost)[0]
-
-
 def dropped_states(methods, seconds=12.0):
     """Print section 5."""
     times, values = stream([(0.0, 'components: [{amplitude_deg: 7, frequency: 1.6}]')],
                            seconds)
-    kept = drop_pattern(times.size)
+    kept = lost_states(times.size)
     share = 1.0 - kept.size / times.size
     print(f'5. {100 * share:.1f} % of 1 kHz states lost (singles and bursts of 5-40 ms), 7 deg '
           f'at 1.6 Hz; frequency error over the last 4 s (target within 0.5 %):')

@@ -4,23 +4,12 @@ import math
 
 import numpy as np
 import pytest
-from tone_references import frequencies, multisine, reference, track
+from tone_references import frequencies, lost_states, multisine, reference, track
 
 from vts_control.core.errors import ParameterError
 from vts_control.core.resampling import StampedResampler
 from vts_control.core.tone_fit import frequency_crb
 from vts_control.core.tone_trackers import make_tracker, METHODS
-
-
-def lost_states(count, seed=13):
-    """Return the indices kept: 5 % single drops and bursts of 5-40 ms, 13 % lost in all."""
-    rng = np.random.default_rng(seed)
-    lost = rng.random(count) < 0.05
-    k = 0
-    while k < count:
-        k += int(rng.integers(150, 350))
-        lost[k:k + int(rng.integers(5, 40))] = True
-    return np.nonzero(~lost)[0]
 
 
 def test_resampler_takes_stamps_drops_bad_samples_and_restarts_after_a_gap():

@@ -1,4 +1,9 @@
-"""Synthetic references for the tone tests: the core's reference generator at 1 kHz."""
+"""
+Synthetic references for the tone tests and ``bench/bench_tone_tracking.py``.
+
+The core's reference generator at 1 kHz (what the link controller tracks), and a pattern of
+lost states as real time loses them.
+"""
 
 import math
 
@@ -43,3 +48,14 @@ def frequencies(estimates, start=-math.inf, end=math.inf):
     """List the dominant frequencies reported (Hz, NaN without a tone) in [start, end)."""
     return np.array([e.tone.frequency if e.tone else math.nan
                      for t, e in estimates if start <= t < end])
+
+
+def lost_states(count, seed=13):
+    """Return the indices kept: 5 % single drops and bursts of 5-40 ms, 13 % lost in all."""
+    rng = np.random.default_rng(seed)
+    lost = rng.random(count) < 0.05
+    k = 0
+    while k < count:
+        k += int(rng.integers(150, 350))
+        lost[k:k + int(rng.integers(5, 40))] = True
+    return np.nonzero(~lost)[0]
