@@ -76,8 +76,8 @@ def steps(t0=8.0):
         name = f'{f1} -> {f2} Hz ({k1:.1f} -> {k2:.1f})'
         row(name + ': 2 % after blend-in', f'<= {2 / f2:.2f} s (2 T)',
             [mark(v, v <= 2 / f2, 's') for v in after_blend])
-        row('   2 % after t0 (for previews)', '<= 0.30 s', [mark(v, v <= 0.3, 's') for v in
-                                                       after_start])
+        row('   2 % after t0 (for previews)', '<= 0.30 s',
+            [mark(v, v <= 0.3, 's') for v in after_start])
         row(f'   span in [{low:.1f}, {high:.1f}]', 'inside',
             [f'{a:.1f}..{b:.1f}' + ('' if ok else ' OUT') for a, b, ok in inside])
     print('  with the exact tones, arriving when the new tone takes over (mid-blend, the '

@@ -7,8 +7,9 @@ stiffness_target`; the :class:`~vts_control.core.move_cost.MovePolicy` lets it r
 committed target only if the move pays (no wander). A preview
 (:class:`~vts_control.core.preview.PlannedReference`) schedules each coming tone's target
 to start early by the bearing's travel time, ``|dq_s| / rate_limit + settle_time``, so that
-the slider arrives when the tone takes over; while a plan covers the present, estimates are
-not used. A refused preview changes nothing (the last good target holds). Every state:
+the slider arrives when the tone takes over (``advance`` s earlier if asked); while a plan
+covers the present (its blend and two periods after, or its points), estimates are not
+used. A refused preview changes nothing (the last good target holds). Every state:
 :meth:`command` gives the slider force of the PID toward the committed target.
 """
 
@@ -126,8 +127,13 @@ class StiffnessScheduler:
         Return the list of :class:`Scheduled` moves.
         """
         found = takeovers(plan, self.tone, self.limits)
-        self.plan_until = (plan.start + plan.duration if plan.tones
-                           else float(plan.times[-1]))
+        # the plan governs through its blend (estimates would chase it) and, for points,
+        # its horizon; after that the tracker agrees with it and takes over again
+        if plan.tones:
+            slowest = min(frequency for frequency, _ in plan.tones)
+            self.plan_until = plan.start + plan.ramp + 2.0 / slowest
+        else:
+            self.plan_until = float(plan.times[-1])
         return self.schedule(found, now)
 
     def schedule(self, found, now):
