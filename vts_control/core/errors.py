@@ -25,3 +25,7 @@ class ConfigFileError(VtsError):
 
 class UnstableGainsError(VtsError, ValueError):
     """Gains or observer settings that make the sampled, delayed closed loop unstable."""
+
+
+class PreviewError(ParameterError):
+    """A planned reference (preview) that cannot be used; the last good target stays."""

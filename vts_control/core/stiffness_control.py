@@ -61,12 +61,28 @@ PID_SPEC = {
     'rate_limit': ParameterSpec(0.4, 'm/s', 1e-6, 10.0, 'slider setpoint rate limit'),
     'derivative_filter': ParameterSpec(50.0, 'Hz', 0.1, 1e4,
                                        'low-pass of the measured slider velocity'),
+    'acceleration_limit': ParameterSpec(
+        0.0, 'm/s^2', 0.0, 1e3, 'setpoint acceleration limit: a time-optimal profile that '
+        'stops at the target (0: a pure rate limit)'),
+    'mass': ParameterSpec(0.0, 'kg', 0.0, 1e3, "feed-forward of the profile's acceleration"),
+    'viscous': ParameterSpec(0.0, 'N*s/m', 0.0, 1e5, "feed-forward of the profile's velocity"),
+    'coulomb': ParameterSpec(0.0, 'N', 0.0, 1e3, 'Coulomb friction feed-forward'),
 }
 
 
 @dataclass(frozen=True)
 class PidGains:
-    """PID on the slider position: gains (N/m, N/(m s), N s/m) and limits (:data:`PID_SPEC`)."""
+    """
+    PID on the slider position: gains (N/m, N/(m s), N s/m) and limits (:data:`PID_SPEC`).
+
+    The last five shape the setpoint and feed it forward; their defaults keep the first
+    release's PID (a pure rate limit, derivative on the measurement). With an
+    ``acceleration_limit`` (m/s^2, 0: none) the setpoint follows a time-optimal profile
+    that stops at the target; with ``velocity_feed_forward`` the derivative acts on the
+    velocity error, and ``mass`` (kg), ``viscous`` (N s/m) and ``coulomb`` (N) feed the
+    profile's force forward. Without them the slider lags a 0.4 m/s ramp by about 20 mm and
+    overshoots by 2-10 % of K_s at its end (measured).
+    """
 
     kp: float = PID_SPEC['kp'].default
     ki: float = PID_SPEC['ki'].default
@@ -74,10 +90,15 @@ class PidGains:
     output_limit: float = PID_SPEC['output_limit'].default
     rate_limit: float = PID_SPEC['rate_limit'].default
     derivative_filter: float = PID_SPEC['derivative_filter'].default
+    acceleration_limit: float = PID_SPEC['acceleration_limit'].default
+    velocity_feed_forward: bool = False
+    mass: float = PID_SPEC['mass'].default
+    viscous: float = PID_SPEC['viscous'].default
+    coulomb: float = PID_SPEC['coulomb'].default
 
     def __post_init__(self):
         """Validate against :data:`PID_SPEC`."""
-        validate_fields(self, PID_SPEC)
+        validate_fields(self, PID_SPEC, skip=('velocity_feed_forward',))
 
 
 class SliderPid:
@@ -85,8 +106,8 @@ class SliderPid:
     PID with derivative on measurement, clamping anti-windup and a setpoint rate limit.
 
     The time step comes from the caller (the stamps of the states): a late or missing state
-    neither kicks the derivative nor winds the integral; a gap longer than ``max_step``
-    counts as ``max_step``.
+    neither kicks the derivative (the velocity is the difference over the true step) nor
+    winds the integral (a step longer than ``max_step`` counts as ``max_step`` there).
     """
 
     def __init__(self, gains, period=1e-3, max_step=0.01):
@@ -96,28 +117,58 @@ class SliderPid:
         self.integral = 0.0
         self.rate = 0.0
         self.last = None
+        self.velocity = 0.0
 
     def reset(self, position):
         """Hold ``position`` from now on (bumpless: no integral, no derivative kick)."""
         self.setpoint, self.integral, self.rate, self.last = position, 0.0, 0.0, position
+        self.velocity = 0.0
+
+    def advance(self, target, dt):
+        """Move the setpoint toward ``target``; return its (velocity, acceleration)."""
+        g = self.gains
+        remaining = target - self.setpoint
+        if g.acceleration_limit <= 0.0:
+            move = max(-g.rate_limit * dt, min(g.rate_limit * dt, remaining))
+            self.setpoint += move
+            return move / dt, 0.0
+        limit = g.acceleration_limit
+        wanted = math.copysign(min(g.rate_limit, math.sqrt(2.0 * limit * abs(remaining))),
+                               remaining)
+        velocity = self.velocity + max(-limit * dt, min(limit * dt, wanted - self.velocity))
+        move = velocity * dt
+        if abs(move) >= abs(remaining) and move * remaining >= 0.0:
+            move, velocity = remaining, 0.0
+        acceleration = (velocity - self.velocity) / dt
+        self.setpoint += move
+        self.velocity = velocity
+        return velocity, acceleration
 
     def update(self, target, position, dt=None):
-        """Return (force N, saturated) moving the rate-limited setpoint toward ``target``."""
+        """
+        Return (force N, saturated) moving the rate-limited setpoint toward ``target``.
+
+        ``dt``: the time (s) since the last update, from the stamps of the states (a lost
+        state is a longer step); default the nominal period.
+        """
         g = self.gains
-        dt = self.period if dt is None else min(max(dt, 1e-6), self.max_step)
+        elapsed = self.period if dt is None or not dt > 0.0 else dt
+        dt = min(elapsed, self.max_step)          # the setpoint and the integral
         if self.setpoint is None:
             self.reset(position)
-        step = g.rate_limit * dt
-        self.setpoint += max(-step, min(step, target - self.setpoint))
-        alpha = 1.0 - math.exp(-2.0 * math.pi * g.derivative_filter * dt)
-        self.rate += alpha * ((position - self.last) / dt - self.rate)
+        velocity, acceleration = self.advance(target, dt)
+        alpha = 1.0 - math.exp(-2.0 * math.pi * g.derivative_filter * elapsed)
+        self.rate += alpha * ((position - self.last) / elapsed - self.rate)
         self.last = position
         error = self.setpoint - position
-        unsaturated = g.kp * error + self.integral - g.kd * self.rate
+        damping = g.kd * ((velocity if g.velocity_feed_forward else 0.0) - self.rate)
+        feed_forward = g.mass * acceleration + g.viscous * velocity + (
+            math.copysign(g.coulomb, velocity) if velocity else 0.0)
+        unsaturated = g.kp * error + self.integral + damping + feed_forward
         saturated = abs(unsaturated) > g.output_limit
         # clamping anti-windup: integrate only while not pushing further into the limit
         if not saturated or unsaturated * error < 0.0:
             self.integral += g.ki * error * dt
-        force = g.kp * error + self.integral - g.kd * self.rate
+        force = g.kp * error + self.integral + damping + feed_forward
         force = max(-g.output_limit, min(g.output_limit, force))
         return force, saturated
