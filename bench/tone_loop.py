@@ -41,9 +41,9 @@ def antiresonance(frequency):
     return MODEL.link_inertia * (2.0 * math.pi * frequency) ** 2 - MODEL.gravity_stiffness
 
 
-def link_torque(controller, reference, measured):
-    """Return the torque of the link control law (the one call to adapt to its API)."""
-    return controller.command(reference, measured).torque
+def link_torque(controller, t, reference, measured):
+    """Return the torque of the link control law for the state at ``t`` (reference: t -> q)."""
+    return controller.command(t, reference, measured).torque
 
 
 def multisine(tones, start=None, ramp=1.0):
@@ -94,7 +94,7 @@ class Loop:
         self.plant = Plant(PlantConfig(), PlantState(0.0, 0.0, ROD.torsional_rigidity
                                                      / stiffness))
         self.encoders = Encoders(EncoderConfig(), PERIOD)
-        self.controller = LinkController(MODEL, ROD)
+        self.controller = LinkController(MODEL, ROD, delay=0.0)   # this loop applies at once
         self.generator = ReferenceGenerator()
         self.tracker = make_tracker(method)
         self.scheduler = scheduler or StiffnessScheduler(MODEL, ROD)
@@ -135,8 +135,9 @@ class Loop:
                 self.offer(plan_of(self.generator, None, t, exact=False), t)
                 last_plan = t
             reference = self.generator.derivatives(t)
-            torque = link_torque(self.controller, reference, Measurement(
-                position[0], velocity[0], position[1], velocity[1], position[2], velocity[2]))
+            torque = link_torque(self.controller, t, self.generator.derivatives, Measurement(
+                position[0], velocity[0], position[1], velocity[1], position[2], velocity[2],
+                plant.drive_torque()))
             if k not in self.drops:
                 estimate = self.tracker.step(t, reference[0])
                 if estimate is not None:

@@ -92,15 +92,18 @@ def test_a_node_started_under_a_namespace_talks_only_there():
     from rclpy.experimental import EventsExecutor
     executor = EventsExecutor(context=context)
     executor.add_node(node)
+    expected = {'/x/joint_states', '/x/drive/command', '/x/bearing/command',
+                '/x/link_reference'}
     done = Future()
-    node.create_timer(0.05, lambda: len(states) >= 100 and not done.done()
-                      and done.set_result(True))
+
+    def check():
+        names = {name for name, _ in node.get_topic_names_and_types()}
+        if len(states) >= 100 and expected <= names and not done.done():
+            done.set_result(names)
+    node.create_timer(0.05, check)
     try:
         assert spin_until(executor, done, 60.0), 'no states on /x/joint_states'
-        names = {name for name, _ in node.get_topic_names_and_types()}
-        assert {'/x/joint_states', '/x/drive/command', '/x/bearing/command',
-                '/x/link_reference'} <= names
-        ours = {n for n in names
+        ours = {n for n in done.result()
                 if n not in ('/rosout', '/parameter_events', '/diagnostics', '/clock')}
         assert all(n.startswith('/x/') for n in ours), sorted(ours)
     finally:

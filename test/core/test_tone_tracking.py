@@ -112,3 +112,18 @@ def test_not_enough_data_is_reported_once_per_change_of_status():
     assert codes[0] == 'not_enough_data' and 'not enough data' in estimates[0].status
     assert changes == [codes[0]] + [b for a, b in zip(codes, codes[1:]) if a != b]
     assert codes[-1] == 'ok' and estimates[-1].tone.frequency == pytest.approx(1.6, abs=1e-6)
+
+
+def test_a_window_that_stands_still_is_no_motion_not_an_error():
+    # found by the ROS fuzz test: a reference that holds still over the fit window (after
+    # moving) divided by its zero variance
+    from vts_control.core.tone_trackers import make_tracker
+    tracker = make_tracker('multires')
+    estimates = []
+    for k in range(3000):
+        t = k / 200.0
+        q = 0.1 * math.sin(2 * math.pi * 1.6 * t) if k < 1200 else 0.05
+        estimate = tracker.step(t, q)
+        if estimate is not None:
+            estimates.append(estimate)
+    assert estimates[-1].tone is None and estimates[-1].code == 'no_motion'

@@ -83,7 +83,7 @@ def judge(rig, peak, ratio, resumed_by, end=9.0):
 def test_a_burst_of_50_lost_states_is_bridged(rig):
     peak = rig.steady_peak()
     inject(rig, drop_windows=[5.0, 5.05])
-    judge(rig, peak, 1.2, resumed_by=6.0)
+    judge(rig, peak, 1.2, resumed_by=7.1)        # after the 2 s re-entry blend
     assert rig.sim.counts['dropped_states'] == 50
 
 

@@ -17,6 +17,7 @@ class ReferenceGenerator:
         """Nothing is tracked until :meth:`start`."""
         self.piece = None
         self.target = None           # the motion of the last command, once blended in
+        self.reentry_end = None      # end of a re-entry blend (s), while one runs
         self.default_ramp = default_ramp
         self.description = 'idle'
 
@@ -39,14 +40,16 @@ class ReferenceGenerator:
 
         ``motion`` = (q, qdot, qdd, q3, q4) as estimated from the measurement. An
         oscillating link (the usual case mid-run) continues as the harmonic motion that
-        matches it, whose amplitude then fades to a hold over twice the default ramp;
-        otherwise a polynomial brings it to rest. Either way the first reference equals
-        the measured motion, so the first torque equals the one already applied.
+        matches it for one default ramp (a restarted controller's trajectory is usually
+        resent within it, see :mod:`vts_control.bringup.restore`), whose amplitude then
+        fades to a hold over twice the default ramp; otherwise a polynomial brings it to
+        rest. Either way the first reference equals the measured motion, so the first torque
+        equals the one already applied.
         """
         piece, ramp = self._from_measured(motion, now)
         self.piece = piece if isinstance(piece, Braking) else Blend(
-            piece, Hold(piece.centre), now, ramp)
-        self.target = None
+            piece, Hold(piece.centre), now + self.default_ramp, ramp)
+        self.target = self.reentry_end = None
         self.description = 'hold'
 
     def reenter(self, motion, now):
@@ -60,7 +63,9 @@ class ReferenceGenerator:
             self.start(motion, now)
             return
         piece, _ = self._from_measured(motion, now)
-        self.piece = Blend(piece, self.target, now, max(2.0 * self.default_ramp, 1.0))
+        ramp = max(2.0 * self.default_ramp, 1.0)
+        self.piece = Blend(piece, self.target, now, ramp)
+        self.reentry_end = now + ramp
 
     def apply(self, command, now):
         """
@@ -89,8 +94,25 @@ class ReferenceGenerator:
         else:
             raise TypeError(f'unknown command {command!r}')
         self.piece = Blend(current, target, max(t0, now), command.ramp)
-        self.target = target
+        self.target, self.reentry_end = target, None
         return t0
+
+    def commanded(self, t):
+        """
+        Return the commanded motion's q..q^(4) at ``t``: the tracked reference, except
+        during a re-entry, whose transient out of the measured motion is the controller's
+        own and not part of what was commanded (the tone estimator and the preview see the
+        trajectory itself).
+        """
+        tracked = self.derivatives(t)
+        if self.reentry_end is None or t >= self.reentry_end:
+            self.reentry_end = None
+            return tracked
+        return self.target.derivatives(t)
+
+    def commanded_piece(self):
+        """Return the piece whose future is the commanded motion (see :meth:`commanded`)."""
+        return self.target if self.reentry_end is not None else self.piece
 
     def derivatives(self, t):
         """Return q_l,d..q_l,d^(4) at ``t``, dropping finished blends."""

@@ -4,10 +4,12 @@ Stamped samples onto a uniform grid: the estimators' input at any state rate (is
 States arrive with their stamps at ~1 kHz, but not every period: in real time some are
 lost (bursts and single drops), some come late and in bursts, stamps jitter. Counting
 samples as equally spaced turns every lost state into a too-short period and biases every
-frequency upward. Here each sample keeps its stamp and the grid ``k / rate`` (absolute
-time, so runs repeat) is filled by linear interpolation between the stamped samples that
-bracket each grid time. The error of the interpolation is at most ``A w^2 h^2 / 8`` for a
-tone A sin(w t) and a gap h (2e-4 rad for 7 deg at 2 Hz and a 10 ms gap), local to the gap.
+frequency upward. Here each sample keeps its stamp and the grid ``t_0 + k / rate`` is filled
+by linear interpolation between the stamped samples that bracket each grid time; t_0 is the
+first sample's stamp, so runs repeat, and samples that come at the grid's own rate land on
+it exactly whatever the phase of their stamps. The error of the interpolation is at most
+``A w^2 h^2 / 8`` for a tone A sin(w t) and a gap h (2e-4 rad for 7 deg at 2 Hz and a
+10 ms gap), local to the gap.
 
 A gap longer than ``max_gap`` is not bridged: the grid restarts after it (status ``gap``).
 Out-of-order or repeated stamps and non-finite values are dropped and counted.
@@ -43,7 +45,8 @@ class StampedResampler:
         self.count = 0            # grid samples written since the (re)start
         self.head = 0             # next write position
         self.last = None          # (t, q) of the newest stamped sample
-        self.next_index = None    # grid index k of the next grid time k / rate
+        self.origin = 0.0         # t_0 of the grid t_0 + k / rate
+        self.next_index = None    # grid index k of the next grid time
 
     @property
     def size(self):
@@ -53,7 +56,7 @@ class StampedResampler:
     @property
     def newest_time(self):
         """Grid time (s) of the newest grid sample, or NaN before the first."""
-        return (self.next_index - 1) / self.rate if self.count else math.nan
+        return self.origin + (self.next_index - 1) / self.rate if self.count else math.nan
 
     def push(self, t, q):
         """Add one stamped sample ``q`` at ``t`` (s); return the number of grid samples added."""
@@ -62,8 +65,7 @@ class StampedResampler:
             self.dropped['non_finite'] += 1
             return 0
         if self.last is None:
-            self.last = (t, q)
-            self.next_index = math.ceil(t * self.rate - 1e-9)
+            self.last, self.origin, self.next_index = (t, q), t, 0
             return self._emit_until(t, q, q, t)
         t0, q0 = self.last
         if t <= t0:
@@ -78,9 +80,9 @@ class StampedResampler:
 
     def _emit_until(self, t0, q0, q1, t1):
         added = 0
-        rate, span = self.rate, t1 - t0
-        while self.next_index / rate <= t1 + 1e-9:
-            grid_time = self.next_index / rate
+        rate, span, origin = self.rate, t1 - t0, self.origin
+        while origin + self.next_index / rate <= t1 + 1e-9:
+            grid_time = origin + self.next_index / rate
             value = q1 if span <= 0.0 else q0 + (q1 - q0) * (grid_time - t0) / span
             self.buffer[self.head] = self.buffer[self.head + self.capacity] = value
             self.head = (self.head + 1) % self.capacity
@@ -96,5 +98,5 @@ class StampedResampler:
         count = min(int(count), self.size)
         end = self.head + self.capacity
         values = self.buffer[end - count:end]
-        times = (self.next_index - count + np.arange(count)) / self.rate
+        times = self.origin + (self.next_index - count + np.arange(count)) / self.rate
         return times, values

@@ -104,7 +104,7 @@ class Supervisor:
         return True, 'fault cleared: holding the measured motion; send a new command'
 
 
-SLIDER_SPEC = {
+SLIDER_LIMIT_SPEC = {
     'max_slider_error': ParameterSpec(
         0.03, 'm', 1e-4, 1.0, 'slider position error beyond which the bearing faults'),
     'max_slider_velocity': ParameterSpec(
@@ -115,14 +115,14 @@ SLIDER_SPEC = {
 
 @dataclass(frozen=True)
 class SliderLimits:
-    """Limits of the stiffness controller's supervisor (see :data:`SLIDER_SPEC`)."""
+    """Limits of the stiffness controller's supervisor (see :data:`SLIDER_LIMIT_SPEC`)."""
 
-    max_slider_error: float = SLIDER_SPEC['max_slider_error'].default
-    max_slider_velocity: float = SLIDER_SPEC['max_slider_velocity'].default
+    max_slider_error: float = SLIDER_LIMIT_SPEC['max_slider_error'].default
+    max_slider_velocity: float = SLIDER_LIMIT_SPEC['max_slider_velocity'].default
 
     def __post_init__(self):
-        """Validate against :data:`SLIDER_SPEC`."""
-        validate_fields(self, SLIDER_SPEC)
+        """Validate against :data:`SLIDER_LIMIT_SPEC`."""
+        validate_fields(self, SLIDER_LIMIT_SPEC)
 
 
 def slider_violation(limits, error, velocity):

@@ -23,7 +23,7 @@ import math
 
 import numpy as np
 
-from vts_control.core.tone_estimation import OK, Tone, ToneEstimate
+from vts_control.core.tone_estimation import NO_MOTION, OK, Tone, ToneEstimate
 from vts_control.core.tone_fit import fit_tones, SIGNIFICANCE, spectral_peaks, strongest_peak
 from vts_control.core.tone_tracking import StampedTracker, TrackerSettings
 
@@ -129,6 +129,8 @@ class StationaryTracker(StampedTracker):
         """Turn the fit into the estimate at the window's end (tone ``first`` dominant)."""
         end = float(t[-1])
         variance = float(np.var(x))
+        if not variance > 1e-14:             # the fit window stands still
+            return ToneEstimate(None, 0.0, 'no motion in the fit window', NO_MOTION)
         tones = []
         for k, (f, a, b) in enumerate(zip(result.frequencies, result.cosine, result.sine)):
             chirp = result.chirp if k == 0 else 0.0

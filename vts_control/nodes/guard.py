@@ -30,6 +30,7 @@ class CallbackGuard:
         self.node = node
         self.status_pub = node.create_publisher(String, '~/status', 10)
         self.errors = 0
+        self.seen = set()            # places whose traceback was logged
         self.rejected = {}           # topic -> count of rejected messages
 
     def say(self, text):
@@ -50,6 +51,9 @@ class CallbackGuard:
         text = (f'error in {what}: {type(error).__name__}: {error}{place}; the node keeps its '
                 f'last good state')
         self.node.get_logger().error(text, throttle_duration_sec=1.0)
+        if place not in self.seen:             # the whole traceback once per place
+            self.seen.add(place)
+            self.node.get_logger().error(''.join(traceback.format_exception(error)))
         self.report(text)
 
     def reject(self, topic, text):

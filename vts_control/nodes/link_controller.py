@@ -4,8 +4,8 @@
 Subscribes ``joint_states`` and the trajectory commands ``trajectory``
 (trajectory_msgs/JointTrajectory, joint ``link``; a non-zero header stamp is its start time)
 and ``trajectory/multisine`` (std_msgs/String, YAML/JSON). Answers every state with
-``drive/command`` stamped with the state's time, publishes ``link_reference`` (every
-``reference_every``-th state), ``~/state``, ``/diagnostics``, answers each command on
+``drive/command`` stamped with the state's time, publishes ``link_reference`` (the
+first state of every 5 ms of stamps), ``~/state``, ``/diagnostics``, answers each command on
 ``~/status`` and echoes the accepted one on ``~/accepted`` (latched, for restarts). Service
 ``~/reset`` (std_srvs/Trigger) clears a fault. The control law is
 :mod:`vts_control.core.link_control`; the safety rules :mod:`vts_control.core.supervisor`.
@@ -16,6 +16,7 @@ the one source (:mod:`vts_control.nodes.source`) before it reaches the control l
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
+from rcl_interfaces.msg import FloatingPointRange
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
@@ -30,9 +31,11 @@ from vts_control.core.reference_generator import ReferenceGenerator
 from vts_control.core.supervisor import FAULT, LIMIT_SPEC, Supervisor, SupervisorLimits
 from vts_control.core.trajectory_commands import CommandLimits
 from vts_control.nodes import topics
+from vts_control.nodes.clock_watch import LockstepWatch
 from vts_control.nodes.guard import CallbackGuard
 from vts_control.nodes.messages import (
     diagnostic_status, JointStatePublisher, NANOSECONDS, stamp_from_ns, subscribe_joint_states)
+from vts_control.nodes.plan_publisher import PlanPublisher
 from vts_control.nodes.ros_params import build, declare, LiveParameters
 from vts_control.nodes.runner import run_node
 from vts_control.nodes.source import other_publishers, StateSource
@@ -69,8 +72,11 @@ class LinkControllerNode(Node):
         self.state_timeout = live.value('state_timeout', 0.1, 'joint states older than this '
                                         'stop the torque [s, wall, real time]',
                                         lambda v: setattr(self, 'state_timeout', v))
-        self.reference_every = max(1, declare(self, 'reference_every', 5, 'publish '
-                                              'link_reference every n-th state'))
+        self.reference_period = int(round(NANOSECONDS * declare(
+            self, 'reference_period', 0.005, 'publish link_reference for the first state of '
+            'each ... s of stamps (the estimator resamples at 200 Hz)',
+            floating_point_range=[FloatingPointRange(from_value=1e-4, to_value=1.0)])))
+        self.reference_bin = None
         self.state_every = max(1, declare(self, 'state_every', 10, 'publish ~/state every '
                                           'n-th state'))
         self.source = StateSource(gains.gap_limit, declare(
@@ -86,9 +92,9 @@ class LinkControllerNode(Node):
         self.pending = []
         self.stale = False
         self.intruders = []
-        self.lockstep = bool(self.count_publishers(topics.CLOCK))
-        self.intake = TrajectoryIntake(self, self.limits, self.apply, self.respond,
-                                       inline=self.lockstep)
+        self.intake = TrajectoryIntake(self, self.limits, self.apply, self.respond)
+        self.clock_watch = LockstepWatch(self, self.intake.set_inline)
+        self.plan = PlanPublisher(self, self.intake.run_off_path)
         subscribe_joint_states(self, topics.JOINT_STATES, self.on_state, QOS)
         self.create_service(Trigger, '~/reset', self.guard.service(self.on_reset, 'reset'))
         steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -136,6 +142,8 @@ class LinkControllerNode(Node):
             self.stale = False
             self.report_diagnostics('OK', 'joint states are fresh again')
         t = msg.stamp_ns / NANOSECONDS
+        if self.now is None:
+            self.clock_watch.refresh()        # lock-step or not, known before the first answer
         self.now, self.last_stamp = t, msg.stamp_ns
         self.control(t, msg.stamp_ns, measured)
 
@@ -154,6 +162,8 @@ class LinkControllerNode(Node):
             self.apply(command, what)
         self.pending = []
         self.intake.poll()
+        self.plan.tick(reference.commanded_piece(), t)
+        commanded = reference.commanded(t)
         desired = reference.derivatives(t)
         supervisor.judge(t, measured.link, measured.link_velocity, desired[0] - measured.link)
         if supervisor.mode == FAULT:
@@ -163,8 +173,11 @@ class LinkControllerNode(Node):
         self.command_pub.publish(stamp_ns, effort=(out.torque,))
         self.counts['states'] += 1
         count = self.counts['states']
-        if count % self.reference_every == 0 and self.reference_pub.listened():
-            self.reference_pub.publish(stamp_ns, (desired[0],), (desired[1],), (desired[2],))
+        bin_ = stamp_ns // self.reference_period
+        if bin_ != self.reference_bin and self.reference_pub.listened():
+            self.reference_bin = bin_
+            self.reference_pub.publish(stamp_ns, (commanded[0],), (commanded[1],),
+                                       (commanded[2],))
         if (count % self.state_every == 0 or supervisor.mode != mode_before) and (
                 self.state_pub.listened()):
             self.state_pub.publish(stamp_ns, (
@@ -226,6 +239,7 @@ class LinkControllerNode(Node):
         start = self.reference.apply(command, self.now)
         self.supervisor.command_accepted()
         self.intake.echo(command, start)
+        self.plan.accepted(command, start, self.reference.piece, self.now)
         multisine = getattr(command, 'multisine', None)
         self.controller.set_harmonics([c.frequency for c in multisine.components]
                                       if multisine is not None else [])
@@ -248,7 +262,7 @@ class LinkControllerNode(Node):
         Off in lock-step (a ``/clock`` publisher exists): simulated time may pause, and a
         zero torque sent then would overwrite this step's answer.
         """
-        if self.last_state_wall is None or self.stale or self.count_publishers(topics.CLOCK):
+        if self.last_state_wall is None or self.stale or self.clock_watch.lockstep:
             return
         if time.monotonic() - self.last_state_wall > self.state_timeout:
             self.stale = True

@@ -1,16 +1,18 @@
 """
 ``stiffness_controller``: tune K_s to the antiresonance of the dominant tone (Figure 5).
 
-Subscribes ``dominant_tone`` and ``joint_states``; answers every state with a
-``bearing/command`` (slider force, stamped like the state) from a PID on the slider
-position, with the time step taken from the stamps. Enabled (parameter ``enabled``, live,
-or service ``~/enable``, std_srvs/SetBool, which sets that parameter): the setpoint is q_s,d
-of the tone's K_s,d (:mod:`vts_control.core.stiffness_control`); disabled: it holds the
-position it had when disabled. Publishes ``stiffness/state`` every ``state_every``-th state
-(JointState, values in ``position``: ``desired_stiffness``, ``stiffness``, ``desired_length``,
-``length``, ``tone_frequency``, ``saturated``, ``enabled``, ``fault``), reports on
-``~/status``. A slider beyond its limits (:data:`~vts_control.core.supervisor.SLIDER_SPEC`)
-faults: the slider holds where it is until ``~/reset``.
+Subscribes ``dominant_tone``, the link controller's preview (``link_plan``, ``link_plan/tones``)
+and ``joint_states``; answers every state with a ``bearing/command`` (slider force, stamped
+like the state) from the slider PID, with the time step taken from the stamps. Enabled
+(parameter ``enabled``, live, or service ``~/enable``, std_srvs/SetBool, which sets that
+parameter): the :class:`~vts_control.core.stiffness_schedule.StiffnessScheduler` commits a
+target of eq. (2) only when the move pays, and schedules the move ahead of a previewed
+motion so the slider arrives when it takes over; disabled: the slider holds the position it
+had when disabled. Publishes ``stiffness/state`` every ``state_every``-th state (JointState,
+values in ``position``: ``desired_stiffness``, ``stiffness``, ``desired_length``, ``length``,
+``tone_frequency``, ``saturated``, ``enabled``, ``fault``) and its decisions on ``~/status``.
+A slider beyond its limits (:data:`~vts_control.core.supervisor.SLIDER_LIMIT_SPEC`) faults:
+it holds where it is until ``~/reset``.
 """
 
 import math
@@ -20,19 +22,26 @@ from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState
 from std_srvs.srv import SetBool, Trigger
+from trajectory_msgs.msg import JointTrajectory
 from vts_control.core.calibration import load_calibration
+from vts_control.core.errors import PreviewError
 from vts_control.core.measurement import check_joint_state, StateRejected
+from vts_control.core.move_cost import MOVE_SPEC, MovePolicy, MoveSettings
 from vts_control.core.parameters import MODEL_SPEC, ModelParameters, ROD_SPEC, RodParameters
-from vts_control.core.stiffness_control import (
-    MODES, PID_SPEC, PidGains, SliderPid, stiffness_target)
-from vts_control.core.supervisor import SLIDER_SPEC, slider_violation, SliderLimits
+from vts_control.core.preview import PREVIEW_SPEC, PreviewLimits
+from vts_control.core.stiffness_control import MODES, PID_SPEC, PidGains
+from vts_control.core.stiffness_schedule import (
+    SCHEDULE_SPEC, ScheduleSettings, SLIDER_GAINS, StiffnessScheduler)
+from vts_control.core.supervisor import SLIDER_LIMIT_SPEC, slider_violation, SliderLimits
 from vts_control.core.tone_message import check_tone, ToneRejected
 from vts_control.nodes import topics
 from vts_control.nodes.guard import CallbackGuard
 from vts_control.nodes.messages import JointStatePublisher, NANOSECONDS, subscribe_joint_states
+from vts_control.nodes.plan_intake import plan_from_points, plan_from_tones
 from vts_control.nodes.ros_params import build, declare, LiveParameters
 from vts_control.nodes.runner import run_node
 from vts_control.nodes.source import StateSource
+from vts_control.nodes.tone_gate import ToneGate
 
 QOS = QoSProfile(depth=10)
 STATE_NAMES = ['desired_stiffness', 'stiffness', 'desired_length', 'length', 'tone_frequency',
@@ -40,51 +49,71 @@ STATE_NAMES = ['desired_stiffness', 'stiffness', 'desired_length', 'length', 'to
 
 
 class StiffnessControllerNode(Node):
-    """Thin wrapper: tone and state in, the core's target and PID, slider force out."""
+    """Thin wrapper: tones, preview and states in, the scheduler and PID, slider force out."""
 
     def __init__(self, **kwargs):
-        """Declare the model, rod, mode and live gains; wire topics and services."""
+        """Declare the model, rod, mode and live settings; wire topics and services."""
         super().__init__('stiffness_controller', **kwargs)
         self.guard = CallbackGuard(self)
         live = LiveParameters(self)
         self.model = build(ModelParameters, self, 'model', MODEL_SPEC)
         self.rod = build(RodParameters, self, 'rod', ROD_SPEC)
-        self.mode = declare(self, 'mode', 'antiresonance', f'one of {", ".join(MODES)}')
-        if self.mode not in MODES:
-            raise ValueError(f'parameter mode = {self.mode!r}: must be one of '
-                             f'{", ".join(MODES)}')
-        self.enabled = live.value('enabled', False, 'adapt the stiffness (the service '
-                                  '~/enable sets this parameter)', self._set_enabled)
+        mode = declare(self, 'mode', 'antiresonance', f'one of {", ".join(MODES)}')
+        if mode not in MODES:
+            raise ValueError(f'parameter mode = {mode!r}: must be one of {", ".join(MODES)}')
         calibration_file = declare(self, 'calibration_file', '',
                                    'YAML from vts calibrate ("" : use eq. (11))')
-        self.calibration = load_calibration(calibration_file) if calibration_file else None
-        self.min_confidence = live.value('min_confidence', 0.5, 'ignore tone estimates '
-                                         'explaining less of the signal [0, 1]',
-                                         lambda v: setattr(self, 'min_confidence', v),
-                                         check=_check_share)
-        self.pid = SliderPid(live.group('pid', PidGains, PID_SPEC, self._set_gains))
-        self.limits = live.group('supervisor', SliderLimits, SLIDER_SPEC,
+        calibration = load_calibration(calibration_file) if calibration_file else None
+        self.enabled = live.value('enabled', False, 'adapt the stiffness (the service '
+                                  '~/enable sets this parameter)', self._set_enabled)
+        self.use_preview = live.value('preview', True, 'schedule the slider ahead of the '
+                                      'motion the link controller announces (link_plan)',
+                                      lambda v: setattr(self, 'use_preview', bool(v)))
+        gains = live.group('pid', PidGains, PID_SPEC, self._set_gains, defaults=SLIDER_GAINS,
+                           extra={'velocity_feed_forward': (
+                               SLIDER_GAINS.velocity_feed_forward,
+                               'PID derivative on the velocity error of the setpoint profile')})
+        moves = live.group('move', MoveSettings, MOVE_SPEC, self._set_moves)
+        self.scheduler = StiffnessScheduler(
+            self.model, self.rod, mode, calibration, MovePolicy(
+                self.model, self.rod, settings=moves, mode=mode, rate_limit=gains.rate_limit),
+            gains, settings=live.group('schedule', ScheduleSettings, SCHEDULE_SPEC,
+                                       self._set_schedule),
+            limits=build(PreviewLimits, self, 'preview', PREVIEW_SPEC))
+        self.limits = live.group('supervisor', SliderLimits, SLIDER_LIMIT_SPEC,
                                  lambda limits: setattr(self, 'limits', limits))
         self.state_every = max(1, declare(self, 'state_every', 10, 'publish stiffness/state '
                                           'every n-th state'))
+        self.gate = ToneGate(self, self.answer, declare(
+            self, 'tone_latency', 0.05, 'lock-step: a state at t is answered once the estimate '
+            'stamped t - this has come (one estimator update period) [s]'))
         self.source = StateSource()
-        self.target = self.tone = self.hold = self.last_stamp = None
-        self.saturation, self.fault, self.count = '', '', 0
+        self.hold = self.last_stamp = self.tones = None
+        self.fault, self.said, self.count = '', None, 0
         self.command_pub = JointStatePublisher(self, topics.BEARING_COMMAND, ['bearing'], QOS)
         self.state_pub = JointStatePublisher(self, topics.STIFFNESS_STATE, STATE_NAMES, QOS)
         self.guard.subscribe_message(JointState, topics.DOMINANT_TONE, self.on_tone, 10)
+        self.guard.subscribe_message(JointState, topics.LINK_PLAN_TONES, self.on_plan_tones, 10)
+        self.guard.subscribe_message(JointTrajectory, topics.LINK_PLAN, self.on_plan_points, 10)
         subscribe_joint_states(self, topics.JOINT_STATES, self.on_state, QOS)
         self.create_service(SetBool, '~/enable', self.guard.service(self.on_enable, 'enable'))
         self.create_service(Trigger, '~/reset', self.guard.service(self.on_reset, 'reset'))
 
     # --- parameters and services ------------------------------------------------------
     def _set_gains(self, gains):
-        self.pid.gains = gains
+        self.scheduler.pid.gains = gains
+        self.scheduler.policy.rate_limit = gains.rate_limit
+
+    def _set_moves(self, moves):
+        self.scheduler.policy.horizon = moves.horizon
+        self.scheduler.policy.significance = moves.significance
+
+    def _set_schedule(self, settings):
+        self.scheduler.settings = settings
 
     def _set_enabled(self, enabled):
         self.enabled = bool(enabled)
-        if not self.enabled:
-            self.hold = None          # re-latched from the next measurement
+        self.hold = None             # disabled: hold the position of the next state
         self.guard.say('adapting' if self.enabled else 'holding the current position')
 
     def on_enable(self, request, response):
@@ -104,26 +133,52 @@ class StiffnessControllerNode(Node):
         self.guard.say(f'reset: {response.message}')
         return response
 
-    # --- messages ---------------------------------------------------------------------
+    # --- tones and preview ------------------------------------------------------------
     def on_tone(self, msg):
-        """Take a valid, confident estimate and compute the stiffness target."""
+        """Give a checked tone estimate to the scheduler; answer the states that waited."""
+        stamp = (msg.header.stamp.sec * NANOSECONDS + msg.header.stamp.nanosec) / NANOSECONDS
         try:
-            tone, confidence = check_tone(msg.name, msg.position)
+            estimate = check_tone(msg.name, msg.position, stamp)
         except ToneRejected as error:
             self.guard.reject(topics.DOMINANT_TONE, f'{error}; keeping the last target')
             return
-        if tone is None or confidence < self.min_confidence:
-            return
-        self.tone = tone
-        self.target = stiffness_target(tone, self.model, self.rod, self.mode, self.calibration)
-        if self.target.saturation != self.saturation:
-            self.saturation = self.target.saturation
-            self.guard.report(f'tone {tone.frequency:.3f} Hz: stiffness limited '
-                              f'({self.saturation}) to {self.target.stiffness:.1f} N*m/rad'
-                              if self.saturation else f'tone {tone.frequency:.3f} Hz: target '
-                              f'back within the rod range')
+        if self.enabled and not self.fault:
+            self.scheduler.on_estimate(estimate, stamp)
+            self.say_decision()
+        self.gate.estimate(stamp)
 
+    def on_plan_tones(self, msg):
+        """Schedule the move ahead of a multisine, from its exact tones."""
+        self.preview(topics.LINK_PLAN_TONES, plan_from_tones, msg)
+
+    def on_plan_points(self, msg):
+        """Schedule the move ahead of a sampled trajectory, from its planned points."""
+        self.preview(topics.LINK_PLAN, plan_from_points, msg)
+
+    def preview(self, topic, build_plan, msg):
+        """Check a preview and give it to the scheduler; a refused one changes nothing."""
+        if not (self.enabled and self.use_preview) or self.fault or self.last_stamp is None:
+            return
+        try:
+            self.scheduler.on_preview(build_plan(msg), self.last_stamp / NANOSECONDS)
+        except (PreviewError, ValueError) as error:
+            self.guard.reject(topic, f'{error}; the stiffness holds its last good target')
+            return
+        self.say_decision()
+
+    def say_decision(self):
+        """Say the scheduler's last decision once."""
+        text = self.scheduler.describe()
+        if text and text != self.said:
+            self.said = text
+            self.guard.say(f'stiffness: {text}')
+
+    # --- states -----------------------------------------------------------------------
     def on_state(self, msg):
+        """Take one joint state: answer it now, or once its estimate came (lock-step)."""
+        self.gate.offer(msg)
+
+    def answer(self, msg):
         """Answer one joint state with the slider force."""
         try:
             measured = check_joint_state(msg.name, msg.position, msg.velocity, msg.effort,
@@ -138,37 +193,36 @@ class StiffnessControllerNode(Node):
             return
         if self.source.restarted:             # a rebooted driver: hold where the slider is
             self.last_stamp = self.hold = None
-        position = measured.bearing
+        position, scheduler = measured.bearing, self.scheduler
         dt = None if self.last_stamp is None else (msg.stamp_ns - self.last_stamp) / NANOSECONDS
         self.last_stamp = msg.stamp_ns
+        adapting = self.enabled and not self.fault
         if self.hold is None:
             self.hold = position
-            self.pid.reset(position)
-        adapting = self.enabled and self.target is not None and not self.fault
-        setpoint = self.target.length if adapting else self.hold
-        force, saturated = self.pid.update(setpoint, position, dt)
+            scheduler.pid.reset(position)
+            scheduler.position = None          # the scheduler re-latches its hold too
+        if adapting:
+            force, saturated = scheduler.command(msg.stamp_ns / NANOSECONDS, position, dt)
+            setpoint = scheduler.setpoint(msg.stamp_ns / NANOSECONDS)
+        else:
+            setpoint = self.hold
+            force, saturated = scheduler.pid.update(setpoint, position, dt)
         if not self.fault:
-            reason = slider_violation(self.limits, self.pid.setpoint - position,
+            reason = slider_violation(self.limits, scheduler.pid.setpoint - position,
                                       measured.bearing_velocity)
             if reason:
                 self.fault, self.hold = reason, position
-                self.pid.reset(position)
+                scheduler.pid.reset(position)
                 self.guard.report(f'FAULT: {reason}; the slider holds where it is; call '
                                   f'~/reset')
         self.command_pub.publish(msg.stamp_ns, effort=(force,))
         self.count += 1
         if self.count % self.state_every == 0 and self.state_pub.listened():
-            k = self.rod.torsional_rigidity
+            k, tone = self.rod.torsional_rigidity, scheduler.tone
             self.state_pub.publish(msg.stamp_ns, (
                 k / setpoint, k / position, setpoint, position,
-                self.tone.frequency if self.tone else math.nan,
-                float(saturated or bool(self.saturation)), float(self.enabled),
+                tone.frequency if tone else math.nan, float(saturated), float(self.enabled),
                 float(bool(self.fault))))
-
-
-def _check_share(value):
-    if not 0.0 <= value <= 1.0:
-        raise ValueError(f'min_confidence = {value!r}: allowed range is [0, 1]')
 
 
 def main(args=None):

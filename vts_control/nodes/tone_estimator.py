@@ -1,67 +1,67 @@
 """
-``tone_estimator``: the dominant tone of the desired link trajectory, over a sliding window.
+``tone_estimator``: the dominant tone of the desired link trajectory, from stamped samples.
 
-Subscribes ``/vts/link_reference`` (q_l,d in ``position[0]``); keeps every ``decimation``-th
-sample in a window of ``window`` seconds and, every ``update_period`` seconds of samples
-(counted, so lock-step runs repeat exactly), publishes ``/vts/dominant_tone``
-(sensor_msgs/JointState, values in ``position``: ``frequency`` Hz, ``amplitude`` rad, ``phase``
-rad, ``power_share``, ``confidence``, ``valid`` 0/1) and, when the estimate changes status, a
-line on ``~/status``. The estimator is :mod:`vts_control.core.tone_estimation`.
+Subscribes ``link_reference`` (q_l,d in ``position[0]``, at any rate: the samples are
+resampled on their stamps, so a lost one never biases the frequency) and feeds a tracker of
+:mod:`vts_control.core.tone_trackers` (``method``: ``multires`` by default, ``window`` the
+first release's). Every ``update_period`` s of stamps it publishes ``dominant_tone``
+(sensor_msgs/JointState, values in ``position``: ``frequency`` Hz, ``amplitude`` rad,
+``phase`` rad, ``power_share``, ``confidence``, ``valid`` 0/1, ``frequency_sigma`` Hz, and
+inside a command's blend the coming tone: ``next_frequency`` Hz, ``next_amplitude`` rad,
+``next_in`` s after the stamp; NaN when there is none) and, once per change of status, a line
+on ``~/status``. The tracker settings are live (the tracker is rebuilt with the samples it
+holds).
 """
 
-from collections import deque
 import math
 import time
 
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState
-from vts_control.core.tone_estimation import ToneEstimator
+from vts_control.core.tone_message import TONE_FIELDS
+from vts_control.core.tone_trackers import make_tracker, METHODS
+from vts_control.core.tone_tracking import TRACKER_SPEC, TrackerSettings
 from vts_control.nodes import topics
 from vts_control.nodes.guard import CallbackGuard
 from vts_control.nodes.messages import stamp_from_ns, subscribe_joint_states
-from vts_control.nodes.ros_params import declare
+from vts_control.nodes.ros_params import declare, LiveParameters
 from vts_control.nodes.runner import run_node
 
 SILENCE_S = 0.5        # after this long without samples, older stamps start afresh
-TONE_NAMES = ['frequency', 'amplitude', 'phase', 'power_share', 'confidence', 'valid']
 
 
 class ToneEstimatorNode(Node):
-    """Thin wrapper around :class:`~vts_control.core.tone_estimation.ToneEstimator`."""
+    """Thin wrapper around a stamped tone tracker."""
 
     def __init__(self, **kwargs):
-        """Declare window, rate and band; subscribe to the reference."""
+        """Declare the method and the live tracker settings; subscribe to the reference."""
         super().__init__('tone_estimator', **kwargs)
         self.guard = CallbackGuard(self)
-        rate = declare(self, 'sample_rate', 200.0, 'rate of link_reference [Hz]')
-        self.decimation = max(1, int(declare(self, 'decimation', 1,
-                                             'keep every n-th reference sample')))
-        window = declare(self, 'window', 4.0, 'sliding window length [s]')
-        update = declare(self, 'update_period', 0.05, 'estimate every ... s of samples')
-        for name, value in (('sample_rate', rate), ('window', window),
-                            ('update_period', update)):
-            if not (math.isfinite(value) and value > 0):
-                raise ValueError(f'parameter {name} = {value!r}: must be > 0')
-        stored_rate = rate / self.decimation
-        self.estimator = ToneEstimator(
-            stored_rate, int(round(window * stored_rate)),
-            min_frequency=declare(self, 'min_frequency', 0.2, 'lowest tone searched [Hz]'),
-            max_frequency=declare(self, 'max_frequency', 20.0, 'highest tone searched [Hz]'),
-            hysteresis=declare(self, 'hysteresis', 0.2,
-                               'keep the current tone until another has 1 + h its power'))
-        self.samples = deque(maxlen=self.estimator.window)
-        self.every = max(1, int(round(update * rate)))
-        self.count = 0
-        self.last_stamp = None
-        self.last_status = None
+        self.method = declare(self, 'method', 'multires', f'tracker: one of {", ".join(METHODS)}')
+        if self.method not in METHODS:
+            raise ValueError(f'parameter method = {self.method!r}: must be one of '
+                             f'{", ".join(METHODS)}')
+        settings = LiveParameters(self).group('tracker', TrackerSettings, TRACKER_SPEC,
+                                              self._set_settings)
+        self.tracker = make_tracker(self.method, settings)
+        self.last_stamp = self.last_wall = None
         self.tone_pub = self.create_publisher(JointState, topics.DOMINANT_TONE, 10)
-        self.msg = JointState(name=TONE_NAMES)
+        self.msg = JointState(name=list(TONE_FIELDS))
         subscribe_joint_states(self, topics.LINK_REFERENCE, self.on_reference,
                                QoSProfile(depth=100))
 
+    def _set_settings(self, settings):
+        """Rebuild the tracker with new settings, keeping the samples it holds."""
+        old = self.tracker.resampler
+        self.tracker = make_tracker(self.method, settings)
+        if old.size:
+            for t, q in zip(*old.window(old.size)):
+                self.tracker.push(float(t), float(q))
+        self.guard.say(f'tracker settings changed; {old.size} samples kept')
+
     def on_reference(self, msg):
-        """Store the sample; every ``update_period`` of samples publish an estimate."""
+        """Check and take one sample; publish an estimate when one is due."""
         if list(msg.name) != ['link'] or len(msg.position) != 1 or not abs(
                 msg.position[0]) <= math.pi:
             self.guard.reject(topics.LINK_REFERENCE, f'expected one link position within '
@@ -74,23 +74,26 @@ class ToneEstimatorNode(Node):
                 self.guard.reject(topics.LINK_REFERENCE, f'stamp {msg.stamp_ns * 1e-9:.6f} s '
                                   f'is not newer than the last sample (a second publisher?)')
                 return
-            self.samples.clear()              # the reference restarted: a new window
+            self.tracker = make_tracker(self.method, self.tracker.settings)   # restarted
         self.last_stamp, self.last_wall = msg.stamp_ns, wall
-        self.count += 1
-        if self.count % self.decimation == 0:
-            self.samples.append(msg.position[0])
-        if self.count % self.every:
-            return
-        estimate = self.estimator.estimate(self.samples)
-        tone = estimate.tone
-        self.msg.header.stamp = stamp_from_ns(msg.stamp_ns)
+        estimate = self.tracker.step(msg.stamp_ns * 1e-9, msg.position[0])
+        if estimate is not None:
+            self.publish(estimate, msg.stamp_ns)
+
+    def publish(self, estimate, stamp_ns):
+        """Publish one estimate on ``dominant_tone``; say a new status once."""
+        tone, nan = estimate.tone, math.nan
+        following = estimate.next_tone
+        self.msg.header.stamp = stamp_from_ns(stamp_ns)
         self.msg.position = ([tone.frequency, tone.amplitude, tone.phase, tone.power_share,
                               estimate.confidence, 1.0] if tone is not None
-                             else [math.nan, math.nan, math.nan, 0.0, 0.0, 0.0])
+                             else [nan, nan, nan, 0.0, 0.0, 0.0]) + [
+            estimate.frequency_sigma,
+            following.frequency if following else nan,
+            following.amplitude if following else nan,
+            estimate.next_time - stamp_ns * 1e-9 if following else nan]
         self.tone_pub.publish(self.msg)
-        kind = estimate.status.split(':')[0]
-        if kind != self.last_status:          # 'not enough data: 10 of 800' is said once
-            self.last_status = kind
+        if estimate.changed:
             self.guard.say(f'estimate: {estimate.status}')
 
 

@@ -88,14 +88,12 @@ def echo_trajectory(command, start):
 class TrajectoryIntake:
     """Takes the two command topics; hands validated commands to ``apply(command, what)``."""
 
-    def __init__(self, node, limits, apply, respond, inline):
-        """Subscribe on ``node`` (through its guard); ``inline``: parse on arrival."""
+    def __init__(self, node, limits, apply, respond):
+        """Subscribe on ``node`` (through its guard); real time until told lock-step."""
         self.node, self.limits, self.apply, self.respond = node, limits, apply, respond
-        self.inline = inline
-        self.worker = None if inline else ThreadPoolExecutor(1, 'vts_trajectory_parser')
+        self.worker = None
+        self.set_inline(False)
         self.done = []                  # finished futures, applied at the next state
-        if not inline:
-            sys.setswitchinterval(SWITCH_INTERVAL_S)
         guard = node.guard
         guard.subscribe(String, topics.MULTISINE,
                         lambda data: self.submit(parse_multisine_bytes, data), 10)
@@ -105,6 +103,15 @@ class TrajectoryIntake:
         self.accepted_pub = node.create_publisher(String, '~/accepted', LATCHED)
         self.accepted_trajectory_pub = node.create_publisher(
             JointTrajectory, '~/accepted_trajectory', LATCHED)
+
+    def set_inline(self, inline):
+        """Parse on arrival (lock-step) or on the worker thread (real time)."""
+        if inline and self.worker is not None:
+            self.worker.shutdown(wait=True)
+            self.worker = None
+        elif not inline and self.worker is None:
+            self.worker = ThreadPoolExecutor(1, 'vts_trajectory_parser')
+            sys.setswitchinterval(SWITCH_INTERVAL_S)
 
     def submit(self, parse, data):
         """Parse now (lock-step) or on the worker (real time)."""
@@ -121,6 +128,14 @@ class TrajectoryIntake:
             self.respond(False, str(error))
             return
         self.apply(command, what)
+
+    def run_off_path(self, function):
+        """Run ``function()`` on the worker (real time) or now (lock-step); errors reported."""
+        if self.worker is None:
+            function()
+            return
+        future = self.worker.submit(function)
+        future.add_done_callback(lambda f: f.exception() is not None and self.done.append(f))
 
     def poll(self):
         """Apply the commands the worker has finished (call on each state)."""

@@ -1,0 +1,87 @@
+"""
+The link controller's preview: what it is about to execute (issue 13, beyond the paper).
+
+- ``link_plan/tones`` (sensor_msgs/JointState), with each accepted multisine: the command's
+  exact tones, names ``tone_0`` ... with position = frequency [Hz], velocity = amplitude
+  [rad], effort = phase [rad], and the pseudo-joints ``ramp`` and ``duration`` whose
+  position is in s (duration inf: endless); header.stamp = when its blend begins;
+- ``link_plan`` (trajectory_msgs/JointTrajectory, joint ``link``), with each accepted
+  sampled trajectory or stop and every ``every`` s while a sampled trajectory runs: the
+  planned q_l,d from 1 s back to ``horizon`` s ahead at 100 Hz; header.stamp = the time of
+  its first point, ``time_from_start`` relative to it.
+
+The stiffness controller schedules the counter bearing from them so that it arrives when the
+new motion takes over. Points are evaluated on the reference's present piece (which a later
+command does not change) on the intake's worker in real time, so the 1 kHz path never waits.
+"""
+
+import math
+
+from builtin_interfaces.msg import Duration
+from sensor_msgs.msg import JointState
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+from vts_control.core.trajectory_commands import MultisineCommand, SplineCommand
+from vts_control.nodes import topics
+from vts_control.nodes.messages import NANOSECONDS, stamp_from_ns
+
+LOOKBACK, RATE = 1.0, 100.0
+
+
+def plan_message(piece, now, horizon):
+    """Return the JointTrajectory of ``piece``'s q_l,d from now - 1 s to now + horizon."""
+    count = int(round((LOOKBACK + horizon) * RATE)) + 1
+    start = now - LOOKBACK
+    msg = JointTrajectory(joint_names=['link'])
+    msg.header.stamp = stamp_from_ns(int(round(start * NANOSECONDS)))
+    for k in range(count):
+        offset = k / RATE
+        msg.points.append(JointTrajectoryPoint(
+            positions=[float(piece.derivatives(start + offset)[0])],
+            time_from_start=Duration(sec=int(offset),
+                                     nanosec=int(round((offset % 1.0) * NANOSECONDS)))))
+    return msg
+
+
+def tones_message(command, begin):
+    """Return the JointState of a multisine command's tones, its blend beginning at ``begin``."""
+    components = command.multisine.components
+    msg = JointState(name=[f'tone_{i}' for i in range(len(components))] + ['ramp', 'duration'],
+                     position=[c.frequency for c in components] + [
+                         command.ramp, math.inf if command.duration is None
+                         else command.duration],
+                     velocity=[c.amplitude for c in components] + [0.0, 0.0],
+                     effort=[c.phase for c in components] + [0.0, 0.0])
+    msg.header.stamp = stamp_from_ns(int(round(begin * NANOSECONDS)))
+    return msg
+
+
+class PlanPublisher:
+    """Publishes the preview of the module docstring."""
+
+    def __init__(self, node, submit, horizon=3.0, every=0.5):
+        """``submit(function)`` runs work off the 1 kHz path (or inline in lock-step)."""
+        self.points_pub = node.create_publisher(JointTrajectory, topics.LINK_PLAN, 10)
+        self.tones_pub = node.create_publisher(JointState, topics.LINK_PLAN_TONES, 10)
+        self.submit, self.horizon, self.every = submit, horizon, every
+        self.refresh_at = math.inf           # next refresh of a running sampled trajectory
+
+    def accepted(self, command, start, piece, now):
+        """Announce a command accepted at ``now`` (its motion began at ``start``)."""
+        if isinstance(command, MultisineCommand):
+            self.refresh_at = math.inf
+            if self.tones_pub.get_subscription_count():
+                self.tones_pub.publish(tones_message(command, max(start, now)))
+            return
+        self.refresh_at = now + self.every if isinstance(command, SplineCommand) else math.inf
+        self._points(piece, now)
+
+    def tick(self, piece, now):
+        """Refresh the points of a running sampled trajectory every ``every`` s."""
+        if now >= self.refresh_at:
+            self.refresh_at = now + self.every
+            self._points(piece, now)
+
+    def _points(self, piece, now):
+        if self.points_pub.get_subscription_count():
+            publish, horizon = self.points_pub.publish, self.horizon
+            self.submit(lambda: publish(plan_message(piece, now, horizon)))
