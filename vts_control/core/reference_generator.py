@@ -99,10 +99,11 @@ class ReferenceGenerator:
 
     def commanded(self, t):
         """
-        Return the commanded motion's q..q^(4) at ``t``: the tracked reference, except
-        during a re-entry, whose transient out of the measured motion is the controller's
-        own and not part of what was commanded (the tone estimator and the preview see the
-        trajectory itself).
+        Return the commanded motion's q..q^(4) at ``t``.
+
+        That is the tracked reference, except during a re-entry, whose transient out of the
+        measured motion is the controller's own and not part of what was commanded (the tone
+        estimator and the preview see the trajectory itself).
         """
         tracked = self.derivatives(t)
         if self.reentry_end is None or t >= self.reentry_end:
