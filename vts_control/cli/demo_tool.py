@@ -27,6 +27,9 @@ def add_parser(subparsers):
     parser.add_argument('--out', default='demo_out', help='output directory (demo_out)')
     parser.add_argument('--scenario', default=None, metavar='FILE',
                         help='scenario YAML (default: config/scenarios/figure9_10.yaml)')
+    parser.add_argument('--params', default=None, metavar='FILE',
+                        help='ROS parameter file for every node (e.g. the latency model, '
+                             'lockstep.command_delay)')
     parser.set_defaults(run=run)
     return parser
 
@@ -123,6 +126,8 @@ def run(args):
     from vts_control.core.scenario import load_scenario
     from vts_control.nodes.recorder import RecorderNode
     scenario = load_scenario(args.scenario or package_config_path(DEFAULT_SCENARIO))
+    if args.params and not os.path.isfile(args.params):
+        raise UsageError(f'parameter file {args.params!r} does not exist')
     out = output_dir(args.out)
     bag = os.path.join(out, 'bag')
     if os.path.exists(bag):
@@ -134,7 +139,8 @@ def run(args):
     log(f'vts demo: scenario {scenario.name}: {scenario.description}')
     log(f'lock-step, composed, {", ".join(scenario.namespaces)}, recording to {bag}')
     started = time.monotonic()
-    graph = ComposedGraph(lockstep=True, context=rclpy.Context(), namespaces=scenario.namespaces,
+    graph = ComposedGraph(lockstep=True, params_file=args.params, context=rclpy.Context(),
+                          namespaces=scenario.namespaces,
                           overrides={topics.resolve(a.namespace, 'vts_sim_node'): {
                               'initial.slider_position': graph_length(a.initial_stiffness)}
                               for a in scenario.actuators})

@@ -1,0 +1,99 @@
+"""
+Real time that holds (issue 10): the closed loop at 1 kHz against lock-step, in one run.
+
+For the Figure 9 scenario (5 deg at 1.6 Hz from K_s 56.3, adaptation on after 4 s) and the
+Figure 10 dual sine, each of: lock-step composed (with the command-latency model, and
+without it for comparison), real time composed and real time processes, with SCHED_FIFO
+(``--rt-priority 50``), without it (normal user rights), and without it beside a CPU hog on
+one core; the recorder runs in every case and every figure comes from its bag (measured
+energies, the simulator's truth next to them). Printed per run: the simulator's periods on
+time, the share of states whose command was applied at the next tick, the command latency
+p50 / p99 / max, watchdog trips, the energy per oscillation (mechanical, electrical) and the
+tracking RMS over 8 s after the stiffness settled, each ratio to lock-step next to its
+target. ``--soak MINUTES`` adds the long real-time run (processes, recorder on): memory of
+every process, watchdog trips, a gapless bag, ``vts energy`` against the live figure.
+
+    python bench/bench_realtime.py [--quick] [--soak 10]
+"""
+
+import argparse
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+from realtime_runs import analyse_bag, lockstep_run, RealtimeRun  # noqa: E402
+
+DOMAIN = 150 + os.getpid() % 40
+TARGETS = {'rt': (1.2, 1.5), 'normal': (1.5, None), 'hog': (2.0, None)}
+LABELS = {'rt': 'SCHED_FIFO 50', 'normal': 'normal scheduling', 'hog': 'normal + CPU hog'}
+
+
+def realtime_row(values):
+    """Return the loop's own figures, from the simulator's diagnostics."""
+    periods = int(values.get('periods', 0))
+    misses = int(values.get('deadline_misses', 0))
+    on_time = 1.0 - misses / max(1, periods)
+    return (f'on time {100 * on_time:6.2f} % (>= 99.9), applied next period '
+            f'{100 * float(values.get("answered_in_time", "nan")):6.2f} % (>= 99.5), latency '
+            f'p50 {values.get("command_latency_p50_total_ms")} p99 '
+            f'{values.get("command_latency_p99_total_ms")} max '
+            f'{values.get("command_latency_max_ms")} ms, watchdog trips '
+            f'{values.get("watchdog_trips")}')
+
+
+def figures(result):
+    return (f'mech {result["mechanical"]:.4f} J (true {result["true_mechanical"]:.4f}), elec '
+            f'{result["electrical"]:.3f} J, tracking {result["tracking_deg"]:.4f} deg, '
+            f'missing states {result["missing_states"]}')
+
+
+def compare(result, reference, variant):
+    """Ratios to lock-step and the verdict against the variant's targets."""
+    energy_limit, tracking_limit = TARGETS[variant]
+    keys = ('mechanical', 'electrical', 'tracking_deg')
+    ratios = {key: result[key] / reference[key] for key in keys}
+    ok = ratios['mechanical'] <= energy_limit and ratios['electrical'] <= energy_limit and (
+        tracking_limit is None or ratios['tracking_deg'] <= tracking_limit)
+    return (f'ratio to lock-step: mech {ratios["mechanical"]:.2f}, elec '
+            f'{ratios["electrical"]:.2f} (<= {energy_limit:g}), tracking '
+            f'{ratios["tracking_deg"]:.2f}' + (f' (<= {tracking_limit:g})' if tracking_limit
+                                               else '') + (' met' if ok else ' MISSED'))
+
+
+def main():
+    """Run the matrix and print it."""
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--quick', action='store_true', help='Figure 9 only, no CPU hog')
+    parser.add_argument('--soak', type=float, default=0.0, metavar='MINUTES')
+    args = parser.parse_args()
+    scenarios = ['figure9'] if args.quick else ['figure9', 'figure10']
+    variants = ['rt', 'normal'] if args.quick else ['rt', 'normal', 'hog']
+    for name in scenarios:
+        print(f'== {name} ==', flush=True)
+        reference = analyse_bag(lockstep_run(name, DOMAIN)[0])
+        print(f'  lock-step composed, latency model 1 ms: {figures(reference)}', flush=True)
+        ideal = analyse_bag(lockstep_run(name, DOMAIN, delay=0.0)[0])
+        print(f'  lock-step composed, no latency (over-promises): {figures(ideal)}', flush=True)
+        for processes in (False, True):
+            for variant in variants:
+                label = (f'real time {"processes" if processes else "composed"}, '
+                         f'{LABELS[variant]}')
+                run = RealtimeRun(name, DOMAIN, processes, priority=50 if variant == 'rt'
+                                  else 0, hog=variant == 'hog')
+                try:
+                    bag, values = run.run()
+                    result = analyse_bag(bag)
+                except Exception as error:     # noqa: B902 - a failed run is a figure too
+                    print(f'  {label}: FAILED ({type(error).__name__}: {error})', flush=True)
+                    continue
+                print(f'  {label}: {figures(result)}\n      {realtime_row(values)}\n'
+                      f'      {compare(result, reference, variant)}', flush=True)
+    if args.soak:
+        from realtime_soak import soak
+        soak(args.soak, DOMAIN)
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,94 @@
+"""The benchmarks' user: a node that commands the graph over its topics and listens to it."""
+
+import json
+import os
+import time
+
+import rclpy
+from rclpy.experimental import EventsExecutor
+from rclpy.task import Future
+from std_msgs.msg import String
+from std_srvs.srv import SetBool
+from vts_control.nodes.runner import spin_until
+
+NAMESPACE = '/vts'
+
+
+class Driver:
+    """Send a multisine, switch the adaptation on, keep the simulator's last diagnostics."""
+
+    def __init__(self, domain):
+        """Join ``domain`` in a context of its own."""
+        from diagnostic_msgs.msg import DiagnosticArray
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=domain)
+        self.node = rclpy.create_node(f'bench_driver_{os.getpid()}', context=self.context)
+        self.executor = EventsExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.answers, self.diagnostics = [], {}
+        self.node.create_subscription(String, f'{NAMESPACE}/link_controller/status',
+                                      lambda msg: self.answers.append(msg.data), 10)
+        self.node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics, 50)
+        self.publisher = self.node.create_publisher(String, f'{NAMESPACE}/trajectory/multisine',
+                                                    10)
+        self.enable_client = self.node.create_client(
+            SetBool, f'{NAMESPACE}/stiffness_controller/enable')
+
+    def _on_diagnostics(self, msg):
+        for status in msg.status:
+            self.diagnostics[status.name] = {kv.key: kv.value for kv in status.values}
+
+    def wait(self, condition, timeout, what):
+        """Spin until ``condition()`` holds; raise with ``what`` after ``timeout`` s."""
+        done = Future()
+        timer = self.node.create_timer(0.05, lambda: condition() and not done.done()
+                                       and done.set_result(True))
+        try:
+            if not spin_until(self.executor, done, timeout):
+                raise RuntimeError(f'bench: {what} within {timeout:g} s')
+        finally:
+            self.node.destroy_timer(timer)
+
+    def wait_for_graph(self, timeout=60.0):
+        """Wait until the link controller listens and the simulator publishes diagnostics."""
+        self.wait(lambda: self.publisher.get_subscription_count() > 0 and self.sim_values(),
+                  timeout, 'no running graph')
+
+    def wait_for_recorder(self, timeout=30.0):
+        """Wait until the recorder subscribes to the state, the truth and the electrics."""
+        def ready():
+            return all(any(i.node_name == 'vts_recorder' for i in
+                           self.node.get_subscriptions_info_by_topic(f'{NAMESPACE}/{topic}'))
+                       for topic in ('joint_states', 'ground_truth', 'motor_state',
+                                     'link_reference', 'stiffness/state', 'dominant_tone'))
+        self.wait(ready, timeout, 'the recorder did not subscribe')
+        self.spin(0.3)
+
+    def send(self, components):
+        """Send a multisine of ``components``; wait for the answer."""
+        count = len(self.answers)
+        self.publisher.publish(String(data=json.dumps({'components': components})))
+        self.wait(lambda: any(a.startswith(('accepted', 'rejected')) for a in
+                              self.answers[count:]), 10.0, 'no answer to the command')
+
+    def enable(self):
+        """Switch the stiffness adaptation on."""
+        assert self.enable_client.wait_for_service(timeout_sec=10.0)
+        reply = self.enable_client.call_async(SetBool.Request(data=True))
+        spin_until(self.executor, reply, 10.0)
+
+    def spin(self, seconds):
+        """Let the graph run for ``seconds`` of wall time while listening."""
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            spin_until(self.executor, Future(), min(0.5, end - time.monotonic()))
+
+    def sim_values(self):
+        """Return the simulator's last diagnostic values ({} before the first)."""
+        return self.diagnostics.get(f'{NAMESPACE}/vts_sim_node', {})
+
+    def close(self):
+        """Leave the graph."""
+        self.executor.shutdown(timeout_sec=2.0)
+        self.node.destroy_node()
+        self.context.try_shutdown()

@@ -1,0 +1,143 @@
+"""
+One run of the Figure 9 / Figure 10 scenario in a given bring-up, recorded and analysed.
+
+Lock-step runs are ``vts demo`` with a scenario file (composed, the recorder in the start
+gate). Real-time runs are ``vts up`` (composed or processes, optionally on SCHED_FIFO) with
+``vts record`` beside it, driven by this process's node over the topics as a user would:
+the multisine at once, the adaptation switched on 4 s later. Every process started here is
+ended by its PID.
+"""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ENABLE_AT, SETTLE, SPAN = 4.0, 3.0, 8.0        # s: adaptation on, then settle, then measure
+SCENARIOS = {
+    'figure9': [{'amplitude_deg': 5, 'frequency': 1.6}],
+    'figure10': [{'amplitude_deg': 5, 'frequency': 1.6}, {'amplitude_deg': 2.5, 'frequency': 0.8}],
+}
+
+
+def env(domain):
+    """Environment of every child: this checkout, its own domain, DDS on loopback."""
+    return {**os.environ, 'PYTHONPATH': ROOT, 'ROS_DOMAIN_ID': str(domain),
+            'ROS_AUTOMATIC_DISCOVERY_RANGE': os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE',
+                                                            'LOCALHOST')}
+
+
+def vts(*args):
+    """Return the argv of a ``vts`` subcommand run from this checkout."""
+    return [sys.executable, '-m', 'vts_control.cli.main', *args]
+
+
+def scenario_file(name, directory, delay):
+    """Write the lock-step scenario of ``name`` (and a parameter file for ``delay``)."""
+    path = os.path.join(directory, f'{name}.yaml')
+    document = {'name': name, 'description': f'{name} for bench_realtime',
+                'initial': {'stiffness': 56.3}, 'duration': 1.0 + ENABLE_AT + SETTLE + SPAN,
+                'events': [{'at': 0.05, 'multisine': {'components': SCENARIOS[name]}},
+                           {'at': 0.05 + ENABLE_AT, 'adaptation': True}]}
+    with open(path, 'w', encoding='utf-8') as stream:
+        json.dump(document, stream)
+    params = os.path.join(directory, 'delay.yaml')
+    with open(params, 'w', encoding='utf-8') as stream:
+        stream.write('/**:\n  ros__parameters:\n    lockstep:\n'
+                     f'      command_delay: {delay}\n')
+    return path, params
+
+
+def lockstep_run(name, domain, delay=1e-3):
+    """Run the scenario in lock-step (``vts demo``); return the bag directory."""
+    directory = tempfile.mkdtemp(prefix=f'bench_rt_{name}_')
+    scenario, params = scenario_file(name, directory, delay)
+    command = vts('demo', '--scenario', scenario, '--out', directory, '--params', params)
+    subprocess.run(command, env=env(domain), check=True, capture_output=True, timeout=600)
+    return os.path.join(directory, 'bag'), {}
+
+
+class RealtimeRun:
+    """``vts up`` + ``vts record`` + this process's driver node, for one scenario."""
+
+    def __init__(self, name, domain, processes, priority=0, hog=False):
+        """Remember the run; :meth:`run` starts it."""
+        self.name, self.domain, self.processes = name, domain, processes
+        self.priority, self.hog = priority, hog
+        self.directory = tempfile.mkdtemp(prefix=f'bench_rt_{name}_')
+        self.bag = os.path.join(self.directory, 'bag')
+        self.children = []
+
+    def _start(self, argv, **kwargs):
+        child = subprocess.Popen(argv, env=env(self.domain), stdout=subprocess.PIPE,
+                                 stderr=subprocess.STDOUT, text=True, **kwargs)
+        self.children.append(child)
+        return child
+
+    def run(self, duration=ENABLE_AT + SETTLE + SPAN + 2.0):
+        """Run; return (bag directory, the simulator's last diagnostics values)."""
+        from driver import Driver
+        if self.hog:              # a busy loop pinned to core 0
+            self._start([sys.executable, '-c', 'while True: pass'],
+                        preexec_fn=lambda: os.sched_setaffinity(0, {0}))
+        up = vts('up', '--processes' if self.processes else '--composed')
+        if self.priority:
+            up += ['--rt-priority', str(self.priority)]
+        self._start(up)
+        driver = Driver(self.domain)
+        try:
+            driver.wait_for_graph()
+            recorder = self._start(vts('record', self.bag))
+            driver.wait_for_recorder()
+            driver.send(SCENARIOS[self.name])
+            driver.spin(ENABLE_AT)
+            driver.enable()
+            driver.spin(duration - ENABLE_AT)
+            recorder.send_signal(signal.SIGINT)
+            recorder.wait(timeout=60)
+            return self.bag, driver.sim_values()
+        finally:
+            driver.close()
+            self.stop()
+
+    def stop(self):
+        """End every child by its PID: SIGINT, then SIGKILL what is left."""
+        for child in reversed(self.children):
+            if child.poll() is None:
+                child.send_signal(signal.SIGINT)
+        deadline = time.monotonic() + 20.0
+        for child in self.children:
+            try:
+                child.wait(timeout=max(0.1, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                child.kill()
+                child.wait()
+
+
+def analyse_bag(bag):
+    """Energy per oscillation and tracking RMS over the measured span of a run's bag."""
+    from vts_control.analysis.bag_energy import analyse
+    from vts_control.bag.reader import read_joint_topics
+    data = read_joint_topics(bag)
+    report = analyse(data)
+    start = report.enabled_at + SETTLE
+    span = [o for o in report.oscillations if start <= o.start <= start + SPAN - report.period]
+    mean = {key: float(np.mean([getattr(o, key) for o in span]))
+            for key in ('mechanical', 'electrical', 'true_mechanical', 'true_electrical')}
+    truth_t, _, truth_p, _, _ = data['ground_truth']
+    ref_t, _, ref_p, _, _ = data['link_reference']
+    inside = (ref_t >= start) & (ref_t < start + SPAN)
+    true_link = np.interp(ref_t[inside], truth_t, truth_p[:, 0])
+    error = ref_p[inside, 0] - true_link
+    mean['tracking_deg'] = float(np.degrees(np.sqrt(np.mean(error ** 2))))
+    mean['oscillations'] = len(span)
+    states_t = data['joint_states'][0]
+    steps = np.round(np.diff(states_t) * 1000).astype(int)
+    mean['missing_states'] = int(np.sum(steps[steps > 1] - 1))
+    return mean
