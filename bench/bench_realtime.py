@@ -35,7 +35,8 @@ def realtime_row(values):
     periods = int(values.get('periods', 0))
     misses = int(values.get('deadline_misses', 0))
     on_time = 1.0 - misses / max(1, periods)
-    return (f'on time {100 * on_time:6.2f} % (>= 99.9), applied next period '
+    return (f'on time {100 * on_time:6.2f} % (>= 99.9; lateness p99 '
+            f'{values.get("lateness_p99_ms")} ms), applied next period '
             f'{100 * float(values.get("answered_in_time", "nan")):6.2f} % (>= 99.5), latency '
             f'p50 {values.get("command_latency_p50_total_ms")} p99 '
             f'{values.get("command_latency_p99_total_ms")} max '
@@ -83,8 +84,8 @@ def main():
                 run = RealtimeRun(name, DOMAIN, processes, priority=50 if variant == 'rt'
                                   else 0, hog=variant == 'hog')
                 try:
-                    bag, values = run.run()
-                    result = analyse_bag(bag)
+                    bag, values, enabled_at = run.run()
+                    result = analyse_bag(bag, enabled_at)
                 except Exception as error:     # noqa: B902 - a failed run is a figure too
                     print(f'  {label}: FAILED ({type(error).__name__}: {error})', flush=True)
                     continue

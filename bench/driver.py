@@ -72,10 +72,12 @@ class Driver:
                               self.answers[count:]), 10.0, 'no answer to the command')
 
     def enable(self):
-        """Switch the stiffness adaptation on."""
+        """Switch the stiffness adaptation on; return the ROS time (s) it was asked at."""
         assert self.enable_client.wait_for_service(timeout_sec=10.0)
+        asked = self.node.get_clock().now().nanoseconds * 1e-9
         reply = self.enable_client.call_async(SetBool.Request(data=True))
         spin_until(self.executor, reply, 10.0)
+        return asked
 
     def spin(self, seconds):
         """Let the graph run for ``seconds`` of wall time while listening."""

@@ -60,7 +60,7 @@ def lockstep_run(name, domain, delay=1e-3):
     scenario, params = scenario_file(name, directory, delay)
     command = vts('demo', '--scenario', scenario, '--out', directory, '--params', params)
     subprocess.run(command, env=env(domain), check=True, capture_output=True, timeout=600)
-    return os.path.join(directory, 'bag'), {}
+    return os.path.join(directory, 'bag'), {}, None
 
 
 class RealtimeRun:
@@ -86,7 +86,11 @@ class RealtimeRun:
         if self.hog:              # a busy loop pinned to core 0
             self._start([sys.executable, '-c', 'while True: pass'],
                         preexec_fn=lambda: os.sched_setaffinity(0, {0}))
-        up = vts('up', '--processes' if self.processes else '--composed')
+        params = os.path.join(self.directory, 'start.yaml')
+        with open(params, 'w', encoding='utf-8') as stream:     # detuned, as in lock-step
+            stream.write('/vts/vts_sim_node:\n  ros__parameters:\n    initial:\n'
+                         f'      slider_position: {15.0 / 56.3!r}\n')
+        up = vts('up', '--processes' if self.processes else '--composed', '--params', params)
         if self.priority:
             up += ['--rt-priority', str(self.priority)]
         self._start(up)
@@ -97,11 +101,11 @@ class RealtimeRun:
             driver.wait_for_recorder()
             driver.send(SCENARIOS[self.name])
             driver.spin(ENABLE_AT)
-            driver.enable()
+            enabled_at = driver.enable()
             driver.spin(duration - ENABLE_AT)
             recorder.send_signal(signal.SIGINT)
             recorder.wait(timeout=60)
-            return self.bag, driver.sim_values()
+            return self.bag, driver.sim_values(), enabled_at
         finally:
             driver.close()
             self.stop()
@@ -120,21 +124,23 @@ class RealtimeRun:
                 child.wait()
 
 
-def analyse_bag(bag):
+def analyse_bag(bag, enabled_at=None):
     """Energy per oscillation and tracking RMS over the measured span of a run's bag."""
     from vts_control.analysis.bag_energy import analyse
     from vts_control.bag.reader import read_joint_topics
     data = read_joint_topics(bag)
     report = analyse(data)
-    start = report.enabled_at + SETTLE
+    start = (enabled_at if enabled_at is not None else report.enabled_at) + SETTLE
     span = [o for o in report.oscillations if start <= o.start <= start + SPAN - report.period]
     mean = {key: float(np.mean([getattr(o, key) for o in span]))
             for key in ('mechanical', 'electrical', 'true_mechanical', 'true_electrical')}
+    # the reference and the truth at the stamps both carry (no interpolation)
     truth_t, _, truth_p, _, _ = data['ground_truth']
     ref_t, _, ref_p, _, _ = data['link_reference']
-    inside = (ref_t >= start) & (ref_t < start + SPAN)
-    true_link = np.interp(ref_t[inside], truth_t, truth_p[:, 0])
-    error = ref_p[inside, 0] - true_link
+    truth = dict(zip(np.round(truth_t * 1e6).astype(np.int64), truth_p[:, 0]))
+    error = np.array([q - truth[k] for k, q in zip(np.round(ref_t * 1e6).astype(np.int64),
+                                                   ref_p[:, 0])
+                      if k in truth and start <= k * 1e-6 < start + SPAN])
     mean['tracking_deg'] = float(np.degrees(np.sqrt(np.mean(error ** 2))))
     mean['oscillations'] = len(span)
     states_t = data['joint_states'][0]

@@ -18,7 +18,7 @@ import math
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
-from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
@@ -28,6 +28,7 @@ from vts_control.nodes import topics
 from vts_control.nodes.guard import CallbackGuard
 from vts_control.nodes.messages import (
     diagnostic_status, NANOSECONDS, stamp_from_ns, subscribe_joint_states)
+from vts_control.nodes.ros_params import declare
 from vts_control.nodes.runner import run_node
 from vts_control.nodes.source import other_publishers
 from vts_sim_node.actuator import AXES, SimulatedActuator
@@ -69,7 +70,12 @@ class VtsSimNode(Node):
         self.diag_every = max(1, int(round(self.settings.diagnostics_period / self.period)))
         self.guard = CallbackGuard(self)
         self.wall_started = self.last_diagnostics = time.monotonic()
-        self.outputs = SimOutputs(self, STATE_QOS)
+        side_rate = declare(self, 'realtime.side_rate', 100.0, 'rate of motor_state and '
+                            'ground_truth in real time (every state in lock-step) [Hz]',
+                            floating_point_range=[FloatingPointRange(from_value=1.0,
+                                                                     to_value=10000.0)])
+        self.outputs = SimOutputs(self, STATE_QOS, 1 if self.settings.mode == 'lockstep' else
+                                  round(NANOSECONDS / side_rate))
         self.joint_pub = self.outputs.joint_pub
         self.diag_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, 10)
         self.command_subs = {

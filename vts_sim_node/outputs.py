@@ -4,8 +4,10 @@ What the simulated driver sends each period: the measured state, its electrics, 
 ``joint_states`` (measured: encoders, driver velocities, torque and force from the motor
 currents) and ``motor_state`` (measured electrics) cross the "cable" and are lost with it
 when a fault drops a state; ``ground_truth`` is the simulator's own channel, for validation,
-and is always sent. The optional topics go out only while someone listens. Power is the
-energy ledger's difference over the periods since the last one sent.
+and is always sent. The optional topics go out only while someone listens, every ``every``
+periods (every period in lock-step; 100 Hz in real time, where each message costs the
+1 kHz loop tens of microseconds). Power is the energy ledger's difference over the periods
+since the last one sent, so the energy they carry stays exact at any rate.
 """
 
 import math
@@ -19,8 +21,9 @@ TRUTH_NAMES = ['link', 'drive', 'bearing', 'drive_motor', 'bearing_motor', 'driv
 class SimOutputs:
     """The three JointState topics of the simulator (CDR bytes, :mod:`vts_control.nodes.cdr`)."""
 
-    def __init__(self, node, qos):
-        """Create the publishers on ``node``."""
+    def __init__(self, node, qos, period_ns=0):
+        """Create the publishers on ``node``; the optional topics every ``period_ns``."""
+        self.period_ns, self.last_bin = max(1, int(period_ns)), None
         self.joint_pub = JointStatePublisher(node, topics.JOINT_STATES,
                                              ['link', 'drive', 'bearing'], qos)
         self.motor_pub = JointStatePublisher(node, topics.MOTOR_STATE, ['drive', 'bearing'], qos)
@@ -36,6 +39,10 @@ class SimOutputs:
             if poisoned:                       # a broken encoder read
                 positions = (math.nan,) + tuple(positions[1:])
             self.joint_pub.publish(stamp, positions, velocities, (math.nan, torque, force))
+        bin_ = stamp // self.period_ns        # the first state of each period of stamps
+        if bin_ == self.last_bin:
+            return
+        self.last_bin = bin_
         ledger = s.energy
         energy = (ledger.electrical_drive, ledger.electrical_bearing, ledger.mechanical_drive,
                   ledger.mechanical_drive_abs)

@@ -5,9 +5,10 @@ A hardware driver samples its encoders on its own clock, publishes every state a
 tick, applies the newest command it holds. This thread does the same on the steady clock:
 at tick k it latches the newest commands, integrates the period that just ended, samples
 the encoders and publishes state k stamped with its nominal sample time. A tick that starts
-more than half a period late is a deadline miss; the states of missed periods are still
-integrated and published (stamps stay on the period grid). The thread may run on SCHED_FIFO
-(``realtime.priority``); the node's executor only takes the commands.
+a whole period late or more (its state goes out after the next period began) is a deadline
+miss; the states of missed periods are still integrated and published (stamps stay on the
+period grid). The lateness of every tick goes into a histogram (p50, p99). The thread may
+run on SCHED_FIFO (``realtime.priority``); the node's executor only takes the commands.
 
 The clock also measures the loop as the driver sees it (:class:`LoopStats`): command
 latency from the publication of a state to the arrival of its answer, and whether that
@@ -16,21 +17,50 @@ answer was in hand at the next tick (applied one period after its sample, the no
 
 import bisect
 import math
+import sys
 import threading
 import time
 
 from vts_control.nodes.scheduling import apply_priority
 
+SWITCH_INTERVAL_S = 1e-4
 #: latency histogram bins (s): 10 us .. 10 s, 20 per decade
 BINS = [10 ** (-5 + i / 20.0) for i in range(121)]
 
 
-class LoopStats:
-    """Counters and a latency histogram of the real-time loop (thread-safe enough: GIL)."""
+class Histogram:
+    """Counts of durations (s) in the log-spaced :data:`BINS`; percentiles of them all."""
 
     def __init__(self):
         """Start empty."""
-        self.histogram = [0] * (len(BINS) + 1)
+        self.counts = [0] * (len(BINS) + 1)
+
+    def add(self, seconds):
+        """Count one duration."""
+        self.counts[bisect.bisect_left(BINS, seconds)] += 1
+
+    def percentiles(self, shares=(0.5, 0.99)):
+        """Return the durations (s) below which ``shares`` of the counts lie (NaN: none)."""
+        total, out = sum(self.counts), []
+        for share in shares:
+            count = 0
+            for i, n in enumerate(self.counts):
+                count += n
+                if total and count >= share * total:
+                    out.append(BINS[min(i, len(BINS) - 1)])
+                    break
+            else:
+                out.append(math.nan)
+        return tuple(out)
+
+
+class LoopStats:
+    """Counters and latency histograms of the real-time loop (thread-safe enough: GIL)."""
+
+    def __init__(self):
+        """Start empty."""
+        self.histogram = Histogram()         # command latency
+        self.lateness = Histogram()          # tick start after its deadline
         self.window = []
         self.max_latency = 0.0
         self.periods = self.misses = self.answered = self.late = 0
@@ -38,7 +68,7 @@ class LoopStats:
 
     def latency(self, seconds):
         """Record one command latency."""
-        self.histogram[bisect.bisect_left(BINS, seconds)] += 1
+        self.histogram.add(seconds)
         self.window.append(seconds)
         self.max_latency = max(self.max_latency, seconds)
 
@@ -50,18 +80,7 @@ class LoopStats:
                 return math.nan, math.nan
             return (ordered[len(ordered) // 2],
                     ordered[min(len(ordered) - 1, int(0.99 * len(ordered)))])
-        total = sum(self.histogram)
-        out = []
-        for share in (0.5, 0.99):
-            count = 0
-            for i, n in enumerate(self.histogram):
-                count += n
-                if total and count >= share * total:
-                    out.append(BINS[min(i, len(BINS) - 1)])
-                    break
-            else:
-                out.append(math.nan)
-        return tuple(out)
+        return self.histogram.percentiles()
 
     def take_window(self):
         """Return and clear the latencies recorded since the last call."""
@@ -76,7 +95,7 @@ class RealtimeClock:
         """Prepare the thread; nothing runs before :meth:`start`."""
         self.node, self.period_ns, self.priority = node, period_ns, priority
         self.stats = LoopStats()
-        self.lock = threading.Lock()
+        self.lock = threading.RLock()
         self.stop_event = threading.Event()
         self.thread = threading.Thread(target=self._run, name='vts_sim_realtime', daemon=True)
         self.start_mono = self.start_stamp = 0
@@ -85,6 +104,9 @@ class RealtimeClock:
 
     def start(self):
         """Start ticking now; state 0 is published at once."""
+        # the executor thread takes the commands; whoever holds the GIL gives it up within
+        # this, so a tick never waits the 5 ms default behind a callback
+        sys.setswitchinterval(SWITCH_INTERVAL_S)
         self.start_stamp = self.node.get_clock().now().nanoseconds
         self.start_mono = time.monotonic_ns()
         self.thread.start()
@@ -102,9 +124,8 @@ class RealtimeClock:
     def _run(self):
         apply_priority(self.priority, self.node.get_logger().warn, 'the sim tick thread')
         node, period = self.node, self.period_ns
-        with self.lock:
-            node.publish_state()
-            self.published_at[0] = time.monotonic_ns()
+        node.publish_state()
+        self.published_at[0] = time.monotonic_ns()
         while not self.stop_event.is_set():
             step = node.actuator.step + 1
             deadline = self.start_mono + step * period
@@ -113,21 +134,26 @@ class RealtimeClock:
                 return
             lateness = (time.monotonic_ns() - deadline) * 1e-9
             self.max_lateness = max(self.max_lateness, lateness)
-            with self.lock:
-                self._tick(step, lateness)
+            self._tick(step, lateness)
 
     def _tick(self, step, lateness):
+        """Integrate the period that ended (under the lock), then publish its state."""
         node, stats = self.node, self.stats
-        stats.periods += 1
-        stats.misses += lateness > 0.5 * self.period_ns * 1e-9
-        # was the answer to the previous state in hand at this tick?
-        if node.answered_stamp('drive') == self.stamp_ns(step - 1):
-            stats.answered += 1
-        else:
-            stats.late += 1
-        node.step_once()
+        with self.lock:            # the command callbacks write the schedule
+            stats.periods += 1
+            stats.misses += lateness >= self.period_ns * 1e-9
+            stats.lateness.add(lateness)
+            # was the answer to the previous state in hand at this tick?
+            if node.answered_stamp('drive') == self.stamp_ns(step - 1):
+                stats.answered += 1
+            else:
+                stats.late += 1
+            node.actuator.advance()
+        # outside the lock: on a fast path this call runs the controllers, whose commands
+        # come back into the command callbacks
         self.published_at[step] = time.monotonic_ns()
         self.published_at.pop(step - 1000, None)
+        node.publish_state()
 
     def on_command(self, stamp_ns):
         """Record the latency of a command answering the state stamped ``stamp_ns``."""

@@ -3,14 +3,19 @@ Composed bring-up: every node of every actuator in this process (a component con
 
 Each actuator's node set lives in its namespace (``/vts`` by default). In lock-step the first
 actuator's simulator is the clock master of all of them. The executors: in lock-step one
-EventsExecutor runs everything (the clock waits for the slowest node anyway); in real time
-the 1 kHz path (the simulator's tick thread, the link and stiffness controllers) has an
-executor thread of its own, apart from the estimator and anything else added later
-(:meth:`ComposedGraph.add_side_node`), so a slow estimate never delays a command.
+EventsExecutor runs everything (the clock waits for the slowest node anyway). In real time
+the 1 kHz path runs on the simulator's tick thread: the states, drive and bearing commands
+go straight between the nodes of the process (:mod:`vts_control.nodes.fast_path`), the
+controllers' other callbacks run on the main executor, and anything added later
+(:meth:`ComposedGraph.add_side_node`) on a side executor. The tone estimator runs in a
+process of its own in real time: its fits hold the GIL in long numpy calls (a blend's, tens
+of milliseconds), and a fitting thread beside the tick thread made 48 % of the ticks late
+(measured), which no thread priority in one Python process can prevent.
 """
 
 import os
 import signal
+import subprocess
 import sys
 import threading
 
@@ -22,10 +27,15 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 from vts_control.bringup.graph import EDGES, node_parameters, NODES, unmatched_edges
 from vts_control.nodes import topics
+from vts_control.nodes.fast_path import FastPath
 from vts_control.nodes.runner import install_stop_signals, spin_until, spin_until_stopped
 
 #: nodes on the 1 kHz path (real time: their own executor thread)
 FAST_PATH = ('vts_sim_node', 'link_controller', 'stiffness_controller')
+#: nodes that run in a process of their own in real time (their computations hold the GIL)
+OWN_PROCESS = ('tone_estimator',)
+#: topics the simulator's tick thread carries to them directly (real time, :mod:`fast_path`)
+FAST_TOPICS = (topics.JOINT_STATES, topics.DRIVE_COMMAND, topics.BEARING_COMMAND)
 #: GIL switch interval in real time: a thread that wants the GIL waits at most about this
 SWITCH_INTERVAL_S = 2e-4
 
@@ -58,10 +68,17 @@ class ComposedGraph:
                        signal_handler_options=SignalHandlerOptions.NO)
         self.executor = EventsExecutor(context=self.context)
         self.side_executor = None if lockstep else EventsExecutor(context=self.context)
+        self.fast = None if lockstep else FastPath.enable(self.context, [
+            topics.resolve(ns, name) for ns in self.namespaces for name in FAST_TOPICS])
         self.actuators, overrides = {}, overrides or {}
+        self.children = []
         for index, namespace in enumerate(self.namespaces):
             nodes = {}
             for spec in specs:
+                if not lockstep and spec.name in OWN_PROCESS:
+                    self._spawn(spec, namespace, [params_file,
+                                                  (actuator_params or {}).get(namespace)])
+                    continue
                 values = {**node_parameters(spec, lockstep, self.namespaces, index),
                           **overrides.get(spec.name, {}),
                           **overrides.get(topics.resolve(namespace, spec.name), {})}
@@ -76,6 +93,12 @@ class ComposedGraph:
         self.nodes = self.actuators[self.namespaces[0]]
         self.side_thread = None
         self.normal_side_thread = normal_side_thread
+
+    def _spawn(self, spec, namespace, params_files):
+        from vts_control.bringup.processes import node_command
+        self.children.append(subprocess.Popen(
+            node_command(spec, self.lockstep, params_files, namespace, self.namespaces),
+            env={**os.environ}))
 
     def _executor_for(self, name):
         if self.side_executor is None or name in FAST_PATH:
@@ -102,7 +125,9 @@ class ComposedGraph:
         done = Future()
 
         def missing():
-            return unmatched_edges(monitor, self.namespaces, self.edges, self.lockstep)
+            return [topic for topic in unmatched_edges(monitor, self.namespaces, self.edges,
+                                                       self.lockstep)
+                    if not self._matched_inside(topic)]
 
         def check():
             if not missing() and (ready is None or ready()) and not done.done():
@@ -115,6 +140,12 @@ class ComposedGraph:
         if not left and ready is not None and not ready():
             left = ['the ready condition (every recorded publisher matched)']
         return left
+
+    def _matched_inside(self, topic):
+        """Tell whether the fast path carries ``topic`` between nodes of this process."""
+        fast = self.fast
+        return fast is not None and topic in fast.names and bool(
+            fast.publishers[topic] and fast.subscribers[topic])
 
     def _start_side_thread(self):
         if self.side_executor is None or self.side_thread is not None:
@@ -164,4 +195,14 @@ class ComposedGraph:
         for nodes in self.actuators.values():
             for node in nodes.values():
                 node.destroy_node()
+        FastPath.disable(self.context)
         self.context.try_shutdown()
+        for child in self.children:       # the processes this graph started, by PID
+            if child.poll() is None:
+                child.send_signal(signal.SIGINT)
+        for child in self.children:
+            try:
+                child.wait(timeout=10.0)
+            except subprocess.TimeoutExpired:
+                child.kill()
+                child.wait()

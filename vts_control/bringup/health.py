@@ -47,8 +47,11 @@ class HealthMonitor:
                     f'{v.get("lockstep_timeouts")}, watchdog trips {v.get("watchdog_trips")}')
         suffix = '_total_ms' if total else '_ms'
         answered = 100.0 * float(v.get('answered_in_time', 'nan'))
-        return (f'{namespace}: {v.get("states_per_second")} states/s, deadline misses '
-                f'{v.get("deadline_misses")}, command latency p50 '
+        on_time = 100.0 * (1.0 - int(v.get('deadline_misses', 0)) / max(1, int(v.get(
+            'periods', 0))))
+        return (f'{namespace}: {v.get("states_per_second")} states/s, on time {on_time:.2f} % '
+                f'(deadline misses {v.get("deadline_misses")}, lateness p99 '
+                f'{v.get("lateness_p99_ms")} ms), command latency p50 '
                 f'{v.get("command_latency_p50" + suffix)} / p99 '
                 f'{v.get("command_latency_p99" + suffix)} / max '
                 f'{v.get("command_latency_max_ms")} ms, applied next period {answered:.2f} %, '

@@ -42,7 +42,7 @@ SLIDER_SPEC = {
 
 MOVE_SPEC = {
     'horizon': ParameterSpec(
-        10.0, 's', 0.0, 3600.0, 'a move must pay within the next ... s of oscillation '
+        60.0, 's', 0.0, 3600.0, 'a move must pay within the next ... s of oscillation '
         '(0: always move)'),
     'significance': ParameterSpec(
         2.0, '1', 0.0, 100.0, 'a change must exceed this many standard deviations of K_s'),

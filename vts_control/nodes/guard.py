@@ -11,6 +11,7 @@ deserialized here, so a message that does not deserialize is reported, not silen
 by the middleware.
 """
 
+import threading
 import traceback
 
 from rcl_interfaces.msg import SetParametersResult
@@ -28,6 +29,7 @@ class CallbackGuard:
     def __init__(self, node):
         """Guard ``node``'s callbacks; create its ``~/status`` publisher."""
         self.node = node
+        self.lock = threading.RLock()      # held by every callback of the node
         self.status_pub = node.create_publisher(String, '~/status', 10)
         self.errors = 0
         self.seen = set()            # places whose traceback was logged
@@ -62,11 +64,19 @@ class CallbackGuard:
         self.rejected[name] = self.rejected.get(name, 0) + 1
         self.report(f'rejected a message on {name}: {text}')
 
-    def wrap(self, function, what):
-        """Return ``function`` wrapped so that no exception escapes it."""
+    def wrap(self, function, what, locked=True):
+        """
+        Return ``function`` wrapped so that no exception escapes it.
+
+        ``locked``: hold the node's lock meanwhile (a caller that holds it already, like the
+        fast path, passes False).
+        """
         def guarded(*args):
             try:
-                return function(*args)
+                if not locked:
+                    return function(*args)
+                with self.lock:
+                    return function(*args)
             except Exception as error:   # noqa: B902 - the point of the guard
                 self.failed(what, error)
                 return None
@@ -103,7 +113,8 @@ class CallbackGuard:
         """Wrap a service callback: an exception answers ``success = false`` with the reason."""
         def guarded(request, response):
             try:
-                return function(request, response)
+                with self.lock:
+                    return function(request, response)
             except Exception as error:   # noqa: B902
                 self.failed(what, error)
                 if hasattr(response, 'success'):
@@ -117,7 +128,8 @@ class CallbackGuard:
         """Wrap an on-set-parameters callback: a ValueError refuses the change with its text."""
         def guarded(parameters):
             try:
-                return function(parameters)
+                with self.lock:
+                    return function(parameters)
             except (ValueError, VtsError) as error:
                 self.report(f'refused parameter {error}')
                 return SetParametersResult(successful=False, reason=str(error))

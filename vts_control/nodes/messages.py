@@ -4,6 +4,7 @@ from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from sensor_msgs.msg import JointState
 from vts_control.nodes.cdr import CdrError, JointStateDecoder, JointStateEncoder
+from vts_control.nodes.fast_path import FastPath
 
 NANOSECONDS = 1_000_000_000
 
@@ -40,7 +41,9 @@ class JointStatePublisher:
 
     ``publish(stamp_ns, position, velocity, effort)`` takes plain sequences of floats; the
     subscribers see an ordinary ``sensor_msgs/JointState``. For optional 1 kHz topics,
-    ``if pub.listened(): pub.publish(...)`` skips the work while nobody subscribes.
+    ``if pub.listened(): pub.publish(...)`` skips the work while nobody subscribes. On a
+    fast path (:mod:`.fast_path`) the subscribers in this process get the values directly and
+    DDS carries the message only to listeners elsewhere.
     """
 
     LISTENER_CHECK_EVERY = 100      # calls of listened() between two graph queries
@@ -49,22 +52,36 @@ class JointStatePublisher:
         """Create the publisher on ``node``."""
         self.publisher = node.create_publisher(JointState, topic, qos)
         self.encoder = JointStateEncoder(names)
+        self.names = tuple(names)
         self.calls, self.has_listeners = 0, True
+        self.fast = FastPath.of(node, self.publisher.topic_name)
+        self.remote_calls, self.has_remote = 0, True
+        if self.fast is not None:
+            self.fast.advertise(self.publisher.topic_name)
 
     def listened(self):
         """Tell whether anyone subscribes (asked on the first call, then every 100 calls)."""
         if self.calls % self.LISTENER_CHECK_EVERY == 0:
-            self.has_listeners = self.publisher.get_subscription_count() > 0
+            self.has_listeners = self.get_subscription_count() > 0
         self.calls += 1
         return self.has_listeners
 
     def publish(self, stamp_ns, position=(), velocity=(), effort=()):
         """Publish one state stamped ``stamp_ns`` (integer ns)."""
+        if self.fast is not None:
+            self.fast.deliver(self.publisher.topic_name, stamp_ns, self.names, position,
+                              velocity, effort)
+            if self.remote_calls % self.LISTENER_CHECK_EVERY == 0:
+                self.has_remote = self.publisher.get_subscription_count() > 0
+            self.remote_calls += 1
+            if not self.has_remote:
+                return
         self.publisher.publish(self.encoder.encode(stamp_ns, position, velocity, effort))
 
     def get_subscription_count(self):
-        """Return the number of matched subscriptions."""
-        return self.publisher.get_subscription_count()
+        """Return the number of matched subscriptions (those on the fast path included)."""
+        local = len(self.fast.subscribers[self.publisher.topic_name]) if self.fast else 0
+        return self.publisher.get_subscription_count() + local
 
 
 def subscribe_joint_states(node, topic, callback, qos):
@@ -77,6 +94,9 @@ def subscribe_joint_states(node, topic, callback, qos):
     decoder = JointStateDecoder()
     guard = node.guard
     name = node.resolve_topic_name(topic)
+    fast = FastPath.of(node, name)
+    if fast is not None:
+        return fast.subscribe(name, node, guard.wrap(callback, name, locked=False))
 
     def on_bytes(data):
         try:

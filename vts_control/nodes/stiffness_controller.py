@@ -17,6 +17,7 @@ it holds where it is until ``~/reset``.
 
 import math
 
+from rcl_interfaces.msg import FloatingPointRange
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
@@ -87,7 +88,12 @@ class StiffnessControllerNode(Node):
         self.gate = ToneGate(self, self.answer, declare(
             self, 'tone_latency', 0.05, 'lock-step: a state at t is answered once the estimate '
             'stamped t - this has come (one estimator update period) [s]'))
-        self.source = StateSource()
+        self.command_period = int(round(NANOSECONDS * declare(
+            self, 'command_period', 0.005, 'real time: answer the first state of every ... s '
+            'of stamps (the slider loop is slow; lock-step answers every state) [s]',
+            floating_point_range=[FloatingPointRange(from_value=1e-4, to_value=0.05)])))
+        self.command_bin = None
+        self.source = StateSource(gap_limit=2.0 * self.command_period / NANOSECONDS)
         self.hold = self.last_stamp = self.tones = None
         self.fault, self.said, self.count = '', None, 0
         self.command_pub = JointStatePublisher(self, topics.BEARING_COMMAND, ['bearing'], QOS)
@@ -176,6 +182,11 @@ class StiffnessControllerNode(Node):
     # --- states -----------------------------------------------------------------------
     def on_state(self, msg):
         """Take one joint state: answer it now, or once its estimate came (lock-step)."""
+        if not self.gate.clock_watch.lockstep:
+            bin_ = msg.stamp_ns // self.command_period
+            if bin_ == self.command_bin:
+                return
+            self.command_bin = bin_
         self.gate.offer(msg)
 
     def answer(self, msg):

@@ -1,0 +1,82 @@
+"""
+The 1 kHz path of a composed real-time graph, in one thread: intra-process delivery.
+
+On these machines a message that crosses DDS between two threads costs about 85 us of CPU
+to receive and 40 us to send (measured, even within one process), and a composed graph
+shares one GIL: the states, the drive and the bearing commands alone would take most of a
+core. In a composed graph in real time the simulator's tick thread therefore hands each
+state straight to the controllers' callbacks and each command straight back to the
+simulator (no serialization, no wake-up): the whole loop runs on that thread in about
+0.2 ms. The other topics, and every listener outside the process (the recorder, a probe),
+still go through DDS. Each node's callbacks hold its guard's lock, so a state delivered
+here never runs beside that node's own timers or services.
+
+Lock-step does not use it: there the clock answers messages, and a direct call would recurse.
+"""
+
+import threading
+
+from vts_control.nodes.cdr import JointStateData
+
+
+class FastPath:
+    """The intra-process routes of one context: topic -> publishers, subscriber callbacks."""
+
+    _routes = {}
+    _lock = threading.Lock()
+
+    def __init__(self, names):
+        """Carry the fully qualified topics ``names`` inside the process."""
+        self.names = set(names)
+        self.subscribers = {name: [] for name in self.names}
+        self.publishers = dict.fromkeys(self.names, 0)
+
+    @classmethod
+    def enable(cls, context, names):
+        """Carry ``names`` inside the process for every node of ``context``."""
+        with cls._lock:
+            cls._routes[id(context)] = path = cls(names)
+        return path
+
+    @classmethod
+    def disable(cls, context):
+        """Forget the routes of ``context``."""
+        with cls._lock:
+            cls._routes.pop(id(context), None)
+
+    @classmethod
+    def of(cls, node, topic):
+        """Return the fast path that carries ``topic`` for ``node`` (None: DDS)."""
+        path = cls._routes.get(id(node.context))
+        return path if path is not None and topic in path.names else None
+
+    def subscribe(self, topic, node, callback):
+        """Deliver ``topic`` to ``callback(JointStateData)`` under ``node``'s guard lock."""
+        self.subscribers[topic].append((node.guard.lock, callback))
+        return _Route(self, topic)
+
+    def advertise(self, topic):
+        """Count one publisher of ``topic`` in this process."""
+        self.publishers[topic] += 1
+
+    def deliver(self, topic, stamp_ns, names, position, velocity, effort):
+        """Hand one message to every subscriber of ``topic`` in this process."""
+        subscribers = self.subscribers[topic]
+        if not subscribers:
+            return
+        data = JointStateData(stamp_ns, names, tuple(position), tuple(velocity), tuple(effort))
+        for lock, callback in subscribers:
+            with lock:
+                callback(data)
+
+
+class _Route:
+    """What a fast-path subscription answers in place of an rclpy Subscription."""
+
+    def __init__(self, path, topic):
+        self.path, self.topic = path, topic
+        self.topic_name = topic
+
+    def get_publisher_count(self):
+        """Return the publishers of the topic in this process."""
+        return self.path.publishers[self.topic]
