@@ -75,7 +75,7 @@ def test_limits_name_the_value_and_the_limit():
 
 def test_sampled_trajectory_checks():
     command = parse_sampled(['link'], [0.0, 1.0, 2.0], [0.0, 0.1, 0.0])
-    assert command.times == (0.0, 1.0, 2.0)
+    assert command.times.tolist() == [0.0, 1.0, 2.0]
     for args, needle in (((['elbow'], [0, 1], [0, 0]), 'joint_names'),
                          ((['link'], [0, 1, 1], [0, 0, 0]), 'points[2].time_from_start'),
                          ((['link'], [0, 1], [0, 2.0]), 'points[1].positions'),

@@ -194,11 +194,13 @@ class SplineTrajectory:
         self.spline = make_interp_spline(
             self.times, np.asarray(positions, dtype=float), k=5,
             bc_type=([(1, start_velocity), (2, 0.0)], [(1, end_velocity), (2, 0.0)]))
-        # per interval i: the local polynomial in (t - x_i) and its derivatives
+        # per interval i: the local polynomial in (t - x_i), ascending powers; its derivative
+        # stack is built when the trajectory reaches it (the arrays travel between
+        # processes as two buffers)
         pieces = PPoly.from_spline(self.spline)
-        self.breaks = [float(x) for x in pieces.x]
-        self.stacks = [derivative_coefficients(pieces.c[::-1, i])
-                       for i in range(pieces.c.shape[1])]
+        self.breaks = np.ascontiguousarray(pieces.x, dtype=float)
+        self.coefficients = np.ascontiguousarray(pieces.c[::-1].T, dtype=float)
+        self.cached = (-1, None)
 
     def started_at(self, t0):
         """Return this spline started at absolute time ``t0`` (shares the coefficients)."""
@@ -211,10 +213,15 @@ class SplineTrajectory:
         local = t - self.t0
         first, last = float(self.times[0]), float(self.times[-1])
         clamped = min(max(local, first), last)
-        i = min(max(bisect.bisect_right(self.breaks, clamped) - 1, 0), len(self.stacks) - 1)
-        while i > 0 and self.breaks[i] == self.breaks[i + 1]:    # skip empty intervals
+        breaks = self.breaks
+        i = min(max(bisect.bisect_right(breaks, clamped) - 1, 0), len(self.coefficients) - 1)
+        while i > 0 and breaks[i] == breaks[i + 1]:    # skip empty intervals
             i -= 1
-        out = evaluate(self.stacks[i], clamped - self.breaks[i])
+        index, stack = self.cached
+        if index != i:
+            stack = derivative_coefficients(self.coefficients[i].tolist())
+            self.cached = (i, stack)
+        out = evaluate(stack, clamped - float(breaks[i]))
         if local < first or local > last:
             return (out[0], 0.0, 0.0, 0.0, 0.0)
         return tuple(out)

@@ -6,8 +6,22 @@ Commands (:mod:`vts_control.core.trajectory_commands`) become pieces of
 being tracked, so q_l,d and its derivatives up to the 4th stay continuous.
 """
 
+import math
+
 from vts_control.core.reference import Blend, Braking, Hold, Oscillation, Shifted
 from vts_control.core.trajectory_commands import MultisineCommand, SplineCommand, StopCommand
+
+
+#: default ramps over which a start out of a measured oscillation fades to a hold
+FADE_RAMPS = 4.0
+#: (rad, rad/s): a resumed motion this close to the present reference is tracked at once
+RESUME_TOLERANCE = (math.radians(0.2), math.radians(2.0))
+
+
+def _on(motion, present):
+    """Tell whether ``motion`` matches ``present`` in position and velocity."""
+    return (abs(motion[0] - present[0]) <= RESUME_TOLERANCE[0]
+            and abs(motion[1] - present[1]) <= RESUME_TOLERANCE[1])
 
 
 class ReferenceGenerator:
@@ -28,7 +42,7 @@ class ReferenceGenerator:
 
     def _from_measured(self, motion, now):
         """Return (piece, ramp): the measured motion continued, and the blend time out of it."""
-        ramp = max(2.0 * self.default_ramp, 1.0)
+        ramp = max(FADE_RAMPS * self.default_ramp, 1.0)
         oscillation = Oscillation.fit(motion, now)
         if oscillation is None:
             return Braking(motion, now, ramp), ramp
@@ -40,15 +54,15 @@ class ReferenceGenerator:
 
         ``motion`` = (q, qdot, qdd, q3, q4) as estimated from the measurement. An
         oscillating link (the usual case mid-run) continues as the harmonic motion that
-        matches it for one default ramp (a restarted controller's trajectory is usually
-        resent within it, see :mod:`vts_control.bringup.restore`), whose amplitude then
-        fades to a hold over twice the default ramp; otherwise a polynomial brings it to
-        rest. Either way the first reference equals the measured motion, so the first torque
-        equals the one already applied.
+        matches it, whose amplitude then fades slowly to a hold (over :data:`FADE_RAMPS`
+        default ramps: a restarted controller's trajectory, resent by ``vts up``, finds the
+        link still on it);
+        otherwise a polynomial brings it to rest. Either way the first reference equals
+        the measured motion, so the first torque equals the one already applied.
         """
         piece, ramp = self._from_measured(motion, now)
         self.piece = piece if isinstance(piece, Braking) else Blend(
-            piece, Hold(piece.centre), now + self.default_ramp, ramp)
+            piece, Hold(piece.centre), now, ramp)
         self.target = self.reentry_end = None
         self.description = 'hold'
 
@@ -72,7 +86,10 @@ class ReferenceGenerator:
         Blend into a validated command at ``now``; return its absolute start time (s).
 
         A start time in the past joins the motion in progress (its phase runs from that
-        time); the blend itself always begins now, so nothing jumps.
+        time); the blend itself always begins now, so nothing jumps. Such a command that the
+        link is on already (a restarted controller given back its trajectory: position and
+        velocity within :data:`RESUME_TOLERANCE` of the present reference) is tracked at once,
+        without a blend out of the start's estimate.
         """
         current = self.piece
         if isinstance(command, StopCommand):
@@ -93,7 +110,10 @@ class ReferenceGenerator:
             self.description = 'trajectory'
         else:
             raise TypeError(f'unknown command {command!r}')
-        self.piece = Blend(current, target, max(t0, now), command.ramp)
+        if t0 < now and _on(target.derivatives(now), self.derivatives(now)):
+            self.piece = target
+        else:
+            self.piece = Blend(current, target, max(t0, now), command.ramp)
         self.target, self.reentry_end = target, None
         return t0
 

@@ -16,7 +16,7 @@ Every error names the field, the value and the limit.
 from dataclasses import dataclass
 import json
 import math
-from typing import Optional, Tuple
+from typing import Optional
 
 import numpy as np
 from vts_control.core.document_limits import check_document, DocumentLimits, DocumentRejected
@@ -57,13 +57,19 @@ class MultisineCommand:
 
 @dataclass(frozen=True)
 class SplineCommand:
-    """A validated sampled trajectory for the link, its spline built (at t0 = 0)."""
+    """
+    A validated sampled trajectory for the link, its spline built (at t0 = 0).
 
-    times: Tuple[float, ...]
-    positions: Tuple[float, ...]
+    ``times`` and ``positions`` are arrays (they cross process boundaries as buffers);
+    ``echo`` is the serialized JointTrajectory that restores it (its stamp set on use).
+    """
+
+    times: np.ndarray
+    positions: np.ndarray
     ramp: float
     spline: SplineTrajectory
     start: Optional[float] = None       # absolute start time (s); None: on arrival
+    echo: bytes = b''
 
     def trajectory(self, t0):
         """Return the C^4 spline started at absolute time ``t0`` (no rebuild)."""
@@ -251,7 +257,7 @@ def parse_sampled(joint_names, times, positions, velocities=(), accelerations=()
                 raise CommandRejected(f'points[{i}].{field}[0] = {value:g} exceeds the limit '
                                       f'{limit:g}')
     spline = SplineTrajectory(times, positions, 0.0)
-    command = SplineCommand(tuple(times), tuple(positions),
+    command = SplineCommand(np.array(times), np.array(positions),
                             limits.default_ramp if ramp is None else ramp, spline, start)
     _, derivatives = spline.sample()
     for k, (field, limit) in enumerate((('velocity', limits.velocity),

@@ -92,8 +92,9 @@ class LinkControllerNode(Node):
         self.pending = []
         self.stale = False
         self.intruders = []
-        self.intake = TrajectoryIntake(self, self.limits, self.apply, self.respond)
-        self.clock_watch = LockstepWatch(self, self.intake.set_inline)
+        self.clock_watch = LockstepWatch(self, lambda inline: self.intake.set_inline(inline))
+        self.intake = TrajectoryIntake(self, self.limits, self.apply, self.respond,
+                                       self.clock_watch.refresh)
         self.plan = PlanPublisher(self, self.intake.run_off_path)
         subscribe_joint_states(self, topics.JOINT_STATES, self.on_state, QOS)
         self.create_service(Trigger, '~/reset', self.guard.service(self.on_reset, 'reset'))
@@ -144,6 +145,7 @@ class LinkControllerNode(Node):
         t = msg.stamp_ns / NANOSECONDS
         if self.now is None:
             self.clock_watch.refresh()        # lock-step or not, known before the first answer
+            self.intake.warm()
         self.now, self.last_stamp = t, msg.stamp_ns
         self.control(t, msg.stamp_ns, measured)
 

@@ -7,7 +7,7 @@ The link controller's preview: what it is about to execute (issue 13, beyond the
   position is in s (duration inf: endless); header.stamp = when its blend begins;
 - ``link_plan`` (trajectory_msgs/JointTrajectory, joint ``link``), with each accepted
   sampled trajectory or stop and every ``every`` s while a sampled trajectory runs: the
-  planned q_l,d from 1 s back to ``horizon`` s ahead at 100 Hz; header.stamp = the time of
+  planned q_l,d from 1 s back to ``horizon`` s ahead at 50 Hz; header.stamp = the time of
   its first point, ``time_from_start`` relative to it.
 
 The stiffness controller schedules the counter bearing from them so that it arrives when the
@@ -24,7 +24,7 @@ from vts_control.core.trajectory_commands import MultisineCommand, SplineCommand
 from vts_control.nodes import topics
 from vts_control.nodes.messages import NANOSECONDS, stamp_from_ns
 
-LOOKBACK, RATE = 1.0, 100.0
+LOOKBACK, RATE = 1.0, 50.0      # s, Hz (the preview takes points up to 20 ms apart)
 
 
 def plan_message(piece, now, horizon):

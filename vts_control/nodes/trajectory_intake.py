@@ -1,31 +1,33 @@
 """
-Trajectory commands off the 1 kHz path: size-limited, parsed and spline-built on a worker.
+Trajectory commands off the 1 kHz path: size-limited, parsed and spline-built elsewhere.
 
-Both command topics arrive as bytes (``raw=True``). In real time a worker thread
-deserializes and validates each one (:mod:`vts_control.core.trajectory_commands`; a
-10,000-point trajectory's spline takes about half a second to build), and the link
-controller applies the result at the next joint state it answers, so no state waits for a
-parser. The GIL switch interval is shortened so the worker cannot hold the 1 kHz path for
-more than a fraction of a period. In lock-step the clock waits for the controller anyway,
-and parsing inline keeps runs repeatable, so commands are parsed on arrival there.
+Both command topics arrive as bytes (``raw=True``), size-checked by the guard. In real time
+a worker *process* deserializes and validates each one (:mod:`vts_control.core.
+trajectory_commands`) and builds its spline and its restore echo: a thread would not do,
+since deserializing 10,000 points and building their spline are long C calls that hold the
+GIL (tens of milliseconds, measured) and would stop the 1 kHz path with them. The result
+comes back as a few buffers, and the link controller applies it at the next state it
+answers. In lock-step the clock waits for the controller anyway, and parsing inline keeps
+runs repeatable, so commands are parsed on arrival there.
 """
 
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+from dataclasses import replace
 import json
-import sys
+import multiprocessing
+import struct
 
 from builtin_interfaces.msg import Duration
 from rclpy.qos import DurabilityPolicy, QoSProfile
-from rclpy.serialization import deserialize_message
+from rclpy.serialization import deserialize_message, serialize_message
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from vts_control.core.trajectory_commands import (
     CommandRejected, MultisineCommand, parse_multisine, parse_sampled, SplineCommand,
     StopCommand)
 from vts_control.nodes import topics
-from vts_control.nodes.messages import NANOSECONDS, stamp_from_ns, stamp_to_ns
+from vts_control.nodes.messages import NANOSECONDS, stamp_to_ns
 
-SWITCH_INTERVAL_S = 2e-4
 LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 MAX_TRAJECTORY_BYTES = 4 << 20
 
@@ -42,7 +44,7 @@ def parse_multisine_bytes(data, limits):
 
 
 def parse_trajectory_bytes(data, limits):
-    """Deserialize a trajectory_msgs/JointTrajectory and validate it; build its spline."""
+    """Deserialize a JointTrajectory, validate it, build its spline and its echo."""
     try:
         msg = deserialize_message(data, JointTrajectory)
     except Exception as error:   # noqa: B902
@@ -63,6 +65,7 @@ def parse_trajectory_bytes(data, limits):
         [p.velocities[0] for p in msg.points if len(p.velocities)],
         [p.accelerations[0] for p in msg.points if len(p.accelerations)],
         limits, start=stamp / NANOSECONDS if stamp else None)
+    command = replace(command, echo=serialize_message(echo_trajectory(command)))
     return command, f'trajectory of {len(command.times)} points'
 
 
@@ -75,24 +78,36 @@ def echo_document(command, start):
     return json.dumps(document)
 
 
-def echo_trajectory(command, start):
-    """Return the JointTrajectory that restores a sampled ``command`` started at ``start``."""
+def echo_trajectory(command):
+    """Return the JointTrajectory of a sampled ``command`` (its stamp, the start, set later)."""
     msg = JointTrajectory(joint_names=['link'])
-    msg.header.stamp = stamp_from_ns(int(round(start * NANOSECONDS)))
-    msg.points = [JointTrajectoryPoint(positions=[p], time_from_start=Duration(
+    msg.points = [JointTrajectoryPoint(positions=[float(p)], time_from_start=Duration(
         sec=int(t), nanosec=int(round((t - int(t)) * NANOSECONDS)) % NANOSECONDS))
-        for t, p in zip(command.times, command.positions)]
+        for t, p in zip(command.times.tolist(), command.positions.tolist())]
     return msg
+
+
+def stamped(serialized, start):
+    """Return a serialized message with its header stamp (the first field) set to ``start``."""
+    order = '<' if serialized[1] == 1 else '>'
+    sec, nanosec = divmod(int(round(start * NANOSECONDS)), NANOSECONDS)
+    return serialized[:4] + struct.pack(order + 'iI', sec, nanosec) + serialized[12:]
 
 
 class TrajectoryIntake:
     """Takes the two command topics; hands validated commands to ``apply(command, what)``."""
 
-    def __init__(self, node, limits, apply, respond):
-        """Subscribe on ``node`` (through its guard); real time until told lock-step."""
+    def __init__(self, node, limits, apply, respond, lockstep):
+        """
+        Subscribe on ``node`` (through its guard).
+
+        ``lockstep()`` asks the graph whether it runs in lock-step now; it is asked at each
+        command, so that one sent right after start-up is not parsed the real-time way.
+        """
         self.node, self.limits, self.apply, self.respond = node, limits, apply, respond
-        self.worker = None
-        self.set_inline(False)
+        self.lockstep = lockstep
+        self.worker, self.inline = None, False
+        self.chores = ThreadPoolExecutor(1, 'vts_intake_chores')  # small work off the path
         self.done = []                  # finished futures, applied at the next state
         guard = node.guard
         guard.subscribe(String, topics.MULTISINE,
@@ -105,20 +120,25 @@ class TrajectoryIntake:
             JointTrajectory, '~/accepted_trajectory', LATCHED)
 
     def set_inline(self, inline):
-        """Parse on arrival (lock-step) or on the worker thread (real time)."""
+        """Parse on arrival (lock-step) or in the worker process (real time)."""
+        self.inline = inline
         if inline and self.worker is not None:
-            self.worker.shutdown(wait=True)
+            self.worker.shutdown(wait=True, cancel_futures=True)
             self.worker = None
-        elif not inline and self.worker is None:
-            self.worker = ThreadPoolExecutor(1, 'vts_trajectory_parser')
-            sys.setswitchinterval(SWITCH_INTERVAL_S)
+
+    def warm(self):
+        """Start the worker process now (real time), not at the first command."""
+        if not self.inline and self.worker is None:
+            self.worker = ProcessPoolExecutor(1, multiprocessing.get_context('spawn'))
+            self.worker.submit(int)
 
     def submit(self, parse, data):
-        """Parse now (lock-step) or on the worker (real time)."""
-        if self.worker is None:
+        """Parse now (lock-step) or in the worker process (real time)."""
+        if self.inline or self.lockstep():
             self._finish(parse, data)
         else:
-            future = self.worker.submit(parse, data, self.limits)
+            self.warm()
+            future = self.worker.submit(parse, bytes(data), self.limits)
             future.add_done_callback(self.done.append)     # list.append is atomic
 
     def _finish(self, parse, data):
@@ -130,11 +150,11 @@ class TrajectoryIntake:
         self.apply(command, what)
 
     def run_off_path(self, function):
-        """Run ``function()`` on the worker (real time) or now (lock-step); errors reported."""
-        if self.worker is None:
+        """Run ``function()`` on a helper thread (real time) or now (lock-step)."""
+        if self.inline:
             function()
             return
-        future = self.worker.submit(function)
+        future = self.chores.submit(function)
         future.add_done_callback(lambda f: f.exception() is not None and self.done.append(f))
 
     def poll(self):
@@ -146,7 +166,7 @@ class TrajectoryIntake:
                 self.respond(False, str(error))
             elif error is not None:
                 self.node.guard.failed('trajectory parsing', error)
-            else:
+            elif future.result() is not None:
                 self.apply(*future.result())
 
     def echo(self, command, start):
@@ -155,14 +175,11 @@ class TrajectoryIntake:
             self.accepted_pub.publish(String(data=echo_document(command, start)))
         elif isinstance(command, StopCommand):
             self.accepted_pub.publish(String(data=json.dumps({'stop': True, 'ramp': 0.0})))
-        elif isinstance(command, SplineCommand):
-            publish = self.accepted_trajectory_pub.publish
-            if self.worker is None:
-                publish(echo_trajectory(command, start))
-            else:
-                self.worker.submit(lambda: publish(echo_trajectory(command, start)))
+        elif isinstance(command, SplineCommand) and command.echo:
+            self.accepted_trajectory_pub.publish(stamped(command.echo, start))
 
     def close(self):
-        """Stop the worker."""
+        """Stop the workers."""
         if self.worker is not None:
-            self.worker.shutdown(wait=False, cancel_futures=True)
+            self.worker.shutdown(wait=True, cancel_futures=True)
+        self.chores.shutdown(wait=True, cancel_futures=True)

@@ -1,0 +1,203 @@
+"""
+The long real-time runs of bench_realtime: the soak, big documents, a stalled controller.
+
+- soak: ``vts up --processes`` in real time with ``vts record`` for MINUTES, 5 deg at 1.6 Hz
+  with adaptation on: watchdog trips and faults (none allowed), the memory (RSS) of every
+  process after the first minute and at the end (growth <= 10 %), the bag gapless, and
+  ``vts energy`` on it against the live figure this process integrated from the ground truth;
+- documents: while tracking, a 10,000-point trajectory and a 1 MB document are sent; the
+  command latency around them (the parse runs off the 1 kHz path);
+- stall: the link controller is stopped (SIGSTOP) for 0.5 s and continued: peak torque, link
+  excursion, and whether the sine is tracked again.
+Every process started here is ended by its PID.
+"""
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+from realtime_runs import env, vts
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def rss_kb(pid):
+    """Return the resident memory of ``pid`` in kB."""
+    with open(f'/proc/{pid}/status', encoding='utf-8') as stream:
+        for line in stream:
+            if line.startswith('VmRSS:'):
+                return int(line.split()[1])
+    return 0
+
+
+def children(pid):
+    """Return {pid: module} of the vts processes below ``pid``."""
+    out = subprocess.run(['ps', '-eo', 'pid,ppid,args'], capture_output=True, text=True).stdout
+    found = {}
+    for line in out.splitlines()[1:]:
+        fields = line.split(None, 2)
+        if len(fields) == 3 and int(fields[1]) == pid and ' -m ' in fields[2]:
+            found[int(fields[0])] = fields[2].split(' -m ')[1].split()[0]
+    return found
+
+
+class Soak:
+    """``vts up --processes`` + ``vts record`` + a driver that integrates the true energy."""
+
+    def __init__(self, domain):
+        """Start nothing yet."""
+        self.domain = domain
+        self.directory = tempfile.mkdtemp(prefix='bench_soak_')
+        self.bag = os.path.join(self.directory, 'bag')
+        self.up = self.recorder = None
+
+    def start(self, driver):
+        """Bring the graph up, start recording, send the sine, switch the adaptation on."""
+        self.up = subprocess.Popen(vts('up', '--processes', '--rt-priority', '50'),
+                                   env=env(self.domain), stdout=subprocess.DEVNULL,
+                                   stderr=subprocess.DEVNULL)
+        driver.wait_for_graph()
+        self.recorder = subprocess.Popen(vts('record', self.bag), env=env(self.domain),
+                                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        driver.wait_for_recorder()
+        driver.send([{'amplitude_deg': 5, 'frequency': 1.6}])
+        driver.spin(3.0)
+        driver.enable()
+
+    def stop(self):
+        """SIGINT the recorder, then the graph (by PID); wait for them."""
+        for child in (self.recorder, self.up):
+            if child is not None and child.poll() is None:
+                child.send_signal(signal.SIGINT)
+                try:
+                    child.wait(timeout=60)
+                except subprocess.TimeoutExpired:
+                    child.kill()
+                    child.wait()
+
+
+def soak(minutes, domain):
+    """Run the soak and print its figures."""
+    from driver import Driver
+    from truth_meter import TruthMeter
+    run, driver = Soak(domain), Driver(domain)
+    meter = TruthMeter(driver.node)
+    try:
+        run.start(driver)
+        driver.spin(60.0)
+        processes = {**children(run.up.pid), run.recorder.pid: 'vts record'}
+        first = {pid: rss_kb(pid) for pid in processes}
+        meter.reset()
+        driver.spin(max(0.0, minutes * 60.0 - 60.0))
+        last = {pid: rss_kb(pid) for pid in processes}
+        values = driver.sim_values()
+        faults = [name for name, v in driver.diagnostics.items() if v.get('faults', '0') != '0']
+    finally:
+        run.stop()
+        driver.close()
+    print(f'== soak: {minutes:g} min real time, processes, SCHED_FIFO 50, recorder on ==')
+    for pid, name in processes.items():
+        growth = last[pid] / max(first[pid], 1) - 1.0
+        print(f'  {name:40s} RSS {first[pid] / 1024:6.1f} -> {last[pid] / 1024:6.1f} MiB '
+              f'({100 * growth:+.1f} %, target <= +10 %)')
+    print(f'  watchdog trips {values.get("watchdog_trips")} (target 0), faults {faults or 0}, '
+          f'deadline misses {values.get("deadline_misses")} of {values.get("periods")}')
+    gapless_and_energy(run.bag, meter)
+
+
+def gapless_and_energy(bag, meter):
+    """Print whether the bag's states are gapless and vts energy beside the live figure."""
+    from vts_control.analysis.bag_energy import analyse
+    from vts_control.bag.reader import read_joint_topics
+    data = read_joint_topics(bag)
+    stamps = np.round(data['joint_states'][0] * 1000).astype(np.int64)
+    missing = int(np.sum(np.diff(stamps) - 1))
+    print(f'  bag: {stamps.size} states, {missing} missing (target 0)')
+    report = analyse(data, period=0.625)
+    live = meter.energy_per_oscillation(0.625)
+    span = [o.true_mechanical for o in report.oscillations
+            if meter.start <= o.start and o.start + 0.625 <= meter.end]
+    from_bag = float(np.mean(span)) if span else math.nan
+    print(f'  mechanical energy per oscillation: vts energy {from_bag:.5f} J, live '
+          f'{live:.5f} J ({100 * (from_bag / live - 1):+.2f} %)')
+
+
+def big_documents(domain):
+    """Send a 10,000-point trajectory and a 1 MB document while tracking; print latencies."""
+    from driver import Driver
+    from std_msgs.msg import String
+    from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+    for processes in (False, True):
+        up = subprocess.Popen(vts('up', '--processes' if processes else '--composed',
+                                  '--rt-priority', '50'), env=env(domain),
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        driver = Driver(domain)
+        try:
+            driver.wait_for_graph()
+            driver.send([{'amplitude_deg': 5, 'frequency': 1.6}])
+            driver.spin(3.0)
+            before = driver.sim_values().get('command_latency_max_ms')
+            trajectory = JointTrajectory(joint_names=['link'])
+            for k in range(10000):
+                t = 0.01 * k
+                trajectory.points.append(JointTrajectoryPoint(
+                    positions=[math.radians(5) * math.sin(2 * math.pi * 1.6 * t)]))
+                trajectory.points[-1].time_from_start.sec = int(t)
+                trajectory.points[-1].time_from_start.nanosec = int(round((t % 1) * 1e9))
+            publisher = driver.node.create_publisher(JointTrajectory, '/vts/trajectory', 10)
+            driver.wait(lambda: publisher.get_subscription_count() > 0, 10.0, 'no listener')
+            count = len(driver.answers)
+            publisher.publish(trajectory)
+            driver.publisher.publish(String(data=json.dumps({'x': 'y' * (1 << 20)})))
+            driver.wait(lambda: len(driver.answers) >= count + 2, 60.0, 'no answers')
+            driver.spin(2.5)          # two diagnostics periods: the window of the sends
+            values = driver.sim_values()
+            print(f'  {"processes" if processes else "composed"}: answers '
+                  f'{[a[:60] for a in driver.answers[count:count + 2]]}; command latency max '
+                  f'{values.get("command_latency_max_ms")} ms since the start (before the '
+                  f'sends {before} ms), p99 {values.get("command_latency_p99_ms")} ms in the '
+                  f'last second')
+        finally:
+            driver.close()
+            up.send_signal(signal.SIGINT)
+            up.wait(timeout=60)
+
+
+def stall(domain, seconds=0.5):
+    """SIGSTOP the link controller for ``seconds`` while tracking; print what it did."""
+    from driver import Driver
+    from truth_meter import TruthMeter
+    up = subprocess.Popen(vts('up', '--processes', '--rt-priority', '50'), env=env(domain),
+                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    driver = Driver(domain)
+    meter = TruthMeter(driver.node)
+    try:
+        driver.wait_for_graph()
+        driver.send([{'amplitude_deg': 5, 'frequency': 1.6}])
+        driver.spin(4.0)
+        steady = meter.peak_torque()
+        link = [p for p, name in children(up.pid).items() if name.endswith('link_controller')][0]
+        meter.reset()
+        os.kill(link, signal.SIGSTOP)          # a child of the vts up started here
+        time.sleep(seconds)                    # the stall itself
+        os.kill(link, signal.SIGCONT)
+        driver.spin(4.0)
+        print(f'  link controller stopped {seconds:g} s: torque peak {meter.peak_torque():.2f} '
+              f'N*m (steady {steady:.2f}), link within {math.degrees(meter.peak_link()):.2f} '
+              f'deg (limit 65), tracking error in the last second '
+              f'{math.degrees(meter.last_error()):.3f} deg; faults: '
+              f'{driver.diagnostics.get("/vts/link_controller", {}).get("faults")}')
+    finally:
+        driver.close()
+        up.send_signal(signal.SIGINT)
+        up.wait(timeout=60)
+
+
+if __name__ == '__main__':
+    sys.exit('run bench/bench_realtime.py (--soak MINUTES)')
