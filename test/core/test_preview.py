@@ -102,3 +102,35 @@ def test_a_planned_sweep_gives_its_tone_every_tenth_of_a_second():
     assert len(found) >= 20
     for takeover in found:
         assert takeover.tone.frequency == pytest.approx(1.5 + 0.04 * takeover.time, rel=1e-3)
+
+
+@pytest.mark.parametrize('moving', [3.0, 0.3], ids=['long motion', 'short motion'])
+def test_a_plan_that_ends_still_gives_its_motion_then_no_motion(moving):
+    times = np.arange(0.0, 4.0, 0.02)
+    positions = np.where(times <= moving, 0.12 * np.sin(2 * math.pi * 2.0 * times), 0.0)
+    present = Tone(1.8, 0.12, math.nan, 1.0)
+    found = takeovers(PlannedReference(tuple(times), tuple(positions)), present)
+    assert found[-1].tone is None and found[-1].time == pytest.approx(moving, abs=0.021)
+    # the motion before the stop: fitted when it spans enough of the plan, else the present
+    expected = 2.0 if moving >= 0.5 else present.frequency
+    assert found[0].tone.frequency == pytest.approx(expected, rel=1e-4)
+
+
+def test_a_plan_that_blends_into_a_sweep_gives_the_sweep_from_where_it_begins():
+    times = np.arange(0.0, 4.0, 0.01)
+    sweep = 0.12 * np.sin(2 * math.pi * (1.5 * times + 0.5 * 0.04 * times ** 2))
+    old = 0.12 * np.cos(2 * math.pi * 1.5 * times)
+    s = np.clip((times - 0.5) / 0.5, 0.0, 1.0)
+    found = takeovers(PlannedReference(tuple(times), tuple((1 - s) * old + s * sweep)))
+    assert found[0].time >= 1.0 and found[-1].time >= 3.0
+    for takeover in found:
+        assert takeover.tone.frequency == pytest.approx(1.5 + 0.04 * takeover.time, rel=1e-3)
+
+
+def test_a_plan_that_ends_soon_after_a_blend_gives_the_motion_it_ends_in():
+    times = np.arange(0.0, 3.2, 0.02)      # 1.2 s after the blend: under two periods
+    s = np.clip(times - 1.0, 0.0, 1.0)
+    positions = 0.12 * ((1 - s) * np.sin(2 * math.pi * 1.3 * times)
+                        + s * np.cos(2 * math.pi * 1.3 * times))
+    found = takeovers(PlannedReference(tuple(times), tuple(positions)))
+    assert found[-1].tone.frequency == pytest.approx(1.3, rel=1e-4)

@@ -101,6 +101,7 @@ def test_with_the_preview_the_slider_arrives_with_the_new_motion(ros, advance, w
 def test_a_chirp_is_followed_within_3_percent(ros, preview):
     f0, f1, sweep, lead = 1.3, 2.5, 30.0, 2.0
     rig = Following(ros, f0, preview=preview)
+    refusals = ros.probe(String, '/vts/stiffness_controller/status')
     rig.until(5.0)
     start, rate = 6.0, 100.0
     t = np.arange(int((lead + sweep + 1.0) * rate) + 1) / rate
@@ -130,6 +131,8 @@ def test_a_chirp_is_followed_within_3_percent(ros, preview):
     print(f'chirp {f0} -> {f1} Hz (preview {preview}): stiffness within {100 * error:.2f} % '
           f'of the antiresonance')
     assert error <= 0.03
+    # every 50 Hz plan of the sweep was taken (one refused for its spacing was a real bug)
+    assert not [m.data for m in refusals.messages if 'link_plan' in m.data]
 
 
 def test_the_figure_10_dual_sine_moves_the_bearing_once(ros):

@@ -38,6 +38,9 @@ from vts_control.core.preview_points import sampled_takeovers, Takeover
 from vts_control.core.tone_blend import takeover_fraction
 from vts_control.core.tone_estimation import Tone
 
+#: (s) rounding allowed on the spacing: stamps in ns become float seconds of a large time
+SPACING_SLACK = 1e-9
+
 PREVIEW_SPEC = {
     'min_horizon': ParameterSpec(0.5, 's', 0.01, 60.0, 'shortest planned horizon accepted'),
     'max_spacing': ParameterSpec(0.02, 's', 1e-4, 1.0, 'largest step between planned points'),
@@ -121,8 +124,9 @@ def check_preview(plan, limits=PreviewLimits()):
         if bad.size:
             _finite(f'{name}[{bad[0]}]', float(values[bad[0]]))
     steps = np.diff(times)
-    if np.any(steps <= 0.0) or np.max(steps) > limits.max_spacing:
-        i = int(np.argmax((steps <= 0.0) | (steps > limits.max_spacing)))
+    widest = limits.max_spacing + SPACING_SLACK
+    if np.any(steps <= 0.0) or np.max(steps) > widest:
+        i = int(np.argmax((steps <= 0.0) | (steps > widest)))
         raise PreviewError(f'times[{i + 1}] - times[{i}]', float(steps[i]),
                            f'must be in (0, {limits.max_spacing:g}] s')
     horizon = float(times[-1] - times[0])

@@ -10,6 +10,7 @@ them gives when the new one takes over. A plan that sweeps gives the tone at the
 each two-period window, every 0.1 s.
 """
 
+from dataclasses import replace
 import math
 from typing import NamedTuple, Optional
 
@@ -24,6 +25,8 @@ from vts_control.core.tone_fit import fit_tones, predict, spectral_peaks, unstea
 #: A planned window is steady if its amplitudes agree to 0.5 % between its halves and the
 #: fit leaves less than 1e-4 of the amplitude (the plan is exact, not measured).
 EXACT_STEADY, EXACT_FLOOR = 5e-3, 1e-4
+#: A plan is still from where it stays within this fraction of its travel of its last point
+STILL = 1e-6
 
 
 class Takeover(NamedTuple):
@@ -33,8 +36,8 @@ class Takeover(NamedTuple):
     tone: Optional[Tone]
 
 
-def _steady_fit(t, x, limits, at_end):
-    """Fit two periods at one end of the plan; return (fit, times, dominant) or None."""
+def _steady_fit(t, x, limits, at_end, periods=2.0):
+    """Fit ``periods`` at one end of the plan; return (fit, times, dominant) or None."""
     band = (limits.min_frequency, limits.max_frequency)
     span = min(2.0, float(t[-1] - t[0]))
     n = int(round(span * limits.rate))
@@ -42,7 +45,7 @@ def _steady_fit(t, x, limits, at_end):
     peaks = spectral_peaks(x[part], limits.rate, band)
     if peaks.size == 0:
         return None
-    n = min(n, max(8, int(round(2.0 / float(peaks[0]) * limits.rate))))
+    n = min(n, max(8, int(round(periods / float(peaks[0]) * limits.rate))))
     part = slice(t.size - n, t.size) if at_end else slice(0, n)
     tt, xx = t[part], x[part]
     centre = 0.5 * (tt[0] + tt[-1])
@@ -65,14 +68,23 @@ def sampled_takeovers(plan, limits, current):
     x = CubicSpline(times, np.asarray(plan.positions, dtype=float))(t)
     if float(np.var(x)) < 1e-14:
         return [Takeover(float(times[0]), None)]
+    points = np.asarray(plan.positions, dtype=float)
+    travel = np.abs(points - points[-1])
+    last = int(np.nonzero(travel > STILL * np.max(travel))[0][-1]) if np.any(travel) else 0
+    if last + 2 < times.size:         # the plan ends still: its motion, then no motion
+        stops = float(times[last + 1])
+        return _before_stop(plan, limits, current, stops) + [Takeover(stops, None)]
     horizon = float(t[-1] - t[0])
     end = _steady_fit(t, x, limits, at_end=True)
     if end is None:
         sweep = _sweep(t, x, limits)
-        if sweep is None:
+        if sweep is not None:
+            return sweep
+        # a plan that ends soon after a blend: one period of exact points fits its tone
+        end = _steady_fit(t, x, limits, at_end=True, periods=1.0)
+        if end is None:
             raise PreviewError('horizon', horizon, 'the planned motion neither settles nor '
                                'sweeps steadily within it: plan further ahead')
-        return sweep
     fit, _, k = end
     tone = Tone(float(fit.frequencies[k]), float(fit.amplitudes[k]), math.nan, 1.0)
     if horizon * tone.frequency < limits.min_periods:
@@ -91,13 +103,28 @@ def sampled_takeovers(plan, limits, current):
                                                      tone)]
 
 
+def _before_stop(plan, limits, current, stops):
+    """The takeovers of the part of a plan that moves; the present tone if too short."""
+    times = np.asarray(plan.times, dtype=float)
+    keep = times <= stops
+    if times[keep][-1] - times[0] >= limits.min_horizon:
+        part = replace(plan, times=tuple(times[keep]),
+                       positions=tuple(np.asarray(plan.positions)[keep]))
+        try:
+            return sampled_takeovers(part, limits, current)
+        except PreviewError:      # ends inside its change (a blend into the stop)
+            pass
+    return [Takeover(float(times[0]), current)] if current is not None else []
+
+
 def _sweep(t, x, limits, hop=0.1):
     """
     Follow a plan that sweeps (a chirp): the tone at the centre of each two-period window.
 
-    Each window is fitted with a linear frequency change; if one of them leaves more than
-    1 % of its amplitude the plan is no sweep (None: a blend of steady motions leaves far
-    more, a sweep that changes its rate a little less).
+    Each window, from the plan's end back, is fitted with a linear frequency change; the
+    sweep begins after the first that leaves more than 1 % of its amplitude (a blend into
+    it, say); if the last window does, the plan is no sweep (None: a blend of steady
+    motions leaves far more, a sweep that changes its rate a little less).
     """
     band = (limits.min_frequency, limits.max_frequency)
     peaks = spectral_peaks(x[-int(round(min(2.0, t[-1] - t[0]) * limits.rate)):],
@@ -112,10 +139,10 @@ def _sweep(t, x, limits, hop=0.1):
         fit = fit_tones(tt - centre, xx, guess, band, chirp=True, tolerance=1e-8)
         amplitude = float(fit.amplitudes[0])
         if float(np.std(fit.residual)) > 1e-2 * amplitude:
-            return None
+            break                 # the sweep begins after this window (or there is none)
         guess = [float(fit.frequencies[0])]
         out.append(Takeover(centre, Tone(guess[0], amplitude, math.nan, 1.0)))
-    return out[::-1]
+    return out[::-1] or None
 
 
 def _takeover_time(t, x, start, end, old_tone):
