@@ -17,7 +17,7 @@ from rclpy.experimental import EventsExecutor
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
 from rclpy.task import Future
-from vts_control.nodes.runner import spin_until
+from vts_control.nodes.runner import destroy, spin_until
 from vts_control.nodes.topics import DEFAULT_NAMESPACE
 
 _DOMAINS = itertools.count()
@@ -116,7 +116,7 @@ class RosHarness:
         """Shut down the executor, destroy every node, shut down the context."""
         self.executor.shutdown(timeout_sec=5.0)
         for node in self.nodes:
-            node.destroy_node()
+            destroy(node)
         self.nodes.clear()
         self.context.try_shutdown()
 

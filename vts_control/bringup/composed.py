@@ -16,7 +16,6 @@ of milliseconds), and a fitting thread beside the tick thread made 48 % of the t
 import os
 import signal
 import subprocess
-import sys
 import threading
 
 import rclpy
@@ -28,7 +27,9 @@ from rclpy.task import Future
 from vts_control.bringup.graph import EDGES, node_parameters, NODES, unmatched_edges
 from vts_control.nodes import topics
 from vts_control.nodes.fast_path import FastPath
-from vts_control.nodes.runner import install_stop_signals, spin_until, spin_until_stopped
+from vts_control.nodes.runner import (destroy, install_stop_signals, spin_until,
+                                      spin_until_stopped)
+from vts_control.nodes.scheduling import normal_scheduling, short_gil_switch
 
 #: nodes on the 1 kHz path (real time: their own executor thread)
 FAST_PATH = ('vts_sim_node', 'link_controller', 'stiffness_controller')
@@ -36,8 +37,6 @@ FAST_PATH = ('vts_sim_node', 'link_controller', 'stiffness_controller')
 OWN_PROCESS = ('tone_estimator',)
 #: topics the simulator's tick thread carries to them directly (real time, :mod:`fast_path`)
 FAST_TOPICS = (topics.JOINT_STATES, topics.DRIVE_COMMAND, topics.BEARING_COMMAND)
-#: GIL switch interval in real time: a thread that wants the GIL waits at most about this
-SWITCH_INTERVAL_S = 2e-4
 
 
 def params_arguments(params_files):
@@ -150,13 +149,12 @@ class ComposedGraph:
     def _start_side_thread(self):
         if self.side_executor is None or self.side_thread is not None:
             return
-        sys.setswitchinterval(SWITCH_INTERVAL_S)
+        short_gil_switch()
         stop = self.side_stop = Future()
 
         def spin_side():
             if self.normal_side_thread:
-                os.sched_setscheduler(threading.get_native_id(), os.SCHED_OTHER,
-                                      os.sched_param(0))
+                normal_scheduling()
             spin_until(self.side_executor, stop)
         self.side_thread = threading.Thread(target=spin_side, name='vts_side_executor',
                                             daemon=True)
@@ -194,7 +192,7 @@ class ComposedGraph:
                 executor.shutdown(timeout_sec=5.0)
         for nodes in self.actuators.values():
             for node in nodes.values():
-                node.destroy_node()
+                destroy(node)
         FastPath.disable(self.context)
         self.context.try_shutdown()
         for child in self.children:       # the processes this graph started, by PID

@@ -14,7 +14,6 @@ import math
 import numpy as np
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
-from std_msgs.msg import String
 from vts_control.core.calibration import (
     Calibration, oscillation_frequency, stiffness_from_frequency)
 from vts_control.core.parameters import MODEL_SPEC, ModelParameters, ROD_SPEC, RodParameters
@@ -36,7 +35,6 @@ class CalibratorNode(Node):
         """Declare the positions and the experiment; wire the topics."""
         super().__init__('calibrator', **kwargs)
         self.guard = CallbackGuard(self)
-        self.status_pub = self.guard.status_pub
         self.model = build(ModelParameters, self, 'model', MODEL_SPEC)
         self.rod = build(RodParameters, self, 'rod', ROD_SPEC)
         count = int(declare(self, 'positions', 5, 'number of slider positions'))
@@ -57,8 +55,7 @@ class CalibratorNode(Node):
 
     def say(self, text):
         """Log and publish progress."""
-        self.get_logger().info(text)
-        self.status_pub.publish(String(data=text))
+        self.guard.say(text)
 
     def on_state(self, msg):
         """Advance the experiment by one state and answer it with both commands."""

@@ -16,8 +16,8 @@ import traceback
 
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.serialization import deserialize_message
-from std_msgs.msg import String
 from vts_control.core.errors import VtsError
+from vts_control.nodes.status_outbox import StatusOutbox
 
 #: default size limit of one incoming message, in bytes
 MAX_MESSAGE_BYTES = 1 << 20
@@ -30,20 +30,22 @@ class CallbackGuard:
         """Guard ``node``'s callbacks; create its ``~/status`` publisher."""
         self.node = node
         self.lock = threading.RLock()      # held by every callback of the node
-        self.status_pub = node.create_publisher(String, '~/status', 10)
+        self.outbox = StatusOutbox(node)   # ~/status and the log, off the 1 kHz path
         self.errors = 0
         self.seen = set()            # places whose traceback was logged
         self.rejected = {}           # topic -> count of rejected messages
 
     def say(self, text):
         """Publish a line on ``~/status`` (and log it at info level)."""
-        self.node.get_logger().info(text)
-        self.status_pub.publish(String(data=text))
+        self.outbox.put('info', text)
 
     def report(self, text):
         """Publish a problem on ``~/status`` and log it as a warning (throttled)."""
-        self.node.get_logger().warn(text, throttle_duration_sec=1.0)
-        self.status_pub.publish(String(data=text))
+        self.outbox.put('warn', text)
+
+    def close(self):
+        """Write the queued status lines out; call before the node is destroyed."""
+        self.outbox.close()
 
     def failed(self, what, error):
         """Log and report an unexpected exception of a callback."""
@@ -52,11 +54,10 @@ class CallbackGuard:
         place = f' at {where.filename.rsplit("/", 1)[-1]}:{where.lineno}' if where else ''
         text = (f'error in {what}: {type(error).__name__}: {error}{place}; the node keeps its '
                 f'last good state')
-        self.node.get_logger().error(text, throttle_duration_sec=1.0)
         if place not in self.seen:             # the whole traceback once per place
             self.seen.add(place)
-            self.node.get_logger().error(''.join(traceback.format_exception(error)))
-        self.report(text)
+            self.outbox.put('trace', ''.join(traceback.format_exception(error)), publish=False)
+        self.outbox.put('error', text)
 
     def reject(self, topic, text):
         """Count and report a message that fails validation (``text`` names value and limit)."""

@@ -73,6 +73,14 @@ def spin_until_stopped(executor, node, stop, timeout=None):
         node.destroy_timer(heartbeat)
 
 
+def destroy(node):
+    """Destroy ``node``, its queued status lines written out first (see ``guard``)."""
+    guard = getattr(node, 'guard', None)
+    if guard is not None:
+        guard.close()
+    node.destroy_node()
+
+
 def run_node(node_class, args=None):
     """
     Create ``node_class()`` and spin it until SIGINT/SIGTERM or shutdown.
@@ -95,5 +103,5 @@ def run_node(node_class, args=None):
         sys.exit(2)
     finally:
         if node is not None:
-            node.destroy_node()
+            destroy(node)
         rclpy.try_shutdown()

@@ -1,0 +1,114 @@
+"""
+A node's ``~/status`` lines and their log, written off the 1 kHz path.
+
+rclpy's logger finds its caller with ``inspect`` on every call, throttled or not: 0.3-0.7 ms
+measured per call (the first one 20 ms), most of a control period. A controller that says
+"accepted: multisine" from its state callback would answer that state a period late. So the
+guard hands each line to this outbox and returns; a helper thread (normal scheduling) publishes
+the lines on ``~/status`` in order, and logs them: every info line, warnings and errors at
+most once per :data:`THROTTLE_S` per kind (the status topic has them all; the log says how
+many it skipped).
+"""
+
+import collections
+import threading
+import time
+
+from std_msgs.msg import String
+from vts_control.nodes.scheduling import normal_scheduling
+
+THROTTLE_S = 1.0
+#: lines held at most; beyond, the oldest go (a flood of bad messages), counted
+CAPACITY = 10000
+
+
+class StatusOutbox:
+    """Publishes and logs ``put`` lines on a thread of its own; :meth:`close` drains it."""
+
+    def __init__(self, node):
+        """Create ``node``'s ``~/status`` publisher and start the thread."""
+        self.logger = node.get_logger()
+        self.publisher = node.create_publisher(String, '~/status', 10)
+        self.lines = collections.deque()
+        self.ready = threading.Condition()
+        self.dropped = 0
+        self.closed = self.busy = False
+        self.last_logged = {}            # severity -> (monotonic time, lines skipped since)
+        self.thread = threading.Thread(target=self._run, daemon=True,
+                                       name=f'vts_status_{node.get_name()}')
+        self.thread.start()
+
+    def put(self, severity, text, publish=True):
+        """Queue ``text`` ('info', 'warn', 'error' or 'trace': logged, never published)."""
+        with self.ready:
+            if len(self.lines) >= CAPACITY:
+                self.lines.popleft()
+                self.dropped += 1
+            self.lines.append((severity, text, publish))
+            self.ready.notify()
+
+    def flush(self, timeout=5.0):
+        """Wait until every queued line is out (tests, shutdown); return whether it is."""
+        end = time.monotonic() + timeout
+        with self.ready:
+            while (self.lines or self.busy) and time.monotonic() < end:
+                self.ready.wait(0.01)
+            return not (self.lines or self.busy)
+
+    def close(self):
+        """Write what is queued, then stop the thread."""
+        with self.ready:
+            self.closed = True
+            self.ready.notify()
+        self.thread.join(timeout=5.0)
+
+    def _run(self):
+        normal_scheduling()
+        while True:
+            with self.ready:
+                while not self.lines and not self.closed:
+                    self.ready.wait()
+                if not self.lines:
+                    return
+                severity, text, publish = self.lines.popleft()
+                dropped, self.dropped, self.busy = self.dropped, 0, True
+            if dropped:
+                text += f' ({dropped} earlier lines dropped: more than {CAPACITY} queued)'
+            try:
+                if publish:
+                    self.publisher.publish(String(data=text))
+                self._log(severity, text)
+            except Exception:   # noqa: B902 - the node is being destroyed: nothing to tell
+                return
+            finally:
+                with self.ready:
+                    self.busy = False
+                    self.ready.notify_all()
+
+    def _log(self, severity, text):
+        # one call site per severity: rclpy refuses a call site whose severity changes
+        if severity == 'info':
+            self.logger.info(text)
+        elif severity == 'trace':
+            self.logger.error(text)
+        elif self._due(severity):
+            text += self._skipped(severity)
+            if severity == 'warn':
+                self.logger.warn(text)
+            else:
+                self.logger.error(text)
+
+    def _due(self, severity):
+        """Tell whether a ``severity`` line may be logged now (once per THROTTLE_S)."""
+        now = time.monotonic()
+        last, skipped = self.last_logged.get(severity, (-THROTTLE_S, 0))
+        if now - last < THROTTLE_S:
+            self.last_logged[severity] = (last, skipped + 1)
+            return False
+        self.last_logged[severity] = (now, skipped)
+        return True
+
+    def _skipped(self, severity):
+        last, skipped = self.last_logged[severity]
+        self.last_logged[severity] = (last, 0)
+        return f' ({skipped} more on ~/status in the last {THROTTLE_S:g} s)' if skipped else ''
