@@ -25,7 +25,7 @@ class Driver:
         self.node = rclpy.create_node(f'bench_driver_{os.getpid()}', context=self.context)
         self.executor = EventsExecutor(context=self.context)
         self.executor.add_node(self.node)
-        self.answers, self.diagnostics = [], {}
+        self.answers, self.diagnostics, self.history = [], {}, []
         self.node.create_subscription(String, f'{NAMESPACE}/link_controller/status',
                                       lambda msg: self.answers.append(msg.data), 10)
         self.node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics, 50)
@@ -37,6 +37,7 @@ class Driver:
     def _on_diagnostics(self, msg):
         for status in msg.status:
             self.diagnostics[status.name] = {kv.key: kv.value for kv in status.values}
+            self.history.append((status.name, self.diagnostics[status.name]))
 
     def wait(self, condition, timeout, what):
         """Spin until ``condition()`` holds; raise with ``what`` after ``timeout`` s."""

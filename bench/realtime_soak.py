@@ -128,45 +128,81 @@ def gapless_and_energy(bag, meter):
           f'{live:.5f} J ({100 * (from_bag / live - 1):+.2f} %)')
 
 
-def big_documents(domain):
-    """Send a 10,000-point trajectory and a 1 MB document while tracking; print latencies."""
+def big_trajectory(points=10000):
+    """Return a JointTrajectory of ``points`` samples of 5 deg at 1.6 Hz, 10 ms apart."""
+    from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+    trajectory = JointTrajectory(joint_names=['link'])
+    for k in range(points):
+        t = 0.01 * k
+        trajectory.points.append(JointTrajectoryPoint(
+            positions=[math.radians(5) * math.sin(2 * math.pi * 1.6 * t)]))
+        trajectory.points[-1].time_from_start.sec = int(t)
+        trajectory.points[-1].time_from_start.nanosec = int(round((t % 1) * 1e9))
+    return trajectory
+
+
+SIM, LINK = '/vts/vts_sim_node', '/vts/link_controller'
+
+
+def maxima(history, name, key):
+    """Return the float values of ``key`` in the diagnostics of ``name`` in ``history``."""
+    return [float(values.get(key, 'nan')) for source, values in history if source == name]
+
+
+def window_maxima(driver, seconds):
+    """Spin ``seconds``; return the diagnostics received meanwhile, as (name, values)."""
+    mark = len(driver.history)
+    driver.spin(seconds)
+    return driver.history[mark:]
+
+
+def big_documents(domain, repeats=3, modes=(False, True)):
+    """
+    Send a 10,000-point trajectory and a 1 MB document while tracking; print the latencies.
+
+    The per-second maximum of the command latency in the seconds of the sends is set beside
+    the same maximum over as many quiet seconds just before each send.
+    """
     from driver import Driver
     from std_msgs.msg import String
-    from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
-    for processes in (False, True):
+    from trajectory_msgs.msg import JointTrajectory
+    trajectory, document = big_trajectory(), json.dumps({'x': 'y' * (1 << 20)})
+    for processes in modes:
         up = subprocess.Popen(vts('up', '--processes' if processes else '--composed',
                                   '--rt-priority', '50'), env=env(domain),
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         driver = Driver(domain)
+        quiet, busy, answers = [], [], []
         try:
             driver.wait_for_graph()
             driver.send([{'amplitude_deg': 5, 'frequency': 1.6}])
-            driver.spin(3.0)
-            before = driver.sim_values().get('command_latency_max_ms')
-            trajectory = JointTrajectory(joint_names=['link'])
-            for k in range(10000):
-                t = 0.01 * k
-                trajectory.points.append(JointTrajectoryPoint(
-                    positions=[math.radians(5) * math.sin(2 * math.pi * 1.6 * t)]))
-                trajectory.points[-1].time_from_start.sec = int(t)
-                trajectory.points[-1].time_from_start.nanosec = int(round((t % 1) * 1e9))
             publisher = driver.node.create_publisher(JointTrajectory, '/vts/trajectory', 10)
             driver.wait(lambda: publisher.get_subscription_count() > 0, 10.0, 'no listener')
-            count = len(driver.answers)
-            publisher.publish(trajectory)
-            driver.publisher.publish(String(data=json.dumps({'x': 'y' * (1 << 20)})))
-            driver.wait(lambda: len(driver.answers) >= count + 2, 60.0, 'no answers')
-            driver.spin(2.5)          # two diagnostics periods: the window of the sends
-            values = driver.sim_values()
-            print(f'  {"processes" if processes else "composed"}: answers '
-                  f'{[a[:60] for a in driver.answers[count:count + 2]]}; command latency max '
-                  f'{values.get("command_latency_max_ms")} ms since the start (before the '
-                  f'sends {before} ms), p99 {values.get("command_latency_p99_ms")} ms in the '
-                  f'last second')
+            driver.spin(3.0)
+            for _ in range(repeats):
+                quiet += window_maxima(driver, 3.0)
+                mark, count = len(driver.history), len(driver.answers)
+                publisher.publish(trajectory)
+                driver.publisher.publish(String(data=document))
+                driver.wait(lambda: len(driver.answers) >= count + 2, 60.0, 'no answers')
+                driver.spin(2.2)        # the diagnostics second of the answers is complete
+                busy += driver.history[mark:]
+                answers = driver.answers[count:count + 2]
         finally:
             driver.close()
             up.send_signal(signal.SIGINT)
             up.wait(timeout=60)
+        print(f'  {"processes" if processes else "composed"}: answers '
+              f'{[a[:48] for a in answers]}', flush=True)
+        for label, name, key in (('time the commands kept the 1 kHz thread', LINK,
+                                  'command_intake_max_ms'),
+                                 ('link controller answer time', LINK, 'compute_max_ms'),
+                                 ('command latency', SIM, 'command_latency_window_max_ms')):
+            print(f'    {label}, max per second: with the sends '
+                  f'{max(maxima(busy, name, key), default=math.nan):.3f} ms, in as many quiet '
+                  f'seconds before them {max(maxima(quiet, name, key), default=math.nan):.3f}'
+                  f' ms', flush=True)
+        print('    (target: the sends delay no command by more than 1 ms)', flush=True)
 
 
 def stall(domain, seconds=0.5):

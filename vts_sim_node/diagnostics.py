@@ -27,6 +27,7 @@ def realtime_values(clock, elapsed):
             'deadline_misses': stats.misses, 'max_lateness_ms': _ms(clock.max_lateness),
             'lateness_p99_ms': _ms(stats.lateness.percentiles((0.99,))[0]),
             'command_latency_p50_ms': _ms(p50), 'command_latency_p99_ms': _ms(p99),
+            'command_latency_window_max_ms': _ms(max(window, default=float('nan'))),
             'command_latency_max_ms': _ms(stats.max_latency),
             'command_latency_p50_total_ms': _ms(total50),
             'command_latency_p99_total_ms': _ms(total99),

@@ -17,13 +17,11 @@ answer was in hand at the next tick (applied one period after its sample, the no
 
 import bisect
 import math
-import sys
 import threading
 import time
 
-from vts_control.nodes.scheduling import apply_priority
+from vts_control.nodes.scheduling import apply_priority, short_gil_switch
 
-SWITCH_INTERVAL_S = 1e-4
 #: latency histogram bins (s): 10 us .. 10 s, 20 per decade
 BINS = [10 ** (-5 + i / 20.0) for i in range(121)]
 
@@ -106,7 +104,7 @@ class RealtimeClock:
         """Start ticking now; state 0 is published at once."""
         # the executor thread takes the commands; whoever holds the GIL gives it up within
         # this, so a tick never waits the 5 ms default behind a callback
-        sys.setswitchinterval(SWITCH_INTERVAL_S)
+        short_gil_switch()
         self.start_stamp = self.node.get_clock().now().nanoseconds
         self.start_mono = time.monotonic_ns()
         self.thread.start()

@@ -63,6 +63,7 @@ class HarmonicFeedForward:
         self.model, self.gains = model, gains
         self.tones, self.frozen_until, self.stiffness = [], -math.inf, None
         self.offset = Tone(0.0, 0.0)
+        self.stale = []              # tones whose G(jw) is of an older K_s
 
     def set_frequencies(self, frequencies, now):
         """Follow new frequencies (Hz): matching tones continue, others start or fade."""
@@ -95,14 +96,22 @@ class HarmonicFeedForward:
         if now is not None:
             self.frozen_until = now + self.gains.harmonic_freeze
 
-    def schedule(self, stiffness, feedback):
-        """Refresh G(jw) of every tone when K_s has moved by more than 1 % (or is new)."""
-        if self.stiffness is not None and abs(stiffness / self.stiffness - 1.0) < 0.01 and (
-                all(tone.inverse is not None for tone in self.tones)):
-            return
-        self.stiffness = stiffness
-        for tone in self.tones + [self.offset]:
+    def schedule(self, stiffness, feedback, most=None):
+        """
+        Refresh G(jw) of the tones that are new, or all when K_s has moved by more than 1 %.
+
+        ``most``: refresh at most that many per call (the 1 kHz loop passes 1: a new command
+        then costs each state one 4x4 solve, not one per tone at once); a tone adapts once
+        its G is known, a refreshed one uses its previous G meanwhile.
+        """
+        tones = [self.offset] + self.tones
+        if self.stiffness is None or abs(stiffness / self.stiffness - 1.0) >= 0.01:
+            self.stiffness, self.stale = stiffness, tones
+        todo = [tone for tone in tones if tone.inverse is None]
+        todo += [tone for tone in self.stale if tone.inverse is not None and tone in tones]
+        for tone in todo[:most]:
             tone.inverse = 1.0 / tone_response(self.model, stiffness, feedback, tone.frequency)
+        self.stale = [tone for tone in self.stale if tone not in todo[:most]]
 
     def step(self, dt, now, error, adapt):
         """Advance the phases by ``dt``; adapt on ``error`` (rad) at those phases if allowed."""
@@ -110,14 +119,14 @@ class HarmonicFeedForward:
         adapt = adapt and now >= self.frozen_until and math.isfinite(error)
         rate = g.harmonic_rate * dt if adapt else 0.0
         fade = math.exp(-dt / FADE_TIME)
-        if rate > 0.0:
+        if rate > 0.0 and self.offset.inverse is not None:
             self.offset.amplitude = self._bounded(
                 self.offset.amplitude + rate * error * self.offset.inverse.real)
         for tone in self.tones:
             tone.phase = (tone.phase + 2.0 * math.pi * tone.frequency * dt) % (2.0 * math.pi)
             if tone.fading:
                 tone.amplitude *= fade
-            elif rate > 0.0:
+            elif rate > 0.0 and tone.inverse is not None:
                 tone.amplitude = self._bounded(tone.amplitude + rate * 2.0 * error * cmath.exp(
                     -1j * tone.phase) * tone.inverse)
         self.tones = [t for t in self.tones if not (t.fading and abs(t.amplitude) < DROP)]

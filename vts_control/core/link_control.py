@@ -171,7 +171,7 @@ class LinkController:
             obs.update(t, measured, stiffness, gain)
             desired = reference(t + self.delay)
         x = obs.predict(self.delay, stiffness)
-        self.tones.schedule(stiffness, feedback)
+        self.tones.schedule(stiffness, feedback, most=1)
         error = desired[0] - x[0]
         self.tones.step(dt, t, error, not gap and self.last is not None
                         and not self.last.saturated)

@@ -87,6 +87,7 @@ class LinkControllerNode(Node):
         self.state_pub = JointStatePublisher(self, '~/state', STATE_NAMES, QOS)
         self.diag_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, 10)
         self.counts = dict.fromkeys(('states', 'reentries', 'stale'), 0)
+        self.compute_max = 0.0         # s, the longest answer since the last diagnostics
         self.last_stamp = 0
         self.now = self.last_state_wall = None
         self.pending = []
@@ -147,7 +148,9 @@ class LinkControllerNode(Node):
             self.clock_watch.refresh()        # lock-step or not, known before the first answer
             self.intake.warm()
         self.now, self.last_stamp = t, msg.stamp_ns
+        began = time.perf_counter()
         self.control(t, msg.stamp_ns, measured)
+        self.compute_max = max(self.compute_max, time.perf_counter() - began)
 
     def control(self, t, stamp_ns, measured):
         """Supervise, re-enter after a gap, run the control law (or the hold); publish."""
@@ -291,7 +294,10 @@ class LinkControllerNode(Node):
                   'reference': self.reference.description,
                   'refused_states': self.source.refused,
                   'rejected_messages': sum(self.guard.rejected.values()),
-                  'callback_errors': self.guard.errors}
+                  'callback_errors': self.guard.errors,
+                  'compute_max_ms': f'{1e3 * self.compute_max:.3f}',
+                  'command_intake_max_ms': f'{1e3 * self.intake.take_path_max():.3f}'}
+        self.compute_max = 0.0
         self.diag_pub.publish(DiagnosticArray(
             header=Header(stamp=stamp_from_ns(self.last_stamp)),
             status=[diagnostic_status(self, level, message, values)]))

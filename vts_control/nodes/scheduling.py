@@ -6,9 +6,22 @@ no rtprio rights (``ulimit -r``, ``/etc/security/limits.conf``), says so once an
 """
 
 import os
+import sys
 import threading
 
 MAX_PRIORITY = 99
+#: GIL switch interval (s) of a process whose 1 kHz path shares it with other threads
+SWITCH_INTERVAL_S = 1e-4
+
+
+def short_gil_switch():
+    """
+    Make a thread that holds the GIL hand it over within :data:`SWITCH_INTERVAL_S`.
+
+    Python's default is 5 ms: a helper thread running Python code (a plan of a few hundred
+    points, a callback of another node) would then hold the 1 kHz path up to 5 periods.
+    """
+    sys.setswitchinterval(SWITCH_INTERVAL_S)
 
 
 def check_priority(priority):
@@ -71,6 +84,18 @@ def probe_priority(priority):
         return f'SCHED_FIFO priority {priority} refused ({error.strerror})'
     os.sched_setscheduler(tid, os.SCHED_OTHER, os.sched_param(0))
     return ''
+
+
+def normal_scheduling():
+    """
+    Put the calling thread (and the threads it starts) back on normal scheduling.
+
+    For helper threads and worker processes of a node on SCHED_FIFO (they inherit it): at
+    the same priority FIFO does not time-slice, so a helper parsing a long trajectory would
+    keep the 1 kHz path off its core until it is done. A no-op where nothing is real time.
+    """
+    if hasattr(os, 'sched_getscheduler') and os.sched_getscheduler(0) != os.SCHED_OTHER:
+        os.sched_setscheduler(threading.get_native_id(), os.SCHED_OTHER, os.sched_param(0))
 
 
 def fifo_preexec(priority):

@@ -16,6 +16,7 @@ from dataclasses import replace
 import json
 import multiprocessing
 import struct
+import time
 
 from builtin_interfaces.msg import Duration
 from rclpy.qos import DurabilityPolicy, QoSProfile
@@ -27,6 +28,7 @@ from vts_control.core.trajectory_commands import (
     StopCommand)
 from vts_control.nodes import topics
 from vts_control.nodes.messages import NANOSECONDS, stamp_to_ns
+from vts_control.nodes.scheduling import normal_scheduling, short_gil_switch
 
 LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 MAX_TRAJECTORY_BYTES = 4 << 20
@@ -107,9 +109,11 @@ class TrajectoryIntake:
         self.node, self.limits, self.apply, self.respond = node, limits, apply, respond
         self.lockstep = lockstep
         self.worker, self.inline = None, False
-        self.chores = ThreadPoolExecutor(1, 'vts_intake_chores')  # small work off the path
+        # small work off the path; like the worker process, on normal scheduling
+        self.chores = ThreadPoolExecutor(1, 'vts_intake_chores', initializer=normal_scheduling)
         self.done = []                  # finished futures, applied at the next state
         guard = node.guard
+        self.path_max = 0.0      # s: the longest a command kept the node's thread (window)
         guard.subscribe(String, topics.MULTISINE,
                         lambda data: self.submit(parse_multisine_bytes, data), 10)
         guard.subscribe(JointTrajectory, topics.TRAJECTORY,
@@ -129,17 +133,23 @@ class TrajectoryIntake:
     def warm(self):
         """Start the worker process now (real time), not at the first command."""
         if not self.inline and self.worker is None:
-            self.worker = ProcessPoolExecutor(1, multiprocessing.get_context('spawn'))
-            self.worker.submit(int)
+            short_gil_switch()             # the chores thread must not hold the 1 kHz path
+            self.worker = ProcessPoolExecutor(1, multiprocessing.get_context('spawn'),
+                                              initializer=normal_scheduling)
+            # the process is spawned at its first task, by the thread that submits it: the
+            # chores thread (normal scheduling, which the worker then inherits)
+            self.chores.submit(self.worker.submit, int)
 
     def submit(self, parse, data):
         """Parse now (lock-step) or in the worker process (real time)."""
         if self.inline or self.lockstep():
             self._finish(parse, data)
-        else:
-            self.warm()
-            future = self.worker.submit(parse, bytes(data), self.limits)
-            future.add_done_callback(self.done.append)     # list.append is atomic
+            return
+        began = time.perf_counter()
+        self.warm()
+        future = self.worker.submit(parse, bytes(data), self.limits)
+        future.add_done_callback(self.done.append)     # list.append is atomic
+        self.path_max = max(self.path_max, time.perf_counter() - began)
 
     def _finish(self, parse, data):
         try:
@@ -159,6 +169,18 @@ class TrajectoryIntake:
 
     def poll(self):
         """Apply the commands the worker has finished (call on each state)."""
+        if not self.done:
+            return
+        began = time.perf_counter()
+        self._apply_done()
+        self.path_max = max(self.path_max, time.perf_counter() - began)
+
+    def take_path_max(self):
+        """Return (s) and restart the longest time a command kept the 1 kHz thread."""
+        longest, self.path_max = self.path_max, 0.0
+        return longest
+
+    def _apply_done(self):
         while self.done:
             future = self.done.pop(0)
             error = future.exception()
@@ -176,7 +198,8 @@ class TrajectoryIntake:
         elif isinstance(command, StopCommand):
             self.accepted_pub.publish(String(data=json.dumps({'stop': True, 'ramp': 0.0})))
         elif isinstance(command, SplineCommand) and command.echo:
-            self.accepted_trajectory_pub.publish(stamped(command.echo, start))
+            publish = self.accepted_trajectory_pub.publish      # up to 480 kB: off the path
+            self.run_off_path(lambda: publish(stamped(command.echo, start)))
 
     def close(self):
         """Stop the workers."""
