@@ -104,7 +104,7 @@ def sampled_takeovers(plan, limits, current):
 
 
 def _before_stop(plan, limits, current, stops):
-    """The takeovers of the part of a plan that moves; the present tone if too short."""
+    """Return the takeovers of the part of a plan that moves (the present tone if short)."""
     times = np.asarray(plan.times, dtype=float)
     keep = times <= stops
     if times[keep][-1] - times[0] >= limits.min_horizon:
