@@ -17,6 +17,7 @@ import traceback
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.serialization import deserialize_message
 from vts_control.core.errors import VtsError
+from vts_control.nodes.clock_watch import LockstepWatch
 from vts_control.nodes.status_outbox import StatusOutbox
 
 #: default size limit of one incoming message, in bytes
@@ -34,6 +35,9 @@ class CallbackGuard:
         self.errors = 0
         self.seen = set()            # places whose traceback was logged
         self.rejected = {}           # topic -> count of rejected messages
+        # lock-step has no deadline and repeats bit for bit: status lines go out in place
+        self.clock_watch = LockstepWatch(node, self)
+        self.clock_watch.add_listener(self.outbox.set_inline)
 
     def say(self, text):
         """Publish a line on ``~/status`` (and log it at info level)."""

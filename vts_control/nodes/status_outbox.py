@@ -7,7 +7,8 @@ measured per call (the first one 20 ms), most of a control period. A controller 
 guard hands each line to this outbox and returns; a helper thread (normal scheduling) publishes
 the lines on ``~/status`` in order, and logs them: every info line, warnings and errors at
 most once per :data:`THROTTLE_S` per kind (the status topic has them all; the log says how
-many it skipped).
+many it skipped). In lock-step (:meth:`StatusOutbox.set_inline`) the lines go out in the
+caller's thread instead: no deadline to keep, and a recorded run repeats bit for bit.
 """
 
 import collections
@@ -32,14 +33,25 @@ class StatusOutbox:
         self.lines = collections.deque()
         self.ready = threading.Condition()
         self.dropped = 0
-        self.closed = self.busy = False
+        self.closed = self.busy = self.inline = False
+        self.inline_lock = threading.Lock()
         self.last_logged = {}            # severity -> (monotonic time, lines skipped since)
         self.thread = threading.Thread(target=self._run, daemon=True,
                                        name=f'vts_status_{node.get_name()}')
         self.thread.start()
 
+    def set_inline(self, inline):
+        """Write lines in the caller's thread (lock-step) or on the outbox's own."""
+        if inline and not self.inline:
+            self.flush()              # what is queued first, in order
+        self.inline = inline
+
     def put(self, severity, text, publish=True):
         """Queue ``text`` ('info', 'warn', 'error' or 'trace': logged, never published)."""
+        if self.inline:
+            with self.inline_lock:
+                self._write(severity, text, publish)
+            return
         with self.ready:
             if len(self.lines) >= CAPACITY:
                 self.lines.popleft()
@@ -75,15 +87,23 @@ class StatusOutbox:
             if dropped:
                 text += f' ({dropped} earlier lines dropped: more than {CAPACITY} queued)'
             try:
-                if publish:
-                    self.publisher.publish(String(data=text))
-                self._log(severity, text)
-            except Exception:   # noqa: B902 - the node is being destroyed: nothing to tell
-                return
+                with self.inline_lock:
+                    if not self._write(severity, text, publish):
+                        return
             finally:
                 with self.ready:
                     self.busy = False
                     self.ready.notify_all()
+
+    def _write(self, severity, text, publish):
+        """Publish and log one line; return False once the node is being destroyed."""
+        try:
+            if publish:
+                self.publisher.publish(String(data=text))
+            self._log(severity, text)
+        except Exception:   # noqa: B902 - the node is being destroyed: nothing to tell
+            return False
+        return True
 
     def _log(self, severity, text):
         # one call site per severity: rclpy refuses a call site whose severity changes

@@ -14,7 +14,6 @@ import time
 
 from rclpy.clock import Clock, ClockType
 from vts_control.nodes import topics
-from vts_control.nodes.clock_watch import LockstepWatch
 from vts_control.nodes.messages import NANOSECONDS
 
 WAIT_S = 0.2          # longest wall-clock wait for a due estimate
@@ -26,7 +25,7 @@ class ToneGate:
     def __init__(self, node, answer, latency):
         """``answer(msg)`` answers a state; ``latency`` s is how old the due estimate may be."""
         self.node, self.answer, self.latency = node, answer, latency
-        self.clock_watch = LockstepWatch(node)
+        self.clock_watch = node.guard.clock_watch
         self.newest = None            # stamp (s) of the newest estimate
         self.waiting, self.since = [], None
         node.create_timer(WAIT_S / 2, node.guard.wrap(self.flush, 'tone wait'),
