@@ -102,6 +102,12 @@ class RosHarness:
             self._wait = None
         return future.done() or condition()
 
+    def result(self, future, timeout=10.0):
+        """Spin until a service or parameter-client ``future`` is done; return its result."""
+        future.add_done_callback(lambda _: self.check_waits())
+        assert self.wait_until(future.done, timeout=timeout), 'no answer from the service'
+        return future.result()
+
     def spin_for(self, duration):
         """Run the graph for ``duration`` s of wall time (for negative checks only)."""
         spin_until(self.executor, Future(), duration)

@@ -31,7 +31,6 @@ from vts_control.core.reference_generator import ReferenceGenerator
 from vts_control.core.supervisor import FAULT, LIMIT_SPEC, Supervisor, SupervisorLimits
 from vts_control.core.trajectory_commands import CommandLimits
 from vts_control.nodes import topics
-from vts_control.nodes.clock_watch import LockstepWatch
 from vts_control.nodes.guard import CallbackGuard
 from vts_control.nodes.messages import (
     diagnostic_status, JointStatePublisher, NANOSECONDS, stamp_from_ns, subscribe_joint_states)
@@ -54,7 +53,7 @@ class LinkControllerNode(Node):
         """Declare parameters (nominal model, rod, live gains and limits), wire the topics."""
         super().__init__('link_controller', **kwargs)
         self.guard = CallbackGuard(self)
-        live = LiveParameters(self)
+        self.live = live = LiveParameters(self)
         self.model = build(ModelParameters, self, 'model', MODEL_SPEC)
         self.rod = build(RodParameters, self, 'rod', ROD_SPEC)
         self.delay = declare(self, 'command_delay', 1e-3, 'latency from a state to its '
@@ -67,11 +66,13 @@ class LinkControllerNode(Node):
         self.supervisor = Supervisor(live.group('supervisor', SupervisorLimits, LIMIT_SPEC,
                                                 self._set_limits))
         self.reference = ReferenceGenerator(live.value(
-            'ramp', 1.0, 'default blend-in time of commands [s]', self._set_ramp))
+            'ramp', 1.0, 'default blend-in time of commands [s]', self._set_ramp,
+            floating_point_range=[FloatingPointRange(from_value=0.0, to_value=60.0)]))
         self.limits = CommandLimits(default_ramp=self.reference.default_ramp)
-        self.state_timeout = live.value('state_timeout', 0.1, 'joint states older than this '
-                                        'stop the torque [s, wall, real time]',
-                                        lambda v: setattr(self, 'state_timeout', v))
+        self.state_timeout = live.value(
+            'state_timeout', 0.1, 'joint states older than this stop the torque [s, wall, '
+            'real time]', lambda v: setattr(self, 'state_timeout', v),
+            floating_point_range=[FloatingPointRange(from_value=1e-3, to_value=10.0)])
         self.reference_period = int(round(NANOSECONDS * declare(
             self, 'reference_period', 0.005, 'publish link_reference for the first state of '
             'each ... s of stamps (the estimator resamples at 200 Hz)',
@@ -93,9 +94,10 @@ class LinkControllerNode(Node):
         self.pending = []
         self.stale = False
         self.intruders = []
-        self.clock_watch = LockstepWatch(self, lambda inline: self.intake.set_inline(inline))
+        self.clock_watch = self.guard.clock_watch
         self.intake = TrajectoryIntake(self, self.limits, self.apply, self.respond,
                                        self.clock_watch.refresh)
+        self.clock_watch.add_listener(self.intake.set_inline)
         self.plan = PlanPublisher(self, self.intake.run_off_path)
         subscribe_joint_states(self, topics.JOINT_STATES, self.on_state, QOS)
         self.create_service(Trigger, '~/reset', self.guard.service(self.on_reset, 'reset'))

@@ -56,7 +56,7 @@ class StiffnessControllerNode(Node):
         """Declare the model, rod, mode and live settings; wire topics and services."""
         super().__init__('stiffness_controller', **kwargs)
         self.guard = CallbackGuard(self)
-        live = LiveParameters(self)
+        self.live = live = LiveParameters(self)
         self.model = build(ModelParameters, self, 'model', MODEL_SPEC)
         self.rod = build(RodParameters, self, 'rod', ROD_SPEC)
         mode = declare(self, 'mode', 'antiresonance', f'one of {", ".join(MODES)}')

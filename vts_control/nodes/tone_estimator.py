@@ -42,7 +42,8 @@ class ToneEstimatorNode(Node):
         if self.method not in METHODS:
             raise ValueError(f'parameter method = {self.method!r}: must be one of '
                              f'{", ".join(METHODS)}')
-        settings = LiveParameters(self).group('tracker', TrackerSettings, TRACKER_SPEC,
+        self.live = LiveParameters(self)
+        settings = self.live.group('tracker', TrackerSettings, TRACKER_SPEC,
                                               self._set_settings)
         self.tracker = make_tracker(self.method, settings)
         self.last_stamp = self.last_wall = None
