@@ -9,9 +9,9 @@ A and B, and it differs after it: the change took effect at run time. One parame
 group (``test_live_parameters.py`` checks every parameter's validation and application).
 """
 
+import pytest
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
-import pytest
 from ros_harness import GraphDriver, RosHarness, stamp_ms
 from sensor_msgs.msg import JointState
 
@@ -87,8 +87,8 @@ CASES = [
 
 
 @pytest.mark.parametrize('node, name, value', CASES, ids=[c[1] for c in CASES])
-def test_a_live_parameter_set_at_run_time_changes_the_behaviour(ros, reference, node, name,
-                                                                 value):
+def test_a_live_parameter_set_at_run_time_changes_the_behaviour(
+        ros, reference, node, name, value):
     run = AB(ros, (node, name, value))
     before, after = run.output(node, True), run.output(node, False)
     assert before and after

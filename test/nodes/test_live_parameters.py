@@ -16,7 +16,7 @@ import pytest
 from rcl_interfaces.msg import ParameterType
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
-from ros_harness import GraphDriver, RosHarness, stamp_ms
+from ros_harness import RosHarness
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Header
 
