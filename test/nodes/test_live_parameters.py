@@ -20,11 +20,9 @@ from ros_harness import RosHarness
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Header
 
-from vts_control.nodes.hold_controller import HoldController
 from vts_control.nodes.link_controller import LinkControllerNode
 from vts_control.nodes.stiffness_controller import StiffnessControllerNode
 from vts_control.nodes.tone_estimator import ToneEstimatorNode
-from vts_sim_node.node import VtsSimNode
 
 NODES = {'link_controller': LinkControllerNode, 'stiffness_controller': StiffnessControllerNode,
          'tone_estimator': ToneEstimatorNode}
