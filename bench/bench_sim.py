@@ -9,9 +9,6 @@ Benchmarks of the simulated hardware (issue 3), each figure printed with its tar
 
 import math
 import os
-import re
-import signal
-import subprocess
 import sys
 import time
 
@@ -28,6 +25,7 @@ from vts_control.core.inverse_dynamics import actuator_motion, actuator_torque  
 from vts_control.core.parameters import ModelParameters  # noqa: E402
 from vts_control.core.trajectory import Multisine  # noqa: E402
 from vts_sim_node.plant import Plant, PlantConfig, PlantState  # noqa: E402
+from graph_speed import lockstep_composed, lockstep_processes, realtime  # noqa: E402, I100
 
 
 IDEAL_ENCODERS = {'link_counts_per_rev': 1e9, 'drive_counts_per_rev': 1e9,
@@ -126,128 +124,6 @@ def accuracy():
     return rows
 
 
-def _probe_clock(seconds, topic='/clock'):
-    """Count messages on ``topic`` for ``seconds`` s from a separate node; return per second."""
-    import rclpy
-    from rclpy.experimental import EventsExecutor
-    from rclpy.task import Future
-    from rosgraph_msgs.msg import Clock
-    from sensor_msgs.msg import JointState
-    from vts_control.nodes.runner import spin_until
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    node = rclpy.create_node('bench_probe', context=context)
-    arrivals = []
-    kind = Clock if topic == '/clock' else JointState
-    node.create_subscription(kind, topic, lambda _: arrivals.append(time.perf_counter()), 100)
-    executor = EventsExecutor(context=context)
-    executor.add_node(node)
-    first = Future()
-    node.create_timer(0.01, lambda: arrivals and not first.done() and first.set_result(1))
-    spin_until(executor, first, 60.0)
-    arrivals.clear()
-    spin_until(executor, Future(), seconds)
-    executor.shutdown(timeout_sec=2.0)
-    node.destroy_node()
-    context.try_shutdown()
-    return np.array(arrivals)
-
-
-def lockstep_composed(seconds=5.0, full=True, controller='link', sim_time=False):
-    """
-    Steps/s of the composed lock-step graph on one EventsExecutor.
-
-    ``full``: the whole node set; otherwise the simulator, a drive controller (``link``:
-    the link controller, ``hold``: a PD hold) and a bearing hold (the graph of the
-    simulated-hardware issue). ``sim_time``: every node on /clock (the default graph
-    runs only the clock readers on it).
-    """
-    import rclpy
-    from rclpy.task import Future
-    from vts_control.bringup.composed import ComposedGraph
-    from vts_control.bringup.graph import Edge, EDGES, NodeSpec, NODES
-    from vts_control.nodes.runner import spin_until
-    if full:
-        specs, edges = NODES, EDGES
-    else:
-        hold = NodeSpec('hold_controller', 'hold_controller',
-                        'vts_control.nodes.hold_controller', 'HoldController', False)
-        specs = NODES[:2] + (hold,) if controller == 'link' else (NODES[0], hold)
-        drive = 'link_controller' if controller == 'link' else 'hold_controller'
-        edges = (Edge('/vts/joint_states', 'vts_sim_node', drive),
-                 Edge('/vts/drive/command', drive, 'vts_sim_node'))
-    overrides = {'hold_controller': {'axes': ['bearing'] if controller == 'link' or full
-                                     else ['drive', 'bearing']}}
-    if sim_time:
-        for spec in specs[1:]:
-            overrides.setdefault(spec.name, {})['use_sim_time'] = True
-    graph = ComposedGraph(lockstep=True, context=rclpy.Context(), specs=specs, edges=edges,
-                          overrides=overrides)
-    try:
-        graph.connect()
-        sim = graph.nodes['vts_sim_node']
-        graph.start_clock()
-        spin_until(graph.executor, Future(), 1.0)
-        start_step, start = sim.step, time.perf_counter()
-        spin_until(graph.executor, Future(), seconds)
-        return (sim.step - start_step) / (time.perf_counter() - start)
-    finally:
-        graph.close()
-
-
-def _vts_up(*args):
-    return subprocess.Popen([sys.executable, '-m', 'vts_control.cli.main', 'up', '--processes',
-                             *args], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            text=True, env={**os.environ, 'PYTHONPATH': ROOT})
-
-
-def _pids(up):
-    pids = {}
-    for line in up.stdout:
-        match = re.search(r'started /\w+/(\w+) \(pid (\d+)\)', line)
-        if match:
-            pids[match.group(1)] = int(match.group(2))
-        if 'clock started' in line:
-            return pids
-    return pids
-
-
-def _cpu_seconds(pid):
-    with open(f'/proc/{pid}/stat') as stream:
-        fields = stream.read().rsplit(')', 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
-
-
-def lockstep_processes(seconds=5.0):
-    """Steps/s of the lock-step graph with one process per node (counted on /clock)."""
-    up = _vts_up('--lockstep')
-    try:
-        _pids(up)
-        arrivals = _probe_clock(seconds)
-        return len(arrivals) / seconds
-    finally:
-        up.send_signal(signal.SIGINT)
-        up.communicate(timeout=30)
-
-
-def realtime(seconds=5.0):
-    """Real-time graph at 1 kHz: (on-time share, jitter p50, p99 in ms, CPU share per node)."""
-    up = _vts_up()
-    try:
-        pids = _pids(up)
-        cpu0 = {name: _cpu_seconds(pid) for name, pid in pids.items()}
-        arrivals = _probe_clock(seconds, '/vts/joint_states')
-        cpu = {name: (_cpu_seconds(pid) - cpu0[name]) / seconds for name, pid in pids.items()}
-    finally:
-        up.send_signal(signal.SIGINT)
-        up.communicate(timeout=30)
-    periods = np.diff(arrivals) * 1e3
-    jitter = np.abs(periods - 1.0)
-    on_time = float(np.mean(jitter < 0.5)) if periods.size else 0.0
-    rate = len(arrivals) / seconds
-    return on_time, float(np.percentile(jitter, 50)), float(np.percentile(jitter, 99)), cpu, rate
-
-
 def main():
     """Run every benchmark and print the figures next to their targets."""
     speed, step = plant_speed()
@@ -281,7 +157,10 @@ def main():
           f'{lockstep_composed(full=False, sim_time=True):.0f} steps/s')
     print(f'  sim + PD hold of both axes: '
           f'{lockstep_composed(full=False, controller="hold"):.0f} steps/s')
-    print(f'lock-step, composed, the full node set: {lockstep_composed(full=True):.0f} steps/s')
+    for count in (1, 2, 4):
+        rate = lockstep_composed(full=True, actuators=count)
+        print(f'lock-step, composed, {count} actuator(s) (full node set each, one clock): '
+              f'{rate:.0f} steps/s ({count * rate:.0f} actuator-steps/s)')
     processes = lockstep_processes()
     print(f'lock-step, one process per node (full node set): {processes:.0f} steps/s '
           f'(target >= 1000: {"met" if processes >= 1000 else "MISSED"})')
