@@ -49,7 +49,7 @@ class Remote:
         value = self.harness.result(self.client.get_parameters([name])).values[0]
         return Parameter.from_parameter_msg(type('P', (), {'name': name, 'value': value})).value
 
-    def set(self, name, value):
+    def assign(self, name, value):
         """Set one parameter; return (successful, reason)."""
         result = self.harness.result(self.client.set_parameters(
             [Parameter(name, value=value)])).results[0]
@@ -74,7 +74,7 @@ def remote(request):
 
 
 def candidates(current, descriptor):
-    """Valid values to try, different from ``current`` (a group check may refuse some)."""
+    """Return valid values to try other than ``current`` (a group check may refuse some)."""
     low = descriptor.floating_point_range[0].from_value
     high = descriptor.floating_point_range[0].to_value
     tries = [current * 1.1, current * 0.9, 0.5 * (current + high), 0.5 * (current + low)]
@@ -91,24 +91,24 @@ def test_every_live_parameter_refuses_a_bad_value_and_applies_a_good_one(remote)
             assert descriptor.floating_point_range, f'{name} has no range'
             high = descriptor.floating_point_range[0].to_value
             bad = high + max(1.0, abs(high))
-            ok, reason = remote.set(name, bad)
+            ok, reason = remote.assign(name, bad)
             assert not ok and name in reason and repr(bad) in reason and repr(high) in reason
             assert remote.get(name) == old
-            accepted = [v for v in candidates(old, descriptor) if remote.set(name, v)[0]]
+            accepted = [v for v in candidates(old, descriptor) if remote.assign(name, v)[0]]
             assert accepted, f'{name}: no valid value accepted'
             new = accepted[-1]
         elif descriptor.type == ParameterType.PARAMETER_BOOL:
             new = not old
-            assert remote.set(name, new)[0]
+            assert remote.assign(name, new)[0]
         else:                                   # the control law's mode
-            ok, reason = remote.set(name, 'bogus')
+            ok, reason = remote.assign(name, 'bogus')
             assert not ok and "'bogus'" in reason and 'must be one of' in reason
             assert remote.get(name) == old
             new = 'classic' if old == 'observer' else 'observer'
-            assert remote.set(name, new)[0], name
+            assert remote.assign(name, new)[0], name
         assert remote.get(name) == new, name
         assert remote.applied(name) == new, f'{name} was accepted but not applied'
-        assert remote.set(name, old)[0] and remote.applied(name) == old, name
+        assert remote.assign(name, old)[0] and remote.applied(name) == old, name
 
 
 def test_every_other_parameter_is_read_only_and_says_so(remote):
@@ -117,15 +117,15 @@ def test_every_other_parameter_is_read_only_and_says_so(remote):
     for name in fixed:
         old = remote.get(name)
         value = (old + 1.0 if isinstance(old, float) else old)
-        ok, reason = remote.set(name, value)
+        ok, reason = remote.assign(name, value)
         assert not ok and 'read-only' in reason and name in reason, (name, reason)
 
 
 def test_unstable_link_gains_are_refused_and_the_old_gains_stay(ros):
     remote = Remote(ros, 'link_controller')
-    assert remote.set('gains.mode', 'classic')[0]
+    assert remote.assign('gains.mode', 'classic')[0]
     old = remote.get('gains.drive_bandwidth')
-    ok, reason = remote.set('gains.drive_bandwidth', 30.0)    # classic: unstable at 30 Hz
+    ok, reason = remote.assign('gains.drive_bandwidth', 30.0)    # classic: unstable at 30 Hz
     assert not ok and 'drive_bandwidth = 30.0' in reason and '|z| = ' in reason, reason
     assert remote.get('gains.drive_bandwidth') == old == remote.applied('gains.drive_bandwidth')
 
@@ -134,7 +134,7 @@ def test_state_timeout_is_live_in_real_time(ros):
     """Real time (no /clock): states that stop are stale after the new state_timeout."""
     remote = Remote(ros, 'link_controller')
     publisher = ros.probe_node.create_publisher(JointState, '/vts/joint_states', 10)
-    assert remote.set('state_timeout', 5.0)[0]
+    assert remote.assign('state_timeout', 5.0)[0]
 
     def publish_states(count):
         for k in range(count):
@@ -148,6 +148,6 @@ def test_state_timeout_is_live_in_real_time(ros):
     stale = remote.node.counts['stale']
     ros.spin_for(0.5)                        # a negative check: 0.5 s < 5 s, not stale
     assert remote.node.counts['stale'] == stale
-    assert remote.set('state_timeout', 0.05)[0]
+    assert remote.assign('state_timeout', 0.05)[0]
     publish_states(50)
     assert ros.wait_until(lambda: remote.node.counts['stale'] > stale, timeout=5.0)
