@@ -3,7 +3,7 @@ Benchmarks of the stiffness strategy in closed loop (issue 5), figures printed w
 
 Closed loop without ROS (:mod:`closed_loop`): the true plant and encoders of
 ``vts_sim_node``, one period of command latency and the link controller's control law, at
-fixed stiffness (the slider held by a PD), nominal parameters.
+fixed stiffness (the bearing held by a PD), nominal parameters.
 
 1. Figure 11: energy per oscillation versus frequency at K_s = 75 and 150 N*m/rad (10 deg);
    the minimum must lie within 3 % of the antiresonance (1.635 and 2.167 Hz).

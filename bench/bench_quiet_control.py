@@ -2,7 +2,7 @@
 Benchmark of the quiet link controller (issue 12): the observer law beside the classic one.
 
 Closed loop without ROS as lock-step runs it (:mod:`closed_loop`): the true plant (physics
-step 1e-4 s), default encoders, command latency one period (``CommandSchedule``), slider
+step 1e-4 s), default encoders, command latency one period (``CommandSchedule``), bearing
 held by a PD, the controller called with the state stamps. Energies per oscillation of the
 dominant tone in the abs convention from the plant's ledger at the physics step;
 torque residual = rms after fitting 5 harmonics of the fundamental; tracking = rms of the

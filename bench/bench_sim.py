@@ -29,7 +29,7 @@ from graph_speed import lockstep_composed, lockstep_processes, realtime  # noqa:
 
 
 IDEAL_ENCODERS = {'link_counts_per_rev': 1e9, 'drive_counts_per_rev': 1e9,
-                  'slider_resolution': 1e-9}
+                  'bearing_resolution': 1e-9}
 
 
 def closed_loop_accuracy():

@@ -3,7 +3,7 @@ Benchmark of the tone trackers and the stiffness schedule (issues 13 and 10), on
 
 Closed loop without ROS (``bench/tone_loop.py``: plant and encoders of ``vts_sim_node``, the
 link controller's control law, the tracker on the stamped reference, the scheduler of
-``vts_control.core.stiffness_schedule`` with its slider PID). Every figure is printed next
+``vts_control.core.stiffness_schedule`` with its bearing PID). Every figure is printed next
 to its target, for the first release's estimator (``window``), the candidates (``notch``,
 ``kalman``) and the chosen one (``multires``), and with a preview (``+tones``: the
 multisine's exact tones; ``+points``: 100 Hz planned points over 3 s, refreshed every 0.5 s).
@@ -60,7 +60,7 @@ def step_run(f1, f2, method, preview, t0, advance=0.0):
 def steps(t0=8.0):
     """Frequency steps: settling of the actual stiffness and its span."""
     print('1. frequency steps, 7 deg: the new document sent at t0 - 1 s with start: t0 and the '
-          'default 1 s blend (slider K_s = G I_t / q_s, actual):')
+          'default 1 s blend (bearing K_s = G I_t / q_s, actual):')
     header(VARIANTS)
     for f1, f2 in ((2.0, 1.4), (1.6, 2.0), (1.4, 2.5)):
         k1, k2 = antiresonance(f1), antiresonance(f2)
@@ -153,13 +153,13 @@ def dual_sines(t0=6.0):
             found = [e.tone.frequency for t, e in run['estimates'] if t > t0 + 3 and e.tone]
             tones.append(max(abs(f / 1.6 - 1.0) for f in found) if found else math.inf)
             moves.append(len([m for m in run['moves'] if m[0] > t0]))
-            slider = run['slider'][run['t'] >= t0]
-            travel.append(1e3 * float(slider.max() - slider.min()))
+            bearing = run['bearing'][run['t'] >= t0]
+            travel.append(1e3 * float(bearing.max() - bearing.min()))
         name = f'+{second[0]} deg at {second[1]} Hz'
         row(name + ': tone off 1.6 Hz', '<= 0.5 %',
             [mark(100 * v, v <= 0.005, '%') for v in tones])
         row('   target changes after t0', '0', [mark(v, v == 0) for v in moves])
-        row('   slider travel after t0 [mm]', 'measured', [f'{v:.2f}' for v in travel])
+        row('   bearing travel after t0 [mm]', 'measured', [f'{v:.2f}' for v in travel])
     moves, settle, travel = [], [], []
     for method, _ in variants:
         run = Loop(method, stiffness=56.3, adapt_from=4.0).run(
@@ -168,11 +168,11 @@ def dual_sines(t0=6.0):
         t, k = run['t'], run['stiffness']
         settle.append(settle_time(t, k, 70.82, 0.02, 4.0))
         moves.append(len(run['moves']))
-        quiet = run['slider'][t >= 4.0 + settle[-1] + 1.0]
+        quiet = run['bearing'][t >= 4.0 + settle[-1] + 1.0]
         travel.append(1e3 * float(quiet.max() - quiet.min()) if quiet.size else math.nan)
     row('Fig. 10: 2 % after enable', 'measured', [mark(v, True, 's') for v in settle])
     row('   target changes (all)', '1 (once)', [mark(v, v == 1) for v in moves])
-    row('   slider travel after [mm]', 'measured', [f'{v:.2f}' for v in travel])
+    row('   bearing travel after [mm]', 'measured', [f'{v:.2f}' for v in travel])
 
 
 def main():

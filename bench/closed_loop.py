@@ -4,7 +4,7 @@ The closed loop without ROS, as the lock-step graph runs it: plant, encoders, la
 The true plant of ``vts_sim_node`` (physics step 1e-4 s, 10 sub-steps per 1 ms period), the
 default encoders, the command latency of :class:`vts_sim_node.latency.CommandSchedule` (a
 command computed from the state sampled at t_k takes effect at t_k + delay and is held), the
-slider held by a PD, and the link controller called with the state's stamp. Figures per
+bearing held by a PD, and the link controller called with the state's stamp. Figures per
 oscillation come from the plant's ledger at the physics step (abs convention).
 
 Used by the benchmarks and by ``test/core`` (pure Python, deterministic).
@@ -48,7 +48,7 @@ class Scenario:
     start: Tuple[float, float] = (0.0, 0.0)           # initial (q_l, v_l) of the plant
     physics_step: float = PHYSICS_STEP
     reenter: bool = True     # on ``reentered`` restart the reference as the node does
-    retune: Optional[Tuple[float, float]] = None      # (time s, new K_s): the slider moves
+    retune: Optional[Tuple[float, float]] = None      # (time s, new K_s): the bearing moves
 
     @property
     def fundamental(self):
@@ -115,10 +115,10 @@ def run(scenario, controller, harmonics=True, probe=None):
     ``probe(t, plant, controller)``, when given, is called after each command (tests).
     """
     rod = RodParameters()
-    slider = rod.torsional_rigidity / scenario.stiffness
+    bearing = rod.torsional_rigidity / scenario.stiffness
     plant = Plant(PlantConfig(model=plant_model(scenario.mismatch),
                               physics_step=scenario.physics_step),
-                  PlantState(scenario.start[0], scenario.start[0], slider))
+                  PlantState(scenario.start[0], scenario.start[0], bearing))
     plant.state.v_l = scenario.start[1]
     substeps = int(round(PERIOD / scenario.physics_step))
     encoders = Encoders(scenario.encoders, PERIOD)
@@ -169,8 +169,8 @@ def run(scenario, controller, harmonics=True, probe=None):
             s.v_l += scenario.disturbance(t) * PERIOD / inertia
         if scenario.retune is not None and t >= scenario.retune[0]:    # 0.4 m/s, as the PID
             target = rod.torsional_rigidity / scenario.retune[1]
-            slider += max(-4e-4, min(4e-4, target - slider))
-        hold = 2e4 * (slider - position[2]) - 500.0 * velocity[2]
+            bearing += max(-4e-4, min(4e-4, target - bearing))
+        hold = 2e4 * (bearing - position[2]) - 500.0 * velocity[2]
         for count, torque in schedule.runs(t, substeps, scenario.physics_step):
             plant.step(plant.current_for_torque(torque), plant.current_for_force(hold), count)
         out['angle'].append(plant.state.q_l)

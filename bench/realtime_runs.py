@@ -89,7 +89,7 @@ class RealtimeRun:
         params = os.path.join(self.directory, 'start.yaml')
         with open(params, 'w', encoding='utf-8') as stream:     # detuned, as in lock-step
             stream.write('/vts/vts_sim_node:\n  ros__parameters:\n    initial:\n'
-                         f'      slider_position: {15.0 / 56.3!r}\n')
+                         f'      bearing_position: {15.0 / 56.3!r}\n')
         up = vts('up', '--processes' if self.processes else '--composed', '--params', params)
         if self.priority:
             up += ['--rt-priority', str(self.priority)]

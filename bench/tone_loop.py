@@ -1,11 +1,11 @@
 """
-Closed loop without ROS for the tone-tracking benchmark: plant, link control, tracker, slider.
+Closed loop without ROS for the tone-tracking benchmark: plant, link control, tracker, bearing.
 
 One 1 ms step as the node graph does it: the encoders of ``vts_sim_node`` measure the true
 plant, the link controller's control law answers the reference of the core's reference
 generator (:func:`link_torque`, the one place that knows the control law's call), the
 tracker gets the stamped reference (optionally with dropped states), the scheduler of
-``vts_control.core.stiffness_schedule`` turns tones (or a preview) into the slider force.
+``vts_control.core.stiffness_schedule`` turns tones (or a preview) into the bearing force.
 Commands act over the period that follows the state they answer (as in the benches of the
 link controller). Energies: the plant's abs-convention drive energy (eq. (7)).
 """
@@ -115,7 +115,7 @@ class Loop:
         plant, scheduler = self.plant, self.scheduler
         events = sorted(events, key=lambda e: e[0])
         steps = int(round(duration / PERIOD))
-        times, slider, energy = np.empty(steps), np.empty(steps), np.empty(steps)
+        times, bearing, energy = np.empty(steps), np.empty(steps), np.empty(steps)
         last_plan, committed, moves = -math.inf, None, []
         for k in range(steps):
             t = k * PERIOD
@@ -151,9 +151,9 @@ class Loop:
             if scheduler.target is not committed:
                 committed = scheduler.target
                 moves.append((t, committed.stiffness))
-            times[k], slider[k], energy[k] = t, s.q_s, s.energy.mechanical_drive_abs
+            times[k], bearing[k], energy[k] = t, s.q_s, s.energy.mechanical_drive_abs
             plant.step(plant.current_for_torque(torque), plant.current_for_force(force), 10)
-        return {'t': times, 'stiffness': ROD.torsional_rigidity / slider, 'slider': slider,
+        return {'t': times, 'stiffness': ROD.torsional_rigidity / bearing, 'bearing': bearing,
                 'energy': energy, 'estimates': self.estimates, 'moves': moves}
 
 
@@ -166,10 +166,10 @@ class OracleScheduler(StiffnessScheduler):
         self.frequency, self.amplitude = frequency, amplitude
 
     def setpoint(self, now):
-        """Return the slider position of the antiresonance of the true frequency at ``now``."""
+        """Return the bearing position of the antiresonance of the true frequency at ``now``."""
         self.target = self.target_for(Tone(float(self.frequency(now)), self.amplitude,
                                            math.nan, 1.0))
-        return self.target.length
+        return self.target.bearing_position
 
 
 def energy_per_oscillation(run, start, end, frequency):

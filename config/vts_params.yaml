@@ -24,6 +24,6 @@
                                         # 173.6 rpm/V = 60 / (2 pi 173.6) V s/rad
     rod:                                # torsion rod, eq. (11): K_s = G I_t / q_s
       torsional_rigidity: 15.0          # G I_t [N m^2]. ASSUMPTION: the paper gives no value;
-                                        # a square POM rod with 15 N m^2 is assumed (DESIGN.md)
-      min_active_length: 0.04           # q_s at the stiff end stop [m] -> K_s = 375 N m/rad
-      max_active_length: 0.40           # q_s at the soft end stop [m]  -> K_s = 37.5 N m/rad
+                                        # a square POM rod with 15 N m^2 is assumed (docs/parameters.md)
+      min_bearing_position: 0.04           # q_s at the stiff end stop [m] -> K_s = 375 N m/rad
+      max_bearing_position: 0.40           # q_s at the soft end stop [m]  -> K_s = 37.5 N m/rad

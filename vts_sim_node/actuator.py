@@ -36,12 +36,12 @@ class SimulatedActuator:
     """Link, drive and counter bearing with their drives and encoders, one period per call."""
 
     def __init__(self, plant_config, encoder_config, period, watchdog_timeout,
-                 initial_link_angle=0.0, initial_slider_position=0.2):
-        """Build the plant at rest at the initial angle and slider position."""
+                 initial_link_angle=0.0, initial_bearing_position=0.2):
+        """Build the plant at rest at the initial angle and bearing position."""
         self.period = period
         self.substeps = max(1, int(round(period / plant_config.physics_step)))
         self.plant = Plant(plant_config, PlantState(initial_link_angle, initial_link_angle,
-                                                    initial_slider_position))
+                                                    initial_bearing_position))
         self.encoders = Encoders(encoder_config, period)
         self.schedules = {axis: CommandSchedule() for axis in AXES}
         self.watchdogs = {axis: Watchdog(watchdog_timeout) for axis in AXES}

@@ -2,7 +2,7 @@
 Validation of actuator commands and the per-axis watchdog (no rclpy here).
 
 A command is a ``sensor_msgs/JointState`` with exactly one joint name and one effort:
-``drive`` with a torque at the gear output (N*m), or ``bearing`` with a slider force (N).
+``drive`` with a torque at the gear output (N*m), or ``bearing`` with a bearing force (N).
 Rules (README, "Bad input"): wrong joint name, wrong array length or a non-finite value
 rejects the command (the last good one stays in force); a finite value beyond the drive's
 limit is clamped to the limit. Both are counted and reported.

@@ -2,7 +2,7 @@
 ``vts_sim_node``: the simulated VTS hardware on ROS 2 topics (the stand-in for a driver).
 
 Subscribes ``drive/command`` and ``bearing/command`` (sensor_msgs/JointState, one joint,
-effort = drive torque in N*m at the gear output / slider force in N; converted to current
+effort = drive torque in N*m at the gear output / bearing force in N; converted to current
 setpoints with eq. (8)). Publishes at the control rate ``joint_states`` (measured),
 ``motor_state`` (measured electrics), ``ground_truth`` (true state and power), ``/clock`` in
 lock-step (the clock master), ``/diagnostics`` and ``~/status`` (rejected commands). Topic
@@ -54,7 +54,7 @@ class VtsSimNode(Node):
         self.period = self.period_ns / NANOSECONDS
         self.actuator = SimulatedActuator(
             plant_config, encoder_config, self.period, self.settings.watchdog_timeout,
-            self.settings.initial_link_angle, self.settings.initial_slider_position)
+            self.settings.initial_link_angle, self.settings.initial_bearing_position)
         self.actuator.brake = self.declare_parameter('drive.brake', False).value
         self.faults = FaultInjector(declare_faults(self), self.period)
         plant = self.actuator.plant

@@ -2,10 +2,10 @@
 The true plant of the simulated VTS actuator, integrated with a fixed step.
 
 Mechanics: eq. (1) with the nonlinear gravity term, the stiffness K_s(q_s(t)) of the rod
-(11) set by the slider position, link friction (3) and drive friction (4). Electrics: each
+(11) set by the bearing position, link friction (3) and drive friction (4). Electrics: each
 motor follows eq. (9) with its inductance, ``L dI/dt = U - R I - k_b i_G qdot``, driven by a
 current loop (first-order closed loop of configurable bandwidth, current and voltage
-saturation). The counter-bearing axis is a second motor on a ball screw moving the slider
+saturation). The counter-bearing axis is a second motor on a ball screw moving the bearing
 (active rod length q_s) against Coulomb and viscous friction between hard end stops.
 
 Integration (one step of ``dt``, semi-implicit):
@@ -27,14 +27,14 @@ from vts_control.core.parameters import (
     ModelParameters, ParameterSpec, RodParameters, validate_fields)
 
 AXIS_SPEC = {
-    'slider_mass': ParameterSpec(0.5, 'kg', 1e-4, 100.0, 'mass of the brass slider + nut'),
+    'bearing_mass': ParameterSpec(0.5, 'kg', 1e-4, 100.0, 'mass of the brass bearing + nut'),
     'screw_lead': ParameterSpec(0.004, 'm/rev', 1e-5, 1.0, 'ball-screw lead'),
     'motor_inertia': ParameterSpec(5e-6, 'kg*m^2', 0.0, 1.0, 'bearing motor rotor inertia'),
     'torque_constant': ParameterSpec(0.03, 'N*m/A', 1e-6, 10.0, 'bearing motor k_t'),
     'resistance': ParameterSpec(1.0, 'ohm', 1e-6, 1e3, 'bearing motor terminal resistance'),
     'inductance': ParameterSpec(5e-4, 'H', 1e-7, 10.0, 'bearing motor inductance'),
-    'coulomb_friction': ParameterSpec(5.0, 'N', 0.0, 1e4, 'slider Coulomb friction'),
-    'viscous_friction': ParameterSpec(50.0, 'N*s/m', 0.0, 1e6, 'slider viscous friction'),
+    'coulomb_friction': ParameterSpec(5.0, 'N', 0.0, 1e4, 'bearing Coulomb friction'),
+    'viscous_friction': ParameterSpec(50.0, 'N*s/m', 0.0, 1e6, 'bearing viscous friction'),
 }
 
 DRIVE_SPEC = {
@@ -48,9 +48,9 @@ DRIVE_SPEC = {
 
 @dataclass(frozen=True)
 class BearingAxis:
-    """Counter-bearing axis: motor, ball screw and slider (see :data:`AXIS_SPEC`)."""
+    """Counter-bearing axis: motor, ball screw and bearing (see :data:`AXIS_SPEC`)."""
 
-    slider_mass: float = AXIS_SPEC['slider_mass'].default
+    bearing_mass: float = AXIS_SPEC['bearing_mass'].default
     screw_lead: float = AXIS_SPEC['screw_lead'].default
     motor_inertia: float = AXIS_SPEC['motor_inertia'].default
     torque_constant: float = AXIS_SPEC['torque_constant'].default
@@ -65,13 +65,13 @@ class BearingAxis:
 
     @property
     def transmission(self):
-        """Motor angle per slider travel, 2 pi / lead, in rad/m."""
+        """Motor angle per bearing travel, 2 pi / lead, in rad/m."""
         return 2.0 * math.pi / self.screw_lead
 
     @property
     def equivalent_mass(self):
-        """Slider mass plus the motor inertia reflected through the screw, in kg."""
-        return self.slider_mass + self.motor_inertia * self.transmission ** 2
+        """Bearing mass plus the motor inertia reflected through the screw, in kg."""
+        return self.bearing_mass + self.motor_inertia * self.transmission ** 2
 
 
 @dataclass(frozen=True)
@@ -106,13 +106,13 @@ class PlantConfig:
 
 
 class PlantState:
-    """Mutable true state (SI): link, drive, slider, motor currents and energy counters."""
+    """Mutable true state (SI): link, drive, bearing, motor currents and energy counters."""
 
     __slots__ = ('time', 'q_l', 'v_l', 'q_a', 'v_a', 'q_s', 'v_s', 'i_a', 'i_s', 'u_a', 'u_s',
                  'brake', 'end_stop', 'saturated', 'energy')
 
     def __init__(self, q_l=0.0, q_a=0.0, q_s=0.2):
-        """Start at rest at the given angles (rad) and slider position (m)."""
+        """Start at rest at the given angles (rad) and bearing position (m)."""
         self.time = 0.0
         self.q_l, self.v_l, self.q_a, self.v_a = q_l, 0.0, q_a, 0.0
         self.q_s, self.v_s = q_s, 0.0
@@ -127,7 +127,7 @@ class EnergyLedger:
     """Integrated energy flows (J) for the energy-balance check."""
 
     __slots__ = ('electrical_drive', 'electrical_bearing', 'copper', 'friction_link',
-                 'friction_drive', 'friction_slider', 'mechanical_drive', 'brake', 'end_stop',
+                 'friction_drive', 'friction_bearing', 'mechanical_drive', 'brake', 'end_stop',
                  # the abs convention at the physics step: |tau q_a'| (7), |U I| (10) of the
                  # drive, and the drive's own copper loss R I^2 (``copper`` adds the bearing's)
                  'mechanical_drive_abs', 'electrical_drive_abs', 'copper_drive')
@@ -144,8 +144,8 @@ class Plant:
     def __init__(self, config=PlantConfig(), state=None):
         """Prepare constants of the integrator for ``config``."""
         self.config = config
-        self.state = state or PlantState(q_s=0.5 * (config.rod.min_active_length
-                                                    + config.rod.max_active_length))
+        self.state = state or PlantState(q_s=0.5 * (config.rod.min_bearing_position
+                                                    + config.rod.max_bearing_position))
         m, axis, lim = config.model, config.axis, config.limits
         self._lag = math.exp(-2.0 * math.pi * lim.current_loop_bandwidth * config.physics_step)
         self._stribeck_span = m.drive_stribeck_friction - m.drive_coulomb_friction
@@ -154,9 +154,9 @@ class Plant:
         self._axis_force = axis.torque_constant * axis.transmission
         self._axis_mass = axis.equivalent_mass
 
-    def stiffness(self, slider_position=None):
-        """Return the true K_s (N*m/rad) for a slider position (m), eq. (11)."""
-        q_s = self.state.q_s if slider_position is None else slider_position
+    def stiffness(self, bearing_position=None):
+        """Return the true K_s (N*m/rad) for a bearing position (m), eq. (11)."""
+        q_s = self.state.q_s if bearing_position is None else bearing_position
         return self.config.rod.torsional_rigidity / q_s
 
     def step(self, drive_current, bearing_current, steps=1):
@@ -178,7 +178,7 @@ class Plant:
             m.drive_stribeck_form_factor
         inv_vs, sigma = 1.0 / m.drive_stribeck_velocity, m.drive_viscous_friction
         fric_s, visc_s = dt * axis.coulomb_friction / mass_s, axis.viscous_friction
-        q_min, q_max = rod.min_active_length, rod.max_active_length
+        q_min, q_max = rod.min_bearing_position, rod.max_bearing_position
         drive_gain, transmission = self._drive_gain, axis.transmission
         # current setpoints: saturated once, the loop then tracks them
         limit_a, limit_s = lim.drive_current_limit, lim.bearing_current_limit
@@ -247,7 +247,7 @@ class Plant:
                 v_a = 0.0 if abs(free) <= step_a else (free - step_a if free > 0.0 else
                                                        free + step_a)
                 friction_a = (v_a - free) * inertia_a / dt - sigma * v_a0
-            # the twisted rod pushes the slider toward the soft end: -dE/dq_s of
+            # the twisted rod pushes the bearing toward the soft end: -dE/dq_s of
             # E = G I_t (q_a - q_l)^2 / (2 q_s), so moving it under load costs work
             force = force_gain * i_s_mid + 0.5 * spring * twist / q_s
             free = v_s0 + dt_s * (force - visc_s * v_s0)
@@ -264,7 +264,7 @@ class Plant:
             e_fs -= friction_s * 0.5 * (v_s0 + v_s)
             e_brake -= brake_torque * v_a_mid
 
-            # 3. positions, then the hard end stops of the slider
+            # 3. positions, then the hard end stops of the bearing
             q_l += dt * v_l
             q_a += dt * v_a
             q_s += dt * v_s
@@ -288,7 +288,7 @@ class Plant:
         ledger.copper += e_cu * dt
         ledger.friction_link += e_fl * dt
         ledger.friction_drive += e_fa * dt
-        ledger.friction_slider += e_fs * dt
+        ledger.friction_bearing += e_fs * dt
         ledger.mechanical_drive += e_mech * dt
         ledger.mechanical_drive_abs += e_mech_abs * dt
         ledger.electrical_drive_abs += e_el_a_abs * dt
@@ -315,9 +315,9 @@ class Plant:
         return torque / self._drive_gain
 
     def current_for_force(self, force):
-        """Bearing current setpoint (A) for a slider force (N)."""
+        """Bearing current setpoint (A) for a bearing force (N)."""
         return force / self._axis_force
 
     def force_for_current(self, current):
-        """Slider force (N) produced by a bearing motor current (A)."""
+        """Bearing force (N) produced by a bearing motor current (A)."""
         return current * self._axis_force

@@ -18,7 +18,7 @@ ENCODER_SPEC = {
                                          'link encoder resolution'),
     'drive_counts_per_rev': ParameterSpec(160000.0, 'counts/rev', 4.0, 1e9,
                                           'drive output encoder resolution'),
-    'slider_resolution': ParameterSpec(1e-6, 'm', 1e-9, 1e-2, 'slider linear encoder step'),
+    'bearing_resolution': ParameterSpec(1e-6, 'm', 1e-9, 1e-2, 'bearing linear encoder step'),
     'noise_counts': ParameterSpec(0.0, 'counts', 0.0, 1e3,
                                   'standard deviation of encoder noise, in counts'),
     'velocity_cutoff': ParameterSpec(200.0, 'Hz', 0.1, 1e5,
@@ -32,7 +32,7 @@ class EncoderConfig:
 
     link_counts_per_rev: float = ENCODER_SPEC['link_counts_per_rev'].default
     drive_counts_per_rev: float = ENCODER_SPEC['drive_counts_per_rev'].default
-    slider_resolution: float = ENCODER_SPEC['slider_resolution'].default
+    bearing_resolution: float = ENCODER_SPEC['bearing_resolution'].default
     noise_counts: float = ENCODER_SPEC['noise_counts'].default
     velocity_cutoff: float = ENCODER_SPEC['velocity_cutoff'].default
     seed: int = 0
@@ -43,9 +43,9 @@ class EncoderConfig:
 
     @property
     def steps(self):
-        """Return the quantisation steps: link (rad), drive (rad), slider (m)."""
+        """Return the quantisation steps: link (rad), drive (rad), bearing (m)."""
         return (2.0 * math.pi / self.link_counts_per_rev,
-                2.0 * math.pi / self.drive_counts_per_rev, self.slider_resolution)
+                2.0 * math.pi / self.drive_counts_per_rev, self.bearing_resolution)
 
 
 class Encoders:
@@ -68,9 +68,9 @@ class Encoders:
             counts += self.random.gauss(0.0, self.config.noise_counts)
         return math.floor(counts + 0.5) * step
 
-    def measure(self, link, drive, slider):
+    def measure(self, link, drive, bearing):
         """Return the measured (positions, velocities) for true positions (rad, rad, m)."""
-        positions = [self.quantise(v, s) for v, s in zip((link, drive, slider), self.steps)]
+        positions = [self.quantise(v, s) for v, s in zip((link, drive, bearing), self.steps)]
         if self.positions is not None:
             for i in range(3):
                 raw = (positions[i] - self.positions[i]) / self.period

@@ -32,7 +32,7 @@ class SimSettings:
     diagnostics_period: float
     autostart: bool
     initial_link_angle: float
-    initial_slider_position: float
+    initial_bearing_position: float
 
 
 def declare_settings(node):
@@ -80,8 +80,8 @@ def declare_settings(node):
                           'start stepping once the command and state topics are matched'),
         initial_link_angle=declare(node, 'initial.link_angle', 0.0,
                                    'link (and drive) angle at start [rad]'),
-        initial_slider_position=declare(node, 'initial.slider_position', 0.2,
-                                        'slider position = active rod length at start [m]'))
+        initial_bearing_position=declare(node, 'initial.bearing_position', 0.2,
+                                         'bearing position = active rod length at start [m]'))
     physics_period = 1.0 / settings.control_rate
     if plant.physics_step > physics_period * (1 + 1e-9):
         raise ValueError(f'parameter physics_step = {plant.physics_step:g} s: must not exceed '

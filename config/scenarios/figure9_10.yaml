@@ -5,7 +5,7 @@ description: >
   5 deg at 1.6 Hz from a detuned stiffness, stiffness adaptation switched on at 13.6 s
   (Figures 6/9), then the dual sine with a 0.8 Hz tone at half amplitude (Figure 10).
 initial:
-  stiffness: 56.3          # N*m/rad: the slider starts at G*I_t / 56.3
+  stiffness: 56.3          # N*m/rad: the bearing starts at G*I_t / 56.3
 duration: 30.0
 events:
   - at: 0.05

@@ -27,7 +27,7 @@ def test_two_actuators_in_lockstep_settle_apart_and_share_one_bag(tmp_path):
     os.environ['ROS_DOMAIN_ID'] = str(next_domain_id())
     context = rclpy.Context()
     graph = ComposedGraph(lockstep=True, context=context, namespaces=tuple(ACTUATORS), overrides={
-        **{f'{ns}/vts_sim_node': {'initial.slider_position': 15.0 / k0}
+        **{f'{ns}/vts_sim_node': {'initial.bearing_position': 15.0 / k0}
            for ns, (k0, _, _) in ACTUATORS.items()},
         'stiffness_controller': {'enabled': True}})
     bag = tmp_path / 'two'

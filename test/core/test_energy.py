@@ -29,8 +29,8 @@ def test_ideal_system_nets_zero_over_a_period():
 
 
 def test_figure_6_operating_points():
-    # The paper: 0.47 J per oscillation detuned; DESIGN.md: physical floor ~0.017 J at
-    # antiresonance (K_s = 70.8 N*m/rad) for 5 deg at 1.6 Hz with friction.
+    # The paper: 0.47 J per oscillation detuned; the physical floor, eq. (7) with (3)-(4):
+    # ~0.017 J at antiresonance (K_s = 70.8 N*m/rad) for 5 deg at 1.6 Hz with friction.
     detuned = energy_per_oscillation(SINE_5, 56.3, MODEL, 'friction').energy
     tuned = energy_per_oscillation(SINE_5, 70.8, MODEL, 'friction').energy
     assert detuned == pytest.approx(0.47, rel=0.02)

@@ -53,8 +53,9 @@ def test_unknown_parameter_is_refused(tmp_path):
 
 
 def test_inverted_rod_range_is_refused(tmp_path):
-    with pytest.raises(ParameterError, match='min_active_length'):
-        load_config(_write(tmp_path, rod={'min_active_length': 0.5, 'max_active_length': 0.1}))
+    with pytest.raises(ParameterError, match='min_bearing_position'):
+        load_config(_write(tmp_path, rod={'min_bearing_position': 0.5,
+                                          'max_bearing_position': 0.1}))
 
 
 @pytest.mark.parametrize('text', ['a: [', '- 1\n- 2\n', 'node: 3\n'])
@@ -70,4 +71,4 @@ def test_missing_file_is_refused(tmp_path):
 
 def test_rod_defaults_are_the_assumption():
     rod = RodParameters()
-    assert (rod.min_active_length, rod.max_active_length) == (0.04, 0.40)
+    assert (rod.min_bearing_position, rod.max_bearing_position) == (0.04, 0.40)

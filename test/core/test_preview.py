@@ -62,7 +62,7 @@ def test_a_refused_preview_keeps_the_last_good_target():
         with pytest.raises(PreviewError):
             scheduler.on_preview(plan, 2.0)
     assert scheduler.target is good and scheduler.pending == pending
-    assert scheduler.setpoint(2.0) == pytest.approx(good.length)
+    assert scheduler.setpoint(2.0) == pytest.approx(good.bearing_position)
 
 
 def test_exact_tones_take_over_where_the_new_motion_outweighs_the_old():

@@ -126,13 +126,13 @@ def test_the_damped_hold_stops_the_swing_within_its_torque_limit():
     assert np.abs(torque).max() <= LinkControlGains().fault_torque_limit
 
 
-def test_the_gains_follow_the_stiffness_while_the_slider_moves():
-    # the stiffness controller moves the slider from 56.3 to 70.8 N*m/rad (0.4 m/s)
+def test_the_gains_follow_the_stiffness_while_the_bearing_moves():
+    # the stiffness controller moves the bearing from 56.3 to 70.8 N*m/rad (0.4 m/s)
     result = run(Scenario(stiffness=56.3, retune=(5.0, 70.8), seconds=10.0, settle=3.0),
                  controller_for(LinkControlGains()))
     stiffness = {round(t, 3): out.stiffness for t, out in result.series['output']}
     assert stiffness[4.9] == pytest.approx(56.3, rel=1e-3)
-    assert stiffness[5.2] == pytest.approx(70.8, rel=0.02)     # the slider PD overshoots 1 %
+    assert stiffness[5.2] == pytest.approx(70.8, rel=0.02)     # the bearing PD overshoots 1 %
     _, moving = window(result, 5.0, 7.0)
     _, settled = window(result, 9.0)
     assert np.abs(moving).max() < 0.05 and np.sqrt(np.mean(settled ** 2)) < 0.005

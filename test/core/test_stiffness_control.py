@@ -1,11 +1,11 @@
-"""Stiffness targets (eq. (2), the rod's range, loss-aware) and the slider PID."""
+"""Stiffness targets (eq. (2), the rod's range, loss-aware) and the bearing PID."""
 
 import math
 
 import pytest
 
 from vts_control.core.parameters import ModelParameters, RodParameters
-from vts_control.core.stiffness_control import PidGains, SliderPid, stiffness_target
+from vts_control.core.stiffness_control import BearingPid, PidGains, stiffness_target
 from vts_control.core.tone_estimation import Tone
 
 MODEL, ROD = ModelParameters(), RodParameters()
@@ -18,7 +18,7 @@ def tone(frequency, amplitude_deg=10.0):
 def test_antiresonance_target_and_its_limits():
     target = stiffness_target(tone(1.6), MODEL, ROD)
     assert target.stiffness == pytest.approx(70.8, abs=0.05) and target.saturation == ''
-    assert target.length == pytest.approx(15.0 / target.stiffness)
+    assert target.bearing_position == pytest.approx(15.0 / target.stiffness)
     low = stiffness_target(tone(0.5), MODEL, ROD)
     assert low.saturation == 'below_antiresonance_band' and low.stiffness == 37.5
     assert stiffness_target(tone(1.0), MODEL, ROD).saturation == 'soft_end'
@@ -34,11 +34,11 @@ def test_loss_aware_target_leaves_antiresonance_above_2_hz():
 
 
 def test_pid_rate_limit_antiwindup_and_output_limit():
-    pid = SliderPid(PidGains(rate_limit=0.1), 1e-3)
+    pid = BearingPid(PidGains(rate_limit=0.1), 1e-3)
     pid.reset(0.2)
     force, saturated = pid.update(0.3, 0.2)
     assert pid.setpoint == pytest.approx(0.2001)        # 0.1 m/s * 1 ms
-    for _ in range(2000):                              # a stuck slider: the output saturates
+    for _ in range(2000):                              # a stuck bearing: the output saturates
         force, saturated = pid.update(0.3, 0.2)
     assert saturated and force == pytest.approx(PidGains().output_limit)
     integral = pid.integral
@@ -51,13 +51,15 @@ def test_invalid_calibration_tables_are_refused(tmp_path):
     from vts_control.core.calibration import load_calibration
     from vts_control.core.errors import ConfigFileError
     cases = {
-        'few': 'calibration: {points: [{length: 0.1, stiffness: 150}, '
-               '{length: 0.2, stiffness: 75}]}',
-        'monotonic': 'calibration: {points: [{length: 0.1, stiffness: 150}, '
-                     '{length: 0.2, stiffness: 160}, {length: 0.3, stiffness: 50}]}',
-        'units': 'calibration: {units: {length: mm, stiffness: N*m/rad}, points: '
-                 '[{length: 100, stiffness: 150}, {length: 200, stiffness: 75}, '
-                 '{length: 300, stiffness: 50}]}',
+        'few': 'calibration: {points: [{bearing_position: 0.1, stiffness: 150}, '
+               '{bearing_position: 0.2, stiffness: 75}]}',
+        'monotonic': 'calibration: {points: [{bearing_position: 0.1, stiffness: 150}, '
+                     '{bearing_position: 0.2, stiffness: 160}, '
+                     '{bearing_position: 0.3, stiffness: 50}]}',
+        'units': 'calibration: {units: {bearing_position: mm, stiffness: N*m/rad}, points: '
+                 '[{bearing_position: 100, stiffness: 150}, '
+                 '{bearing_position: 200, stiffness: 75}, '
+                 '{bearing_position: 300, stiffness: 50}]}',
         'shape': 'points: []',
     }
     needles = {'few': 'at least 3', 'monotonic': 'decrease', 'units': 'units',

@@ -1,4 +1,4 @@
-"""Stiffness schedule on synthetic references: the slider axis of the plant, no link motion."""
+"""Stiffness schedule on synthetic references: the bearing axis of the plant, no link motion."""
 
 import math
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from tone_references import multisine, reference
 
-from vts_control.core.move_cost import move_energy, MovePolicy, SliderAxis
+from vts_control.core.move_cost import move_energy, MovePolicy, NominalBearingAxis
 from vts_control.core.parameters import ModelParameters, RodParameters
 from vts_control.core.preview import PlannedReference
 from vts_control.core.stiffness_schedule import ScheduleSettings, StiffnessScheduler
@@ -22,8 +22,8 @@ def antiresonance(frequency):
     return MODEL.link_inertia * (2 * math.pi * frequency) ** 2 - MODEL.gravity_stiffness
 
 
-def slider_run(times, values, stiffness, preview=None, settings=ScheduleSettings()):
-    """Tracker + scheduler + slider PID on the plant's axis (drive braked, link at rest)."""
+def bearing_run(times, values, stiffness, preview=None, settings=ScheduleSettings()):
+    """Tracker + scheduler + bearing PID on the plant's axis (drive braked, link at rest)."""
     plant = Plant(PlantConfig(), PlantState(0.0, 0.0, ROD.torsional_rigidity / stiffness))
     plant.state.brake = True
     tracker, scheduler = make_tracker('multires'), StiffnessScheduler(MODEL, ROD,
@@ -52,15 +52,15 @@ def test_frequency_steps_settle_within_two_periods_and_stay_between(f1, f2):
     times, values = reference([(0.0, multisine([(7, f1)])),
                                (7.0, multisine([(7, f2)], start=8.0))], 12.0)
     k1, k2 = antiresonance(f1), antiresonance(f2)
-    stiffness = slider_run(times, values, k1)
+    stiffness = bearing_run(times, values, k1)
     assert settled(times, stiffness, k2, 9.0) <= 2.0 / f2           # after the blend-in
     late = stiffness[times >= 8.0]
     assert 0.98 * min(k1, k2) <= late.min() and late.max() <= 1.02 * max(k1, k2)
     # with the exact tones 1 s ahead: arrives when the new tone takes over (mid-blend),
     # and 0.3 s after the new motion starts with the bearing asked to be 0.2 s early
     plan = (7.0, PlannedReference(tones=((f2, math.radians(7)),), start=8.0, ramp=1.0))
-    assert settled(times, slider_run(times, values, k1, plan), k2, 8.0) <= 0.5 + 0.02
-    early = slider_run(times, values, k1, plan, ScheduleSettings(advance=0.2))
+    assert settled(times, bearing_run(times, values, k1, plan), k2, 8.0) <= 0.5 + 0.02
+    early = bearing_run(times, values, k1, plan, ScheduleSettings(advance=0.2))
     assert settled(times, early, k2, 8.0) <= 0.3
 
 
@@ -69,7 +69,7 @@ def test_a_chirp_keeps_the_stiffness_within_3_percent_after_2_s():
     beta = 0.04
     sweep = np.clip(times - 4.0, 0.0, None)
     values = math.radians(7) * np.sin(2 * math.pi * (1.3 * times + 0.5 * beta * sweep ** 2))
-    stiffness = slider_run(times, values, antiresonance(1.3))
+    stiffness = bearing_run(times, values, antiresonance(1.3))
     late = times >= 6.0
     error = stiffness[late] / antiresonance(1.3 + beta * sweep[late]) - 1.0
     assert np.max(np.abs(error)) <= 0.03
@@ -78,7 +78,7 @@ def test_a_chirp_keeps_the_stiffness_within_3_percent_after_2_s():
 def test_dual_sines_move_the_bearing_once():
     times, values = reference([(0.0, multisine([(5, 1.6)])),
                                (6.0, multisine([(5, 1.6), (2.5, 0.8)], start=6.0))], 12.0)
-    stiffness = slider_run(times, values, 56.3)                 # detuned: one move, to 70.8
+    stiffness = bearing_run(times, values, 56.3)                 # detuned: one move, to 70.8
     assert settled(times, stiffness, antiresonance(1.6), 0.0) <= 4.0
     after = stiffness[times >= 4.0]
     assert np.max(np.abs(after / antiresonance(1.6) - 1.0)) <= 0.005
@@ -102,7 +102,7 @@ def test_moves_that_do_not_pay_or_lie_within_the_noise_are_not_made():
 
 def test_the_move_cost_matches_the_plants_bearing_energy():
     true = BearingAxis()
-    axis = SliderAxis()
+    axis = NominalBearingAxis()
     assert axis.equivalent_mass == pytest.approx(true.equivalent_mass)
     assert axis.force_constant == pytest.approx(true.torque_constant * true.transmission)
     assert (axis.coulomb_friction, axis.viscous_friction, axis.resistance) == (

@@ -32,7 +32,7 @@ class FaultRig(GraphDriver):
     def __init__(self, harness):
         """Start the graph and the sine; run to 4.9 s."""
         self.harness = harness
-        self.sim = harness.add(VtsSimNode, **{'initial.slider_position': 15.0 / 70.8})
+        self.sim = harness.add(VtsSimNode, **{'initial.bearing_position': 15.0 / 70.8})
         self.link = harness.add(LinkControllerNode)
         self.estimator = harness.add(ToneEstimatorNode)
         self.stiffness = harness.add(StiffnessControllerNode, enabled=True)
@@ -101,7 +101,7 @@ def test_five_of_every_hundred_states_lost(rig):
 
 
 def test_a_stiffness_controller_stall_of_half_a_second(rig):
-    # its commands stop reaching the slider for 0.5 s (the slider's watchdog zeroes them)
+    # its commands stop reaching the bearing for 0.5 s (the bearing's watchdog zeroes them)
     peak = rig.steady_peak()
     inject(rig, ignore_windows=[5.0, 5.5], ignore_axes=['bearing'])
     judge(rig, peak, 1.2, resumed_by=5.1)

@@ -21,14 +21,14 @@ class Rig(GraphDriver):
     """Sim + link controller + bearing hold in one harness, with probes."""
 
     def __init__(self, harness, stiffness=70.8, plant=None, link=None):
-        """Start the graph with the slider at the stiffness's length (K_s = 15 / q_s)."""
+        """Start the graph with the bearing at the stiffness's length (K_s = 15 / q_s)."""
         self.harness = harness
-        slider = 15.0 / stiffness
-        self.sim = harness.add(VtsSimNode, **{'initial.slider_position': slider,
+        bearing = 15.0 / stiffness
+        self.sim = harness.add(VtsSimNode, **{'initial.bearing_position': bearing,
                                               **(plant or {})})
         self.link = harness.add(LinkControllerNode, **(link or {}))
         self.hold = harness.add(HoldController, axes=['bearing'],
-                                **{'bearing.target': slider})
+                                **{'bearing.target': bearing})
         self.reference = harness.probe(JointState, '/vts/link_reference')
         self.attach(harness)
 
@@ -81,7 +81,7 @@ def test_stiffness_ramp_56_to_71_while_tracking(ros):
     rig.send(SINE)
     rig.until(3.5)
     steady = rig.errors_deg(2.5, 3.5)
-    # move the slider from 15/56 to 15/71 m within 0.5 s (the hold's PD follows the target)
+    # move the bearing from 15/56 to 15/71 m within 0.5 s (the hold's PD follows the target)
     from rclpy.parameter import Parameter
     start_length, end_length = 15.0 / 56.0, 15.0 / 71.0
     for i in range(1, 51):

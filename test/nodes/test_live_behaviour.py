@@ -34,7 +34,7 @@ class AB(GraphDriver):
     def __init__(self, harness, change=None):
         """Run to :data:`END` and keep every node's output."""
         self.harness = harness
-        self.sim = harness.add(VtsSimNode, **{'initial.slider_position': 15.0 / 56.3,
+        self.sim = harness.add(VtsSimNode, **{'initial.bearing_position': 15.0 / 56.3,
                                               'lockstep.pause_at': PAUSE})
         harness.add(LinkControllerNode)
         harness.add(ToneEstimatorNode)
@@ -81,7 +81,7 @@ CASES = [
     ('stiffness_controller', 'preview', False),
     ('stiffness_controller', 'pid.kp', 2000.0),
     ('stiffness_controller', 'schedule.advance', 0.5),
-    ('stiffness_controller', 'supervisor.max_slider_error', 1e-4),
+    ('stiffness_controller', 'supervisor.max_bearing_error', 1e-4),
     ('tone_estimator', 'tracker.update_period', 0.1),
 ]
 

@@ -29,7 +29,7 @@ def stamp(msg):
 def record_run(ros, bag, seconds=4.0):
     """Run the graph in lock-step with a recorder; return the publishers' message counts."""
     recorder = ros.add(RecorderNode, output=str(bag), use_sim_time=True)
-    sim = ros.add(VtsSimNode, **{'initial.slider_position': 15.0 / 56.3, 'autostart': False})
+    sim = ros.add(VtsSimNode, **{'initial.bearing_position': 15.0 / 56.3, 'autostart': False})
     ros.add(LinkControllerNode)
     ros.add(ToneEstimatorNode)
     ros.add(StiffnessControllerNode)

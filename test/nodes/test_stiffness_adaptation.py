@@ -23,9 +23,9 @@ class FullGraph(GraphDriver):
     """Sim, link controller, tone estimator and stiffness controller, all in lock-step."""
 
     def __init__(self, harness, stiffness=56.3):
-        """Start detuned at ``stiffness`` (slider at G I_t / K_s)."""
+        """Start detuned at ``stiffness`` (bearing at G I_t / K_s)."""
         self.harness = harness
-        self.sim = harness.add(VtsSimNode, **{'initial.slider_position': 15.0 / stiffness})
+        self.sim = harness.add(VtsSimNode, **{'initial.bearing_position': 15.0 / stiffness})
         harness.add(LinkControllerNode)
         harness.add(ToneEstimatorNode)
         self.stiffness = harness.add(StiffnessControllerNode)
@@ -48,7 +48,7 @@ class FullGraph(GraphDriver):
         return stamp(self.truth.messages[-1]) / 1000.0
 
     def stiffness_series(self):
-        """(time s, stiffness N*m/rad) from the ground truth slider position."""
+        """(time s, stiffness N*m/rad) from the ground truth bearing position."""
         return np.array([(stamp(m) / 1000.0, 15.0 / m.position[2]) for m in self.truth.messages])
 
     def energy_per_oscillation(self, start, end, period=0.625):
@@ -128,7 +128,7 @@ def test_frequency_step_1_6_to_2_0_hz_latency_and_settling(ros):
     settling = outside[-1, 0] - step_at
     print(f'frequency step 1.6 -> 2.0 Hz: estimator stays within 1 % after {latency:.2f} s, '
           f'stiffness within 2 % of {k_target:.1f} N*m/rad after {settling:.2f} s')
-    # the 4 s window (plus the 0.5 s blend) refills with the new tone; the slider follows
+    # the 4 s window (plus the 0.5 s blend) refills with the new tone; the bearing follows
     assert latency <= 4.5 + 0.1
     assert settling <= latency + 0.625
 
@@ -136,7 +136,7 @@ def test_frequency_step_1_6_to_2_0_hz_latency_and_settling(ros):
 @pytest.mark.parametrize('second', [(5, 0.8), (5, 2.4), (10, 0.8), (10, 2.4)])
 def test_figure_7_antiresonance_held_at_1_6_hz(ros, second):
     amplitude, frequency = second
-    graph = FullGraph(ros, stiffness=K_TARGET)      # adaptation off: the slider holds
+    graph = FullGraph(ros, stiffness=K_TARGET)      # adaptation off: the bearing holds
     graph.send({'components': [{'amplitude_deg': 10, 'frequency': 1.6},
                                {'amplitude_deg': amplitude, 'frequency': frequency}],
                 'ramp': 1.0})

@@ -1,10 +1,10 @@
 """
 Stiffness that follows a changing motion (issue 13), through the full graph in lock-step.
 
-Judged from the true slider position (K_s = G I_t / q_s) and ``stiffness/state``: after a
+Judged from the true bearing position (K_s = G I_t / q_s) and ``stiffness/state``: after a
 frequency step the stiffness is within 2 % of the new antiresonance two periods after the
 command has blended in (the tracker follows the blend itself), never outside the span of the
-old and new values +- 2 %; with the link controller's preview the slider arrives when the
+old and new values +- 2 %; with the link controller's preview the bearing arrives when the
 new motion takes over; a chirp is followed within 3 %; a dual sine moves the bearing once;
 a bad preview is refused and the target holds.
 """
@@ -37,7 +37,7 @@ class Following(GraphDriver):
         """Start at ``initial`` K_s (default the antiresonance of ``frequency``); run 4 s."""
         self.harness = harness
         initial = initial or antiresonance(frequency)
-        harness.add(VtsSimNode, **{'initial.slider_position': 15.0 / initial})
+        harness.add(VtsSimNode, **{'initial.bearing_position': 15.0 / initial})
         harness.add(LinkControllerNode)
         harness.add(ToneEstimatorNode)
         self.stiffness = harness.add(StiffnessControllerNode, **{'enabled': True, **stiffness})
@@ -47,7 +47,7 @@ class Following(GraphDriver):
         self.until(4.0)
 
     def series(self, start, end=math.inf):
-        """Return (t, K_s) of the true slider position in [start, end)."""
+        """Return (t, K_s) of the true bearing position in [start, end)."""
         rows = [(stamp_ms(m) / 1e3, 15.0 / m.position[2]) for m in self.truth.messages
                 if start * 1e3 <= stamp_ms(m) < end * 1e3]
         return tuple(np.array(column) for column in zip(*rows))
@@ -84,8 +84,8 @@ def test_a_frequency_step_without_preview_is_followed_within_two_periods(ros, ol
 
 
 @pytest.mark.parametrize('advance, within', [(0.0, 0.5), (0.2, 0.3)], ids=['arrive', 'early'])
-def test_with_the_preview_the_slider_arrives_with_the_new_motion(ros, advance, within):
-    # with the default the slider arrives when the new tone takes over (mid-blend, the least
+def test_with_the_preview_the_bearing_arrives_with_the_new_motion(ros, advance, within):
+    # with the default the bearing arrives when the new tone takes over (mid-blend, the least
     # energy); schedule.advance = 0.2 s meets "0.3 s after the new motion starts"
     rig = Following(ros, 2.0, **{'schedule.advance': advance})
     start = 6.0
@@ -123,7 +123,7 @@ def test_a_chirp_is_followed_within_3_percent(ros, preview):
     assert rig.answer(count, timeout=30.0).startswith('accepted')
     end = start + lead + sweep
     rig.until(end)
-    # with the preview the slider moves ahead of the sweep's end to the final tone: the
+    # with the preview the bearing moves ahead of the sweep's end to the final tone: the
     # comparison with the instantaneous antiresonance stops its travel time before
     times, k = rig.series(start + lead + 2.0, end - (2.0 if preview else 0.0))
     frequency = f0 + beta * (times - start - lead)

@@ -16,7 +16,7 @@ MODEL = ModelParameters()
 def _balance(plant, start_energy):
     e = plant.state.energy
     supplied = e.electrical_drive + e.electrical_bearing
-    spent = (e.copper + e.friction_link + e.friction_drive + e.friction_slider + e.brake
+    spent = (e.copper + e.friction_link + e.friction_drive + e.friction_bearing + e.brake
              + e.end_stop + plant.stored_energy() - start_energy)
     return supplied, spent
 
@@ -24,7 +24,7 @@ def _balance(plant, start_energy):
 def test_energy_balance_within_one_percent():
     plant = Plant(PlantConfig(), PlantState(q_l=0.05, q_a=0.0, q_s=0.15))
     start = plant.stored_energy()
-    for k in range(4000):   # 4 s of a drive torque sine and a slider move
+    for k in range(4000):   # 4 s of a drive torque sine and a bearing move
         t = k * 1e-3
         torque = 15.0 * math.sin(2 * math.pi * 1.6 * t)
         force = 60.0 if t < 1.0 else (-60.0 if t < 2.0 else 0.0)
@@ -36,25 +36,25 @@ def test_energy_balance_within_one_percent():
     assert e.friction_drive > 0 and e.friction_link > 0 and e.copper > 0
 
 
-@pytest.mark.parametrize('slider', [0.08, 0.2, 0.35])
-def test_free_oscillation_with_the_drive_locked_is_at_antiresonance(slider):
-    plant = Plant(PlantConfig(), PlantState(q_l=math.radians(5), q_a=0.0, q_s=slider))
+@pytest.mark.parametrize('bearing', [0.08, 0.2, 0.35])
+def test_free_oscillation_with_the_drive_locked_is_at_antiresonance(bearing):
+    plant = Plant(PlantConfig(), PlantState(q_l=math.radians(5), q_a=0.0, q_s=bearing))
     plant.state.brake = True
     crossings, previous = [], plant.state.q_l
-    while plant.state.time < 4.0:   # the slider is held by a PD, as its controller would
-        hold = 2e4 * (slider - plant.state.q_s) - 500.0 * plant.state.v_s
+    while plant.state.time < 4.0:   # the bearing is held by a PD, as its controller would
+        hold = 2e4 * (bearing - plant.state.q_s) - 500.0 * plant.state.v_s
         plant.step(0.0, plant.current_for_force(hold), 1)
         q = plant.state.q_l
         if previous < 0.0 <= q:
             crossings.append(plant.state.time)
         previous = q
     period = (crossings[-1] - crossings[0]) / (len(crossings) - 1)
-    expected = antiresonance_frequency(15.0 / slider, MODEL) / (2 * math.pi)
+    expected = antiresonance_frequency(15.0 / bearing, MODEL) / (2 * math.pi)
     assert 1.0 / period == pytest.approx(expected, rel=0.01)
     assert abs(plant.state.q_a) == 0.0
 
 
-def test_end_stops_hold_the_slider():
+def test_end_stops_hold_the_bearing():
     plant = Plant(PlantConfig(), PlantState(q_s=0.1))
     for _ in range(3000):
         plant.step(0.0, plant.current_for_force(-200.0), 10)

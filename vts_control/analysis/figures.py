@@ -95,9 +95,10 @@ def plot_run(data, path, title=''):
     state = data.get('stiffness/state')
     if state is not None:
         ts, sn, sp, _, _ = state
-        axes[1].plot(ts, 1e3 * sp[:, sn.index('desired_length')], color='tab:red',
+        axes[1].plot(ts, 1e3 * sp[:, sn.index('desired_bearing_position')], color='tab:red',
                      label='desired $q_{s,d}$')
-        axes[1].plot(ts, 1e3 * sp[:, sn.index('length')], color='tab:blue', label='actual $q_s$')
+        axes[1].plot(ts, 1e3 * sp[:, sn.index('bearing_position')], color='tab:blue',
+                     label='actual $q_s$')
     else:
         axes[1].plot(times, 1e3 * position[:, names.index('bearing')], color='tab:blue',
                      label='actual $q_s$')

@@ -13,7 +13,7 @@ def add_parser(subparsers):
         description='Run against the actuator (the driver or vts_sim_node) with no controller '
                     'running: this tool commands drive and bearing itself. Writes the table '
                     'as YAML (for stiffness_controller.calibration_file) and a PNG.')
-    parser.add_argument('--positions', type=int, default=7, help='slider positions (7)')
+    parser.add_argument('--positions', type=int, default=7, help='bearing positions (7)')
     parser.add_argument('--out', default='vts_calibration', help='output directory')
     parser.add_argument('--timeout', type=float, default=600.0, help='seconds (600)')
     add_namespace_arguments(parser)

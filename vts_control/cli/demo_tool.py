@@ -142,7 +142,7 @@ def run(args):
     graph = ComposedGraph(lockstep=True, params_file=args.params, context=rclpy.Context(),
                           namespaces=scenario.namespaces,
                           overrides={topics.resolve(a.namespace, 'vts_sim_node'): {
-                              'initial.slider_position': graph_length(a.initial_stiffness)}
+                              'initial.bearing_position': graph_length(a.initial_stiffness)}
                               for a in scenario.actuators})
     recorder = RecorderNode(context=graph.context, namespace=scenario.namespaces[0],
                             parameter_overrides=[
@@ -165,6 +165,6 @@ def run(args):
 
 
 def graph_length(stiffness):
-    """Slider position (m) for a stiffness with the configured rod map, eq. (11)."""
+    """Bearing position (m) for a stiffness with the configured rod map, eq. (11)."""
     from vts_control.core.parameters import default_config_path, load_config
     return load_config(default_config_path()).rod.torsional_rigidity / stiffness

@@ -37,7 +37,7 @@ def run(args):
     """Print the designed gains and poles; bad input is one line and exit status 2."""
     config = load_params(args)
     low, high = stiffness_range(config.rod)
-    middle = 0.5 * (config.rod.min_active_length + config.rod.max_active_length)
+    middle = 0.5 * (config.rod.min_bearing_position + config.rod.max_bearing_position)
     stiffness = (config.rod.torsional_rigidity / middle if args.stiffness is None
                  else args.stiffness)
     if not low <= stiffness <= high:

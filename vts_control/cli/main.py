@@ -35,7 +35,7 @@ def build_parser():
 
 
 def ensure_localhost_discovery(environ=os.environ):
-    """Keep DDS on loopback unless the user chose otherwise (DESIGN.md section 8)."""
+    """Keep DDS on loopback unless the user chose otherwise (README: The two commands)."""
     environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 
 

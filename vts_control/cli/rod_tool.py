@@ -29,7 +29,7 @@ def add_parser(subparsers):
 
 def rod_table(rod, model, points):
     """Rows (q_s [m], K_s [N*m/rad], f_a [Hz]) over the rod's travel."""
-    length = np.linspace(rod.min_active_length, rod.max_active_length, points)
+    length = np.linspace(rod.min_bearing_position, rod.max_bearing_position, points)
     stiffness = stiffness_from_length(length, rod)
     frequency = antiresonance_frequency(stiffness, model) / (2.0 * math.pi)
     return length, stiffness, frequency

@@ -2,7 +2,7 @@
 Calibration of the rod map (Figure 4): free oscillations with the drive locked.
 
 With the drive held, the link is a single-mass oscillator whose frequency is the
-antiresonance of eq. (2); measuring it at several slider positions gives K_s(q_s) =
+antiresonance of eq. (2); measuring it at several bearing positions gives K_s(q_s) =
 I_l omega^2 - m g l and, by least squares on K_s = G I_t / q_s (11), the rod's G I_t. The
 table is written to YAML and used by the stiffness controller instead of eq. (11).
 """
@@ -69,9 +69,9 @@ def stiffness_from_frequency(frequency, model):
 def save_calibration(calibration, frequencies, path):
     """Write the table (and the fitted G I_t) to YAML."""
     document = {'calibration': {
-        'units': {'length': 'm', 'stiffness': 'N*m/rad', 'frequency': 'Hz'},
+        'units': {'bearing_position': 'm', 'stiffness': 'N*m/rad', 'frequency': 'Hz'},
         'torsional_rigidity_fit': float(calibration.torsional_rigidity),
-        'points': [{'length': float(q), 'stiffness': float(k), 'frequency': float(f)}
+        'points': [{'bearing_position': float(q), 'stiffness': float(k), 'frequency': float(f)}
                    for q, k, f in zip(calibration.lengths, calibration.stiffnesses,
                                       frequencies)]}}
     with open(path, 'w', encoding='utf-8') as stream:
@@ -85,9 +85,10 @@ def load_calibration(path):
             document = yaml.safe_load(stream)
         points = document['calibration']['points']
         units = document['calibration'].get('units', {})
-        if units.get('length', 'm') != 'm' or units.get('stiffness', 'N*m/rad') != 'N*m/rad':
+        if (units.get('bearing_position', 'm') != 'm'
+                or units.get('stiffness', 'N*m/rad') != 'N*m/rad'):
             raise ConfigFileError(f'{path}: units must be m and N*m/rad, got {units}')
-        pairs = sorted((float(p['length']), float(p['stiffness'])) for p in points)
+        pairs = sorted((float(p['bearing_position']), float(p['stiffness'])) for p in points)
     except OSError as error:
         raise ConfigFileError(f'{path}: cannot read calibration ({error.strerror})') from None
     except (KeyError, TypeError, ValueError, yaml.YAMLError) as error:

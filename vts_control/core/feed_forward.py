@@ -4,7 +4,7 @@ Flatness feed-forward of the elastic joint: eqs. (5) and (6) with the current st
 The link angle is the flat output. From q_l,d..q_l,d^(4) the spring must deliver
 ``h = I_l qdd_l,d + G_l(q_l,d) + tau_f,l`` (upper row of (1) with (3)), so the actuator
 follows q_a,d = q_l,d + h / K_s (5) and needs tau_a,d = I_a qdd_a,d + h + tau_f,a(qdot_a,d)
-(6). The stiffness K_s(t) = G I_t / q_s (11) comes from the measured slider position; its
+(6). The stiffness K_s(t) = G I_t / q_s (11) comes from the measured bearing position; its
 rate enters qdot_a,d and qdd_a,d. An additive correction of h and its two rates (the adaptive
 harmonic feed-forward of :mod:`vts_control.core.harmonic_feedforward`) keeps the feed-forward
 a consistent motion of the model, so the feedback does not fight it.

@@ -3,7 +3,7 @@ The link controller: flatness feed-forward (5), (6) plus feedback that sees stat
 
 ``mode: observer`` (default), per state stamped t (time steps from the stamps):
 
-1. K_s = G I_t / q_s (11) from the slider; the observer (:mod:`vts_control.core.observer`,
+1. K_s = G I_t / q_s (11) from the bearing; the observer (:mod:`vts_control.core.observer`,
    Kalman gain scheduled with K_s) predicts to t with the commands as the plant saw them
    and corrects with the encoders; a gap longer than ``gap_limit`` re-initialises it from
    the measurement (``reentered``; the torque of that step is the feed-forward of the
@@ -158,7 +158,7 @@ class LinkController:
 
     def _observer_law(self, t, dt, gap, reference, measured, stiffness, rate):
         g, m, obs = self.gains, self.model, self.observer
-        if self.scheduled[0] != stiffness:            # the slider moved: interpolate anew
+        if self.scheduled[0] != stiffness:            # the bearing moved: interpolate anew
             self.scheduled = (stiffness, self.schedule.at(stiffness))
         feedback, gain = self.scheduled[1]
         if gap or not obs.started:

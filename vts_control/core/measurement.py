@@ -3,7 +3,7 @@ Validation of a joint state at the edge, before it reaches a control law (no rcl
 
 A state for the controllers is a ``sensor_msgs/JointState`` with the joints ``link``,
 ``drive`` and ``bearing`` (any order, no duplicates), one position and one velocity per
-joint, efforts with the drive torque, every used value finite and the bearing (slider)
+joint, efforts with the drive torque, every used value finite and the bearing (bearing)
 position inside the rod's range (eq. (11) divides by it). A state that fails is refused
 with the field, the value and the limit; the caller counts it, reports it and drops it.
 """
@@ -36,7 +36,7 @@ def check_joint_state(names, position, velocity, effort, bearing_range, need_tor
     """
     Return the :class:`Measurement` of one joint state, or raise :class:`StateRejected`.
 
-    ``bearing_range`` = (min, max) slider position in m (the rod's active lengths), widened
+    ``bearing_range`` = (min, max) bearing position in m (the rod's active lengths), widened
     by 5 % so the encoder resolution at the end stops never trips it.
     """
     index = {}

@@ -9,8 +9,8 @@ follows the stiffness mode: ``friction`` (mechanical energy, whose minimum is th
 antiresonance of eq. (2)) for ``antiresonance``, ``all`` (electrical, eqs. (8)-(10)) for
 ``loss_aware``, so that a move toward the mode's own optimum is always a benefit.
 
-Cost: the electrical energy of the slider move, from the bearing axis (a ball screw moving
-the slider against Coulomb and viscous friction; :class:`SliderAxis`, the defaults are the
+Cost: the electrical energy of the bearing move, from the bearing axis (a ball screw moving
+the bearing against Coulomb and viscous friction; :class:`NominalBearingAxis`, the defaults are the
 simulator's ``AXIS_SPEC``): over a distance d at speed v (the PID's setpoint rate limit,
 or the loop's own speed ``d w_loop`` for a short move),
 ``E = (F_c + c v) d + R (F / k_F)^2 d / v + m v^2 / 2`` with ``F = F_c + c v`` (friction
@@ -29,14 +29,14 @@ import numpy as np
 from vts_control.core.energy_map import compute_energy_map
 from vts_control.core.parameters import ParameterSpec, validate_fields
 
-SLIDER_SPEC = {
-    'coulomb_friction': ParameterSpec(5.0, 'N', 0.0, 1e4, 'slider Coulomb friction'),
-    'viscous_friction': ParameterSpec(50.0, 'N*s/m', 0.0, 1e6, 'slider viscous friction'),
+BEARING_SPEC = {
+    'coulomb_friction': ParameterSpec(5.0, 'N', 0.0, 1e4, 'bearing Coulomb friction'),
+    'viscous_friction': ParameterSpec(50.0, 'N*s/m', 0.0, 1e6, 'bearing viscous friction'),
     'equivalent_mass': ParameterSpec(
         0.5 + 5e-6 * (2.0 * math.pi / 0.004) ** 2, 'kg', 1e-4, 1e4,
-        'slider mass plus the motor inertia reflected through the screw'),
+        'bearing mass plus the motor inertia reflected through the screw'),
     'force_constant': ParameterSpec(0.03 * 2.0 * math.pi / 0.004, 'N/A', 1e-6, 1e6,
-                                    'slider force per bearing motor current'),
+                                    'bearing force per bearing motor current'),
     'resistance': ParameterSpec(1.0, 'ohm', 1e-6, 1e3, 'bearing motor terminal resistance'),
 }
 
@@ -50,22 +50,22 @@ MOVE_SPEC = {
 
 
 @dataclass(frozen=True)
-class SliderAxis:
-    """The counter-bearing axis for the move cost (see :data:`SLIDER_SPEC`)."""
+class NominalBearingAxis:
+    """The counter-bearing axis for the move cost (see :data:`BEARING_SPEC`)."""
 
-    coulomb_friction: float = SLIDER_SPEC['coulomb_friction'].default
-    viscous_friction: float = SLIDER_SPEC['viscous_friction'].default
-    equivalent_mass: float = SLIDER_SPEC['equivalent_mass'].default
-    force_constant: float = SLIDER_SPEC['force_constant'].default
-    resistance: float = SLIDER_SPEC['resistance'].default
+    coulomb_friction: float = BEARING_SPEC['coulomb_friction'].default
+    viscous_friction: float = BEARING_SPEC['viscous_friction'].default
+    equivalent_mass: float = BEARING_SPEC['equivalent_mass'].default
+    force_constant: float = BEARING_SPEC['force_constant'].default
+    resistance: float = BEARING_SPEC['resistance'].default
 
     def __post_init__(self):
-        """Validate against :data:`SLIDER_SPEC`."""
-        validate_fields(self, SLIDER_SPEC)
+        """Validate against :data:`BEARING_SPEC`."""
+        validate_fields(self, BEARING_SPEC)
 
 
 def move_energy(distance, axis, speed, loop_omega):
-    """Electrical energy (J) to move the slider by ``distance`` (m); see the module docstring."""
+    """Electrical energy (J) to move the bearing by ``distance`` (m); see the module docstring."""
     distance = abs(distance)
     if distance == 0.0:
         return 0.0
@@ -99,9 +99,9 @@ class Decision(NamedTuple):
 class MovePolicy:
     """The rule of the module docstring for one model, rod and axis."""
 
-    def __init__(self, model, rod, axis=SliderAxis(), settings=MoveSettings(),
+    def __init__(self, model, rod, axis=NominalBearingAxis(), settings=MoveSettings(),
                  mode='antiresonance', rate_limit=0.4, loop_omega=40.0):
-        """``rate_limit`` (m/s) and ``loop_omega`` (rad/s) describe the slider PID."""
+        """``rate_limit`` (m/s) and ``loop_omega`` (rad/s) describe the bearing PID."""
         self.model, self.rod, self.axis = model, rod, axis
         self.horizon, self.significance = settings.horizon, settings.significance
         self.case = 'all' if mode == 'loss_aware' else 'friction'

@@ -66,9 +66,9 @@ ROD_SPEC = {
         15.0, 'N*m^2', 1e-6, 1e6,
         'G*I_t of the torsion rod, eq. (11). ASSUMPTION: the paper gives no value; '
         'a square POM rod with G*I_t = 15 N*m^2 is assumed'),
-    'min_active_length': ParameterSpec(
+    'min_bearing_position': ParameterSpec(
         0.04, 'm', 1e-4, 10.0, 'shortest active rod length q_s (stiffest end stop)'),
-    'max_active_length': ParameterSpec(
+    'max_bearing_position': ParameterSpec(
         0.40, 'm', 1e-4, 10.0, 'longest active rod length q_s (softest end stop)'),
 }
 
@@ -150,16 +150,16 @@ class RodParameters:
     """The torsion rod of eq. (11): K_s = G*I_t / q_s on q_s in [min, max]."""
 
     torsional_rigidity: float = ROD_SPEC['torsional_rigidity'].default
-    min_active_length: float = ROD_SPEC['min_active_length'].default
-    max_active_length: float = ROD_SPEC['max_active_length'].default
+    min_bearing_position: float = ROD_SPEC['min_bearing_position'].default
+    max_bearing_position: float = ROD_SPEC['max_bearing_position'].default
 
     def __post_init__(self):
         """Validate every field and that the length range is not inverted."""
         validate_fields(self, ROD_SPEC)
-        if self.min_active_length >= self.max_active_length:
+        if self.min_bearing_position >= self.max_bearing_position:
             raise ParameterError(
-                'min_active_length', self.min_active_length,
-                f'must be below max_active_length = {self.max_active_length:g} m')
+                'min_bearing_position', self.min_bearing_position,
+                f'must be below max_bearing_position = {self.max_bearing_position:g} m')
 
 
 @dataclass(frozen=True)

@@ -29,5 +29,5 @@ def length_from_stiffness(stiffness, rod):
 
 def stiffness_range(rod):
     """(K_min, K_max) in N*m/rad reachable between the rod's end stops."""
-    return (rod.torsional_rigidity / rod.max_active_length,
-            rod.torsional_rigidity / rod.min_active_length)
+    return (rod.torsional_rigidity / rod.max_bearing_position,
+            rod.torsional_rigidity / rod.min_bearing_position)

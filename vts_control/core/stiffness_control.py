@@ -1,5 +1,5 @@
 """
-Stiffness control: the dominant tone -> K_s,d (eq. (2)) -> q_s,d (eq. (11)) -> PID on the slider.
+Stiffness control: the dominant tone -> K_s,d (eq. (2)) -> q_s,d (eq. (11)) -> PID on the bearing.
 
 ``stiffness_target`` picks the stiffness for a tone: ``antiresonance`` uses eq. (2) (the paper);
 ``loss_aware`` minimises the all-losses energy per oscillation of the inverse-dynamics model
@@ -23,10 +23,10 @@ MODES = ('antiresonance', 'loss_aware')
 
 
 class StiffnessTarget(NamedTuple):
-    """Desired stiffness (N*m/rad), active length (m) and why it is limited, if it is."""
+    """Desired stiffness (N*m/rad), bearing position q_s (m), why it is limited, if it is."""
 
     stiffness: float
-    length: float
+    bearing_position: float
     saturation: str        # '', 'below_antiresonance_band', 'soft_end', 'stiff_end'
 
 
@@ -54,13 +54,13 @@ def stiffness_target(tone, model, rod, mode='antiresonance', calibration=None):
 
 
 PID_SPEC = {
-    'kp': ParameterSpec(20000.0, 'N/m', 0.0, 1e7, 'slider PID proportional gain'),
-    'ki': ParameterSpec(30000.0, 'N/(m*s)', 0.0, 1e8, 'slider PID integral gain'),
-    'kd': ParameterSpec(900.0, 'N*s/m', 0.0, 1e6, 'slider PID derivative gain'),
-    'output_limit': ParameterSpec(230.0, 'N', 0.0, 1e4, 'slider force limit'),
-    'rate_limit': ParameterSpec(0.4, 'm/s', 1e-6, 10.0, 'slider setpoint rate limit'),
+    'kp': ParameterSpec(20000.0, 'N/m', 0.0, 1e7, 'bearing PID proportional gain'),
+    'ki': ParameterSpec(30000.0, 'N/(m*s)', 0.0, 1e8, 'bearing PID integral gain'),
+    'kd': ParameterSpec(900.0, 'N*s/m', 0.0, 1e6, 'bearing PID derivative gain'),
+    'output_limit': ParameterSpec(230.0, 'N', 0.0, 1e4, 'bearing force limit'),
+    'rate_limit': ParameterSpec(0.4, 'm/s', 1e-6, 10.0, 'bearing setpoint rate limit'),
     'derivative_filter': ParameterSpec(50.0, 'Hz', 0.1, 1e4,
-                                       'low-pass of the measured slider velocity'),
+                                       'low-pass of the measured bearing velocity'),
     'acceleration_limit': ParameterSpec(
         0.0, 'm/s^2', 0.0, 1e3, 'setpoint acceleration limit: a time-optimal profile that '
         'stops at the target (0: a pure rate limit)'),
@@ -73,14 +73,14 @@ PID_SPEC = {
 @dataclass(frozen=True)
 class PidGains:
     """
-    PID on the slider position: gains (N/m, N/(m s), N s/m) and limits (:data:`PID_SPEC`).
+    PID on the bearing position: gains (N/m, N/(m s), N s/m) and limits (:data:`PID_SPEC`).
 
     The last five shape the setpoint and feed it forward; their defaults keep the first
     release's PID (a pure rate limit, derivative on the measurement). With an
     ``acceleration_limit`` (m/s^2, 0: none) the setpoint follows a time-optimal profile
     that stops at the target; with ``velocity_feed_forward`` the derivative acts on the
     velocity error, and ``mass`` (kg), ``viscous`` (N s/m) and ``coulomb`` (N) feed the
-    profile's force forward. Without them the slider lags a 0.4 m/s ramp by about 20 mm and
+    profile's force forward. Without them the bearing lags a 0.4 m/s ramp by about 20 mm and
     overshoots by 2-10 % of K_s at its end (measured).
     """
 
@@ -101,7 +101,7 @@ class PidGains:
         validate_fields(self, PID_SPEC, skip=('velocity_feed_forward',))
 
 
-class SliderPid:
+class BearingPid:
     """
     PID with derivative on measurement, clamping anti-windup and a setpoint rate limit.
 

@@ -1,5 +1,5 @@
 """
-The stiffness controller's core: tones or a preview -> K_s,d schedule -> slider PID (Fig. 5).
+The stiffness controller's core: tones or a preview -> K_s,d schedule -> bearing PID (Fig. 5).
 
 One :class:`StiffnessScheduler` per actuator. Each tone estimate proposes the target of
 eq. (2) (or the loss-aware one) via :func:`~vts_control.core.stiffness_control.
@@ -7,24 +7,24 @@ stiffness_target`; the :class:`~vts_control.core.move_cost.MovePolicy` lets it r
 committed target only if the move pays (no wander). A preview
 (:class:`~vts_control.core.preview.PlannedReference`) schedules each coming tone's target
 to start early by the bearing's travel time, ``|dq_s| / rate_limit + settle_time``, so that
-the slider arrives when the tone takes over (``advance`` s earlier if asked); while a plan
+the bearing arrives when the tone takes over (``advance`` s earlier if asked); while a plan
 covers the present (its blend and two periods after, or its points), estimates are not
 used. A refused preview changes nothing (the last good target holds). Every state:
-:meth:`command` gives the slider force of the PID toward the committed target.
+:meth:`command` gives the bearing force of the PID toward the committed target.
 """
 
 from dataclasses import dataclass
 import math
 from typing import NamedTuple, Optional
 
-from vts_control.core.move_cost import Decision, MovePolicy, SliderAxis
+from vts_control.core.move_cost import Decision, MovePolicy, NominalBearingAxis
 from vts_control.core.parameters import ParameterSpec, validate_fields
 from vts_control.core.preview import PreviewLimits, Takeover, takeovers
-from vts_control.core.stiffness_control import PidGains, SliderPid, stiffness_target
+from vts_control.core.stiffness_control import BearingPid, PidGains, stiffness_target
 
 SCHEDULE_SPEC = {
     'settle_time': ParameterSpec(
-        0.08, 's', 0.0, 10.0, 'slider time from the end of the setpoint ramp to within 2 %'),
+        0.08, 's', 0.0, 10.0, 'bearing time from the end of the setpoint ramp to within 2 %'),
     'min_confidence': ParameterSpec(
         0.5, '1', 0.0, 1.0, 'ignore tone estimates explaining less of the signal'),
     'advance': ParameterSpec(
@@ -32,12 +32,12 @@ SCHEDULE_SPEC = {
 }
 
 
-#: The slider PID of the scheduler: a time-optimal setpoint profile (10 m/s^2, 0.4 m/s)
+#: The bearing PID of the scheduler: a time-optimal setpoint profile (10 m/s^2, 0.4 m/s)
 #: with the axis' inertia and friction fed forward (no lag behind the ramp, no overshoot).
-SLIDER_GAINS = PidGains(acceleration_limit=10.0, velocity_feed_forward=True,
-                        mass=SliderAxis().equivalent_mass,
-                        viscous=SliderAxis().viscous_friction,
-                        coulomb=SliderAxis().coulomb_friction)
+BEARING_GAINS = PidGains(acceleration_limit=10.0, velocity_feed_forward=True,
+                         mass=NominalBearingAxis().equivalent_mass,
+                         viscous=NominalBearingAxis().viscous_friction,
+                         coulomb=NominalBearingAxis().coulomb_friction)
 
 
 @dataclass(frozen=True)
@@ -54,7 +54,7 @@ class ScheduleSettings:
 
 
 class Scheduled(NamedTuple):
-    """A target to commit at ``start`` (s) so that the slider arrives at ``arrival`` (s)."""
+    """A target to commit at ``start`` (s) so that the bearing arrives at ``arrival`` (s)."""
 
     start: float
     arrival: float
@@ -63,21 +63,21 @@ class Scheduled(NamedTuple):
 
 
 class StiffnessScheduler:
-    """Committed target, pending preview moves and the slider PID (module docstring)."""
+    """Committed target, pending preview moves and the bearing PID (module docstring)."""
 
     def __init__(self, model, rod, mode='antiresonance', calibration=None, policy=None,
-                 gains=SLIDER_GAINS, period=1e-3, settings=ScheduleSettings(),
+                 gains=BEARING_GAINS, period=1e-3, settings=ScheduleSettings(),
                  limits=PreviewLimits()):
-        """Nothing committed: the slider holds where it is until a target pays."""
+        """Nothing committed: the bearing holds where it is until a target pays."""
         self.model, self.rod, self.mode, self.calibration = model, rod, mode, calibration
         self.policy = policy or MovePolicy(model, rod, mode=mode, rate_limit=gains.rate_limit)
-        self.pid = SliderPid(gains, period)
+        self.pid = BearingPid(gains, period)
         self.settings, self.limits = settings, limits
         self.target = None          # the committed StiffnessTarget
         self.tone = None            # the tone it was chosen for
         self.pending = []           # Scheduled moves of the last preview
         self.plan_until = -math.inf
-        self.position = None        # last measured slider position (m)
+        self.position = None        # last measured bearing position (m)
         self.hold = None            # the position held until a target is committed
         self.decision = None        # the last Decision, for ~/status
 
@@ -149,7 +149,7 @@ class StiffnessScheduler:
             self.decision = self.policy.decide(takeover.tone, stiffness, target.stiffness)
             if not self.decision.move:
                 continue
-            travel = abs(self.rod.torsional_rigidity / stiffness - target.length) / rate
+            travel = abs(self.rod.torsional_rigidity / stiffness - target.bearing_position) / rate
             arrival = takeover.time - self.settings.advance
             start = arrival - travel - self.settings.settle_time
             pending.append(Scheduled(max(start, now), arrival, target, takeover.tone))
@@ -158,16 +158,16 @@ class StiffnessScheduler:
         return pending
 
     def setpoint(self, now):
-        """Return the slider position wanted at ``now`` (m); due pending moves commit."""
+        """Return the bearing position wanted at ``now`` (m); due pending moves commit."""
         while self.pending and self.pending[0].start <= now:
             move = self.pending.pop(0)
             self.target, self.tone = move.target, move.tone
         if self.target is None:
             return self.hold
-        return self.target.length
+        return self.target.bearing_position
 
     def command(self, now, position, dt=None):
-        """Return (force N, saturated) for the measured slider ``position`` (m) at ``now``."""
+        """Return (force N, saturated) for the measured bearing ``position`` (m) at ``now``."""
         if self.position is None:
             self.pid.reset(position)
             self.hold = position

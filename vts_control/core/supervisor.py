@@ -104,33 +104,33 @@ class Supervisor:
         return True, 'fault cleared: holding the measured motion; send a new command'
 
 
-SLIDER_LIMIT_SPEC = {
-    'max_slider_error': ParameterSpec(
-        0.03, 'm', 1e-4, 1.0, 'slider position error beyond which the bearing faults'),
-    'max_slider_velocity': ParameterSpec(
-        0.6, 'm/s', 1e-3, 10.0, 'slider speed beyond which the bearing faults (the setpoint '
+BEARING_LIMIT_SPEC = {
+    'max_bearing_error': ParameterSpec(
+        0.03, 'm', 1e-4, 1.0, 'bearing position error beyond which the bearing faults'),
+    'max_bearing_velocity': ParameterSpec(
+        0.6, 'm/s', 1e-3, 10.0, 'bearing speed beyond which the bearing faults (the setpoint '
         'moves at most pid.rate_limit)'),
 }
 
 
 @dataclass(frozen=True)
-class SliderLimits:
-    """Limits of the stiffness controller's supervisor (see :data:`SLIDER_LIMIT_SPEC`)."""
+class BearingLimits:
+    """Limits of the stiffness controller's supervisor (see :data:`BEARING_LIMIT_SPEC`)."""
 
-    max_slider_error: float = SLIDER_LIMIT_SPEC['max_slider_error'].default
-    max_slider_velocity: float = SLIDER_LIMIT_SPEC['max_slider_velocity'].default
+    max_bearing_error: float = BEARING_LIMIT_SPEC['max_bearing_error'].default
+    max_bearing_velocity: float = BEARING_LIMIT_SPEC['max_bearing_velocity'].default
 
     def __post_init__(self):
-        """Validate against :data:`SLIDER_LIMIT_SPEC`."""
-        validate_fields(self, SLIDER_LIMIT_SPEC)
+        """Validate against :data:`BEARING_LIMIT_SPEC`."""
+        validate_fields(self, BEARING_LIMIT_SPEC)
 
 
-def slider_violation(limits, error, velocity):
-    """Return why the slider breaks a limit ('' if it does not); m, m/s."""
-    if abs(error) > limits.max_slider_error:
-        return (f'slider error {1e3 * error:.1f} mm beyond the limit '
-                f'{1e3 * limits.max_slider_error:.1f} mm')
-    if abs(velocity) > limits.max_slider_velocity:
-        return (f'slider velocity {velocity:.3f} m/s beyond the limit '
-                f'{limits.max_slider_velocity:g} m/s')
+def bearing_violation(limits, error, velocity):
+    """Return why the bearing breaks a limit ('' if it does not); m, m/s."""
+    if abs(error) > limits.max_bearing_error:
+        return (f'bearing error {1e3 * error:.1f} mm beyond the limit '
+                f'{1e3 * limits.max_bearing_error:.1f} mm')
+    if abs(velocity) > limits.max_bearing_velocity:
+        return (f'bearing velocity {velocity:.3f} m/s beyond the limit '
+                f'{limits.max_bearing_velocity:g} m/s')
     return ''

@@ -2,7 +2,7 @@
 ``calibrator``: the Figure 4 experiment through the actuator's topics (sim or hardware).
 
 It is the only controller while it runs: it answers every ``/vts/joint_states`` with a drive
-and a bearing command. For each slider position it moves the slider there (PID), holds the
+and a bearing command. For each bearing position it moves the bearing there (PID), holds the
 drive with a stiff PD (the "locked" drive), deflects the link by moving the drive's hold
 point, releases it by stepping the hold point back, and records the free oscillation of the
 link. The oscillation frequency gives K_s through eq. (2), corrected for the PD's series
@@ -17,7 +17,7 @@ from rclpy.qos import QoSProfile
 from vts_control.core.calibration import (
     Calibration, oscillation_frequency, stiffness_from_frequency)
 from vts_control.core.parameters import MODEL_SPEC, ModelParameters, ROD_SPEC, RodParameters
-from vts_control.core.stiffness_control import PidGains, SliderPid
+from vts_control.core.stiffness_control import BearingPid, PidGains
 from vts_control.nodes import topics
 from vts_control.nodes.guard import CallbackGuard
 from vts_control.nodes.messages import JointStatePublisher, subscribe_joint_states
@@ -37,15 +37,15 @@ class CalibratorNode(Node):
         self.guard = CallbackGuard(self)
         self.model = build(ModelParameters, self, 'model', MODEL_SPEC)
         self.rod = build(RodParameters, self, 'rod', ROD_SPEC)
-        count = int(declare(self, 'positions', 5, 'number of slider positions'))
+        count = int(declare(self, 'positions', 5, 'number of bearing positions'))
         if not 3 <= count <= 50:
             raise ValueError(f'parameter positions = {count}: allowed range is [3, 50]')
-        margin = 0.1 * (self.rod.max_active_length - self.rod.min_active_length)
-        self.lengths = list(np.linspace(self.rod.min_active_length + margin,
-                                        self.rod.max_active_length - margin, count))
+        margin = 0.1 * (self.rod.max_bearing_position - self.rod.min_bearing_position)
+        self.lengths = list(np.linspace(self.rod.min_bearing_position + margin,
+                                        self.rod.max_bearing_position - margin, count))
         self.deflection = math.radians(declare(self, 'deflection_deg', 5.0,
                                                'drive offset that deflects the link [deg]'))
-        self.pid = SliderPid(PidGains(), 1e-3)
+        self.pid = BearingPid(PidGains(), 1e-3)
         self.index, self.phase, self.phase_start = 0, 0, None
         self.samples, self.frequencies = [], []
         self.done, self.result = False, None

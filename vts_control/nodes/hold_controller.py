@@ -1,5 +1,5 @@
 """
-``hold_controller``: a minimal controller that holds drive and/or slider positions.
+``hold_controller``: a minimal controller that holds drive and/or bearing positions.
 
 A PD law per axis (parameter ``axes``) on the measured ``/vts/joint_states``; answers every
 state with a ``/vts/drive/command`` and/or ``/vts/bearing/command`` stamped with that state's
@@ -20,7 +20,7 @@ QOS = QoSProfile(depth=10)
 
 
 class HoldController(Node):
-    """PD hold of the drive angle (rad) and the slider position (m)."""
+    """PD hold of the drive angle (rad) and the bearing position (m)."""
 
     def __init__(self, **kwargs):
         """Declare gains and targets, wire the topics."""
@@ -30,10 +30,10 @@ class HoldController(Node):
             'drive': (declare(self, 'drive.target', 0.0, 'drive angle to hold [rad]', False),
                       declare(self, 'drive.kp', 200.0, 'drive P gain [N*m/rad]', False),
                       declare(self, 'drive.kd', 20.0, 'drive D gain [N*m*s/rad]', False)),
-            'bearing': (declare(self, 'bearing.target', 0.2, 'slider position to hold [m]',
+            'bearing': (declare(self, 'bearing.target', 0.2, 'bearing position to hold [m]',
                                 False),
-                        declare(self, 'bearing.kp', 5000.0, 'slider P gain [N/m]', False),
-                        declare(self, 'bearing.kd', 200.0, 'slider D gain [N*s/m]', False)),
+                        declare(self, 'bearing.kp', 5000.0, 'bearing P gain [N/m]', False),
+                        declare(self, 'bearing.kd', 200.0, 'bearing D gain [N*s/m]', False)),
         }
         axes = declare(self, 'axes', ['drive', 'bearing'], 'axes this node commands')
         unknown = [a for a in axes if a not in self.gains]

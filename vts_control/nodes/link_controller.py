@@ -130,8 +130,8 @@ class LinkControllerNode(Node):
         topic = topics.JOINT_STATES
         try:
             measured = check_joint_state(msg.name, msg.position, msg.velocity, msg.effort,
-                                         (self.rod.min_active_length,
-                                          self.rod.max_active_length))
+                                         (self.rod.min_bearing_position,
+                                          self.rod.max_bearing_position))
         except StateRejected as error:
             self.guard.reject(topic, str(error))
             return

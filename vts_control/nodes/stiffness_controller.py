@@ -2,16 +2,17 @@
 ``stiffness_controller``: tune K_s to the antiresonance of the dominant tone (Figure 5).
 
 Subscribes ``dominant_tone``, the link controller's preview (``link_plan``, ``link_plan/tones``)
-and ``joint_states``; answers every state with a ``bearing/command`` (slider force, stamped
-like the state) from the slider PID, with the time step taken from the stamps. Enabled
+and ``joint_states``; answers every state with a ``bearing/command`` (bearing force, stamped
+like the state) from the bearing PID, with the time step taken from the stamps. Enabled
 (parameter ``enabled``, live, or service ``~/enable``, std_srvs/SetBool, which sets that
 parameter): the :class:`~vts_control.core.stiffness_schedule.StiffnessScheduler` commits a
 target of eq. (2) only when the move pays, and schedules the move ahead of a previewed
-motion so the slider arrives when it takes over; disabled: the slider holds the position it
+motion so the bearing arrives when it takes over; disabled: the bearing holds the position it
 had when disabled. Publishes ``stiffness/state`` every ``state_every``-th state (JointState,
-values in ``position``: ``desired_stiffness``, ``stiffness``, ``desired_length``, ``length``,
-``tone_frequency``, ``saturated``, ``enabled``, ``fault``) and its decisions on ``~/status``.
-A slider beyond its limits (:data:`~vts_control.core.supervisor.SLIDER_LIMIT_SPEC`) faults:
+values in ``position``: ``desired_stiffness``, ``stiffness``, ``desired_bearing_position``,
+``bearing_position``, ``tone_frequency``, ``saturated``, ``enabled``, ``fault``) and its
+decisions on ``~/status``.
+A bearing beyond its limits (:data:`~vts_control.core.supervisor.BEARING_LIMIT_SPEC`) faults:
 it holds where it is until ``~/reset``.
 """
 
@@ -32,8 +33,8 @@ from vts_control.core.parameters import MODEL_SPEC, ModelParameters, ROD_SPEC, R
 from vts_control.core.preview import PREVIEW_SPEC, PreviewLimits
 from vts_control.core.stiffness_control import MODES, PID_SPEC, PidGains
 from vts_control.core.stiffness_schedule import (
-    SCHEDULE_SPEC, ScheduleSettings, SLIDER_GAINS, StiffnessScheduler)
-from vts_control.core.supervisor import SLIDER_LIMIT_SPEC, slider_violation, SliderLimits
+    BEARING_GAINS, SCHEDULE_SPEC, ScheduleSettings, StiffnessScheduler)
+from vts_control.core.supervisor import BEARING_LIMIT_SPEC, bearing_violation, BearingLimits
 from vts_control.core.tone_message import check_tone, ToneRejected
 from vts_control.nodes import topics
 from vts_control.nodes.guard import CallbackGuard
@@ -45,12 +46,13 @@ from vts_control.nodes.source import StateSource
 from vts_control.nodes.tone_gate import ToneGate
 
 QOS = QoSProfile(depth=10)
-STATE_NAMES = ['desired_stiffness', 'stiffness', 'desired_length', 'length', 'tone_frequency',
+STATE_NAMES = ['desired_stiffness', 'stiffness', 'desired_bearing_position', 'bearing_position',
+               'tone_frequency',
                'saturated', 'enabled', 'fault']
 
 
 class StiffnessControllerNode(Node):
-    """Thin wrapper: tones, preview and states in, the scheduler and PID, slider force out."""
+    """Thin wrapper: tones, preview and states in, the scheduler and PID, bearing force out."""
 
     def __init__(self, **kwargs):
         """Declare the model, rod, mode and live settings; wire topics and services."""
@@ -67,12 +69,12 @@ class StiffnessControllerNode(Node):
         calibration = load_calibration(calibration_file) if calibration_file else None
         self.enabled = live.value('enabled', False, 'adapt the stiffness (the service '
                                   '~/enable sets this parameter)', self._set_enabled)
-        self.use_preview = live.value('preview', True, 'schedule the slider ahead of the '
+        self.use_preview = live.value('preview', True, 'schedule the bearing ahead of the '
                                       'motion the link controller announces (link_plan)',
                                       lambda v: setattr(self, 'use_preview', bool(v)))
-        gains = live.group('pid', PidGains, PID_SPEC, self._set_gains, defaults=SLIDER_GAINS,
+        gains = live.group('pid', PidGains, PID_SPEC, self._set_gains, defaults=BEARING_GAINS,
                            extra={'velocity_feed_forward': (
-                               SLIDER_GAINS.velocity_feed_forward,
+                               BEARING_GAINS.velocity_feed_forward,
                                'PID derivative on the velocity error of the setpoint profile')})
         moves = live.group('move', MoveSettings, MOVE_SPEC, self._set_moves)
         self.scheduler = StiffnessScheduler(
@@ -81,7 +83,7 @@ class StiffnessControllerNode(Node):
             gains, settings=live.group('schedule', ScheduleSettings, SCHEDULE_SPEC,
                                        self._set_schedule),
             limits=build(PreviewLimits, self, 'preview', PREVIEW_SPEC))
-        self.limits = live.group('supervisor', SliderLimits, SLIDER_LIMIT_SPEC,
+        self.limits = live.group('supervisor', BearingLimits, BEARING_LIMIT_SPEC,
                                  lambda limits: setattr(self, 'limits', limits))
         self.state_every = max(1, declare(self, 'state_every', 10, 'publish stiffness/state '
                                           'every n-th state'))
@@ -90,7 +92,7 @@ class StiffnessControllerNode(Node):
             'stamped t - this has come (one estimator update period) [s]'))
         self.command_period = int(round(NANOSECONDS * declare(
             self, 'command_period', 0.005, 'real time: answer the first state of every ... s '
-            'of stamps (the slider loop is slow; lock-step answers every state) [s]',
+            'of stamps (the bearing loop is slow; lock-step answers every state) [s]',
             floating_point_range=[FloatingPointRange(from_value=1e-4, to_value=0.05)])))
         self.command_bin = None
         self.source = StateSource(gap_limit=2.0 * self.command_period / NANOSECONDS)
@@ -131,7 +133,7 @@ class StiffnessControllerNode(Node):
         return response
 
     def on_reset(self, request, response):
-        """Service ``~/reset``: leave a slider fault; hold the measured position."""
+        """Service ``~/reset``: leave a bearing fault; hold the measured position."""
         response.success = bool(self.fault)
         response.message = ('fault cleared: holding the measured position' if self.fault
                             else 'not in fault')
@@ -190,11 +192,11 @@ class StiffnessControllerNode(Node):
         self.gate.offer(msg)
 
     def answer(self, msg):
-        """Answer one joint state with the slider force."""
+        """Answer one joint state with the bearing force."""
         try:
             measured = check_joint_state(msg.name, msg.position, msg.velocity, msg.effort,
-                                         (self.rod.min_active_length,
-                                          self.rod.max_active_length), need_torque=False)
+                                         (self.rod.min_bearing_position,
+                                          self.rod.max_bearing_position), need_torque=False)
         except StateRejected as error:
             self.guard.reject(topics.JOINT_STATES, str(error))
             return
@@ -202,7 +204,7 @@ class StiffnessControllerNode(Node):
         if refusal:
             self.guard.reject(topics.JOINT_STATES, refusal)
             return
-        if self.source.restarted:             # a rebooted driver: hold where the slider is
+        if self.source.restarted:             # a rebooted driver: hold where the bearing is
             self.last_stamp = self.hold = None
         position, scheduler = measured.bearing, self.scheduler
         dt = None if self.last_stamp is None else (msg.stamp_ns - self.last_stamp) / NANOSECONDS
@@ -219,12 +221,12 @@ class StiffnessControllerNode(Node):
             setpoint = self.hold
             force, saturated = scheduler.pid.update(setpoint, position, dt)
         if not self.fault:
-            reason = slider_violation(self.limits, scheduler.pid.setpoint - position,
-                                      measured.bearing_velocity)
+            reason = bearing_violation(self.limits, scheduler.pid.setpoint - position,
+                                       measured.bearing_velocity)
             if reason:
                 self.fault, self.hold = reason, position
                 scheduler.pid.reset(position)
-                self.guard.report(f'FAULT: {reason}; the slider holds where it is; call '
+                self.guard.report(f'FAULT: {reason}; the bearing holds where it is; call '
                                   f'~/reset')
         self.command_pub.publish(msg.stamp_ns, effort=(force,))
         self.count += 1

@@ -44,7 +44,7 @@ class ToneEstimatorNode(Node):
                              f'{", ".join(METHODS)}')
         self.live = LiveParameters(self)
         settings = self.live.group('tracker', TrackerSettings, TRACKER_SPEC,
-                                              self._set_settings)
+                                   self._set_settings)
         self.tracker = make_tracker(self.method, settings)
         self.last_stamp = self.last_wall = None
         self.tone_pub = self.create_publisher(JointState, topics.DOMINANT_TONE, 10)
