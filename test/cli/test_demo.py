@@ -28,7 +28,14 @@ def test_demo_runs_records_and_reports(tmp_path):
         assert row['electrical'] == pytest.approx(row['true_electrical'], rel=0.05)
     assert after['mechanical'] <= 0.08                      # the paper's 0.08 J
     assert after['mechanical'] <= 0.2 * before['mechanical']
-    assert 'reduced by' in (tmp_path / 'report.md').read_text()
+    text = (tmp_path / 'report.md').read_text()
+    assert 'electrical' in text and 'mechanical energy per oscillation reduced by' in text
+    assert 'electrical energy per oscillation reduced by' in text
+    residual = text.split('drive torque command beyond 5 harmonics of the motion: ')[1]
+    before, after = (float(part.split()[-1].rstrip(',')) for part in
+                     residual.split(' N*m rms')[0].split(', '))
+    assert 0.0 < after and 0.0 < before
+    assert after == pytest.approx(summary['after']['torque_residual'], abs=5e-4)
 
 
 SHORT_SCENARIO = """

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from typing import Dict, List, Optional
 
 import numpy as np
+from vts_control.analysis.harmonics import harmonic_residual
 from vts_control.core.energy import check_convention, reduce_power
 
 
@@ -131,4 +132,24 @@ def analyse(data, convention='abs', period=None, settle=1.5, span=4.0):
                                 'true_electrical', 'peak_power')
                     if all(getattr(o, key) is not None for o in group)}
                 report.summary[label]['oscillations'] = len(group)
+                if 'drive/command' in data:
+                    report.summary[label]['torque_residual'] = command_residual(
+                        data['drive/command'], group[0].start, group[-1].start + period,
+                        period)
     return report
+
+
+def command_residual(command, start, end, period, harmonics=5):
+    """
+    Return the RMS (N*m) of the drive torque command in [start, end) that is not the motion.
+
+    What is left after fitting ``harmonics`` harmonics of the dominant period (issue 12):
+    encoder rounding and stick-slip fed back, chatter; NaN if the window holds no command.
+    """
+    t, names, _, _, effort = command
+    inside = (np.asarray(t) >= start) & (np.asarray(t) < end)
+    if not inside.any():
+        return float('nan')
+    x = np.asarray(effort)[inside, list(names).index('drive')]
+    residual = harmonic_residual(np.asarray(t)[inside] - start, x, 1.0 / period, harmonics)
+    return float(np.sqrt(np.mean(residual ** 2)))

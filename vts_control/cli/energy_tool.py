@@ -54,8 +54,14 @@ def format_summary(report):
         lines.append(f'no adaptation switch in the bag; mean mechanical energy per oscillation '
                      f'{mean:.4f} J over {len(report.oscillations)} oscillations')
     if 'before' in report.summary and 'after' in report.summary:
-        b, a = report.summary['before']['mechanical'], report.summary['after']['mechanical']
-        lines.append(f'mechanical energy per oscillation reduced by {100 * (1 - a / b):.1f} %')
+        before, after = report.summary['before'], report.summary['after']
+        for name, key in (('mechanical', 'mechanical'), ('electrical', 'electrical')):
+            lines.append(f'{name} energy per oscillation reduced by '
+                         f'{100 * (1 - after[key] / before[key]):.1f} %')
+        if 'torque_residual' in after:
+            lines.append(f'drive torque command beyond 5 harmonics of the motion: before '
+                         f'{before["torque_residual"]:.3f}, after '
+                         f'{after["torque_residual"]:.3f} N*m rms')
     return lines
 
 

@@ -14,6 +14,8 @@ class LockstepWatch:
         self.node, self.listeners, self.lockstep = node, [], False
         node.create_timer(REFRESH_S, guard.wrap(self.refresh, 'clock check'),
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
+        # composed, the sim is made first in the same context: its /clock is known at once
+        self.refresh()
 
     def add_listener(self, on_change):
         """Call ``on_change(lockstep)`` at each change (and now, with the present value)."""
