@@ -16,12 +16,14 @@ import subprocess
 import sys
 import threading
 
+from builtin_interfaces.msg import Duration
 import numpy as np
 from rclpy.qos import QoSProfile
 from ros_harness import next_domain_id, RosHarness, stamp_ms
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from std_srvs.srv import SetBool
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 PROFILE = os.path.join(ROOT, 'test', 'udp_loopback_profile.xml')
@@ -103,6 +105,46 @@ def test_each_killed_node_is_restarted_and_the_graph_restored():
         assert harness.wait_until(lambda: up.said('graph whole again', mark), timeout=60.0)
         assert up.said('clock started again', mark)
         assert harness.wait_until(lambda: len(truth.messages) > steps + 1000, timeout=120.0)
+    finally:
+        code, output = up.stop()
+        harness.close()
+        os.environ.pop('FASTRTPS_DEFAULT_PROFILES_FILE', None)
+        subprocess.run([os.path.join(os.path.dirname(sys.executable), 'fastdds'), 'shm',
+                        'clean'], capture_output=True, timeout=60.0)
+    assert code == 0, output
+
+
+def test_a_restarted_link_controller_resumes_a_sampled_trajectory():
+    harness = RosHarness(next_domain_id())
+    os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = PROFILE
+    up = Up(harness.domain_id)
+    try:
+        truth = harness.probe(JointState, '/vts/ground_truth', QoSProfile(depth=1000))
+        command = harness.probe_node.create_publisher(JointTrajectory, '/vts/trajectory', 10)
+        assert harness.wait_until(lambda: up.said('clock started') and len(truth.messages) > 10
+                                  and command.get_subscription_count() > 0, timeout=60.0)
+        times = np.arange(0.0, 30.0, 0.01)
+        message = JointTrajectory(joint_names=['link'], points=[JointTrajectoryPoint(
+            positions=[float(np.radians(5.0) * np.sin(2 * np.pi * 1.6 * t))],
+            time_from_start=Duration(sec=int(t), nanosec=int(round(t % 1.0 * 1e9)) % 10 ** 9))
+            for t in times])
+        command.publish(message)
+
+        def sim_time():
+            return stamp_ms(truth.messages[-1]) / 1e3 if truth.messages else 0.0
+
+        def link_deg(start, end):
+            return np.degrees([m.position[0] for m in truth.messages
+                               if start <= stamp_ms(m) / 1e3 < end])
+        assert harness.wait_until(lambda: sim_time() > 4.0, timeout=120.0)
+        mark, killed_at = len(up.lines), sim_time()
+        os.kill(up.pids['/vts/link_controller'], signal.SIGKILL)   # our vts up's child
+        assert harness.wait_until(lambda: up.said('graph whole again', mark), timeout=60.0)
+        assert up.said('resent the last accepted sampled trajectory', mark)
+        assert harness.wait_until(lambda: sim_time() > killed_at + 5.0, timeout=120.0)
+        # the sampled sine goes on: 5 deg peaks again, within the +-60 deg command limit
+        swing = link_deg(killed_at + 3.0, killed_at + 5.0)
+        assert 4.5 <= np.max(np.abs(swing)) <= 5.5
     finally:
         code, output = up.stop()
         harness.close()

@@ -5,8 +5,10 @@ Restarts that restore: what ``vts up`` gives back to a node it restarted.
   stiffness controller's ``enabled``, live gains, ...) is passed to the new process;
 - a restarted simulator is started again (``~/start``);
 - a restarted link controller gets the last trajectory it had accepted (it echoes each
-  accepted command on ``~/accepted``, with absolute start times) and blends into it from
-  the measured motion, or holds where there was none; it says which on its ``~/status``.
+  accepted command, with absolute start times: a multisine document or a stop on
+  ``~/accepted``, a sampled trajectory on ``~/accepted_trajectory``; the newer one counts) and
+  blends into it from the measured motion, or holds where there was none; it says which on
+  its ``~/status``.
 
 A killed process stays in the DDS graph until its lease runs out, so edge counts cannot
 tell the new instance from the ghost of the old one: the restorer waits until an endpoint
@@ -19,6 +21,7 @@ from rclpy.parameter import parameter_value_to_python
 from rclpy.qos import DurabilityPolicy, QoSProfile
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
+from trajectory_msgs.msg import JointTrajectory
 from vts_control.nodes import topics
 
 LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -35,18 +38,22 @@ class RestartRestorer:
         """Listen to /parameter_events and to each link controller's ``~/accepted``."""
         self.node, self.log = node, log
         self.parameters = {}          # fully qualified node name -> {parameter: value}
-        self.accepted = {}            # namespace -> last accepted document (String data)
-        self.publishers = {}
+        self.accepted = {}            # namespace -> (topic, message) of the last accepted
+        self.publishers = {}          # (namespace, topic) -> publisher
         self.known = {}               # name -> endpoint GIDs of the instance that died
         self.calls = {}               # name -> pending ~/start call of a restarted sim
         node.create_subscription(ParameterEvent, '/parameter_events', self.on_event, 100)
         for namespace in namespaces:
             controller = topics.resolve(namespace, 'link_controller')
-            node.create_subscription(
-                String, f'{controller}/accepted',
-                lambda msg, ns=namespace: self.accepted.__setitem__(ns, msg.data), LATCHED)
-            self.publishers[namespace] = node.create_publisher(
-                String, topics.resolve(namespace, topics.MULTISINE), 10)
+            for echo, kind, topic in (('accepted', String, topics.MULTISINE),
+                                      ('accepted_trajectory', JointTrajectory,
+                                       topics.TRAJECTORY)):
+                node.create_subscription(
+                    kind, f'{controller}/{echo}',
+                    lambda msg, ns=namespace, to=topic: self.accepted.__setitem__(ns, (to, msg)),
+                    LATCHED)
+                self.publishers[namespace, topic] = node.create_publisher(
+                    kind, topics.resolve(namespace, topic), 10)
 
     def on_event(self, event):
         """Remember run-time parameter changes, by node."""
@@ -62,9 +69,9 @@ class RestartRestorer:
         """Note the endpoints of the instance of ``name`` that died (before its restart)."""
         node = self.node
         namespace = name.rpartition('/')[0] or '/'
-        self.known[name] = (_gids(node.get_publishers_info_by_topic(f'{name}/status')),
-                            _gids(node.get_subscriptions_info_by_topic(
-                                topics.resolve(namespace, topics.MULTISINE))))
+        self.known[name] = (_gids(node.get_publishers_info_by_topic(f'{name}/status')), {
+            topic: _gids(node.get_subscriptions_info_by_topic(topics.resolve(namespace, topic)))
+            for topic in (topics.MULTISINE, topics.TRAJECTORY)})
 
     def _new_instance(self, name):
         old = self.known.get(name, (set(), set()))[0]
@@ -96,14 +103,15 @@ class RestartRestorer:
         return True
 
     def _resend(self, name, namespace):
-        document = self.accepted.get(namespace)
-        if document is None:
+        if namespace not in self.accepted:
             self.log(f'{name}: no trajectory had been accepted; it holds')
             return True
-        topic = topics.resolve(namespace, topics.MULTISINE)
-        old = self.known.get(name, (set(), set()))[1]
-        if not _gids(self.node.get_subscriptions_info_by_topic(topic)) - old:
+        topic, message = self.accepted[namespace]
+        old = self.known.get(name, (set(), {}))[1].get(topic, set())
+        if not _gids(self.node.get_subscriptions_info_by_topic(
+                topics.resolve(namespace, topic))) - old:
             return False
-        self.publishers[namespace].publish(String(data=document))
-        self.log(f'{name}: resent the last accepted trajectory')
+        self.publishers[namespace, topic].publish(message)
+        kind = 'sampled trajectory' if topic == topics.TRAJECTORY else 'trajectory'
+        self.log(f'{name}: resent the last accepted {kind}')
         return True
