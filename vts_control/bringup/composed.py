@@ -29,7 +29,7 @@ from vts_control.nodes import topics
 from vts_control.nodes.fast_path import FastPath
 from vts_control.nodes.runner import (destroy, install_stop_signals, spin_until,
                                       spin_until_stopped)
-from vts_control.nodes.scheduling import normal_scheduling, short_gil_switch
+from vts_control.nodes.scheduling import normal_preexec, normal_scheduling, short_gil_switch
 
 #: nodes on the 1 kHz path (real time: their own executor thread)
 FAST_PATH = ('vts_sim_node', 'link_controller', 'stiffness_controller')
@@ -95,9 +95,10 @@ class ComposedGraph:
 
     def _spawn(self, spec, namespace, params_files):
         from vts_control.bringup.processes import node_command
+        # the process may be on SCHED_FIFO (--rt-priority): its nodes in other processes are not
         self.children.append(subprocess.Popen(
             node_command(spec, self.lockstep, params_files, namespace, self.namespaces),
-            env={**os.environ}))
+            env={**os.environ}, preexec_fn=normal_preexec))
 
     def _executor_for(self, name):
         if self.side_executor is None or name in FAST_PATH:

@@ -98,6 +98,12 @@ def normal_scheduling():
         os.sched_setscheduler(threading.get_native_id(), os.SCHED_OTHER, os.sched_param(0))
 
 
+def normal_preexec():
+    """Put a child of a SCHED_FIFO process back on normal scheduling (a ``preexec_fn``)."""
+    if os.sched_getscheduler(0) != os.SCHED_OTHER:
+        os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
+
+
 def fifo_preexec(priority):
     """Return a ``preexec_fn`` that puts a child process (all its threads) on SCHED_FIFO."""
     def preexec():
