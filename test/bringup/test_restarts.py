@@ -9,6 +9,7 @@ steady peak + the drive's Coulomb friction (a restarted controller re-enters fro
 measured motion, which moves the drive: as after a stall, see test/nodes/test_faults.py).
 """
 
+import contextlib
 import os
 import re
 import signal
@@ -64,11 +65,25 @@ class Up:
         return self.process.returncode, ''.join(self.lines)
 
 
-def test_each_killed_node_is_restarted_and_the_graph_restored():
+@contextlib.contextmanager
+def restarting_graph():
+    """Yield (harness, up): our ``vts up --restart`` and a test harness on one domain."""
     harness = RosHarness(next_domain_id())
     os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = PROFILE
     up = Up(harness.domain_id)
     try:
+        yield harness, up
+    finally:
+        code, output = up.stop()
+        harness.close()
+        os.environ.pop('FASTRTPS_DEFAULT_PROFILES_FILE', None)
+        subprocess.run([os.path.join(os.path.dirname(sys.executable), 'fastdds'), 'shm',
+                        'clean'], capture_output=True, timeout=60.0)
+    assert code == 0, output
+
+
+def test_each_killed_node_is_restarted_and_the_graph_restored():
+    with restarting_graph() as (harness, up):
         truth = harness.probe(JointState, '/vts/ground_truth', QoSProfile(depth=1000))
         state = harness.probe(JointState, '/vts/stiffness/state')
         status = harness.probe(String, '/vts/link_controller/status')
@@ -105,20 +120,10 @@ def test_each_killed_node_is_restarted_and_the_graph_restored():
         assert harness.wait_until(lambda: up.said('graph whole again', mark), timeout=60.0)
         assert up.said('clock started again', mark)
         assert harness.wait_until(lambda: len(truth.messages) > steps + 1000, timeout=120.0)
-    finally:
-        code, output = up.stop()
-        harness.close()
-        os.environ.pop('FASTRTPS_DEFAULT_PROFILES_FILE', None)
-        subprocess.run([os.path.join(os.path.dirname(sys.executable), 'fastdds'), 'shm',
-                        'clean'], capture_output=True, timeout=60.0)
-    assert code == 0, output
 
 
 def test_a_restarted_link_controller_resumes_a_sampled_trajectory():
-    harness = RosHarness(next_domain_id())
-    os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = PROFILE
-    up = Up(harness.domain_id)
-    try:
+    with restarting_graph() as (harness, up):
         truth = harness.probe(JointState, '/vts/ground_truth', QoSProfile(depth=1000))
         command = harness.probe_node.create_publisher(JointTrajectory, '/vts/trajectory', 10)
         assert harness.wait_until(lambda: up.said('clock started') and len(truth.messages) > 10
@@ -145,10 +150,3 @@ def test_a_restarted_link_controller_resumes_a_sampled_trajectory():
         # the sampled sine goes on: 5 deg peaks again, within the +-60 deg command limit
         swing = link_deg(killed_at + 3.0, killed_at + 5.0)
         assert 4.5 <= np.max(np.abs(swing)) <= 5.5
-    finally:
-        code, output = up.stop()
-        harness.close()
-        os.environ.pop('FASTRTPS_DEFAULT_PROFILES_FILE', None)
-        subprocess.run([os.path.join(os.path.dirname(sys.executable), 'fastdds'), 'shm',
-                        'clean'], capture_output=True, timeout=60.0)
-    assert code == 0, output
