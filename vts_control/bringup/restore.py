@@ -42,6 +42,7 @@ class RestartRestorer:
         self.publishers = {}          # (namespace, topic) -> publisher
         self.known = {}               # name -> endpoint GIDs of the instance that died
         self.calls = {}               # name -> pending ~/start call of a restarted sim
+        self.clients = {}             # name -> the ~/start client of that call
         node.create_subscription(ParameterEvent, '/parameter_events', self.on_event, 100)
         for namespace in namespaces:
             controller = topics.resolve(namespace, 'link_controller')
@@ -90,15 +91,18 @@ class RestartRestorer:
         return True
 
     def _start(self, name):
+        # one client per restart: a new client each poll would never finish its discovery
+        if name not in self.clients:
+            self.clients[name] = self.node.create_client(Trigger, f'{name}/start')
         call = self.calls.get(name)
         if call is None:
-            client = self.node.create_client(Trigger, f'{name}/start')
-            if not client.service_is_ready():
+            if not self.clients[name].service_is_ready():
                 return False
-            self.calls[name] = call = client.call_async(Trigger.Request())
+            self.calls[name] = call = self.clients[name].call_async(Trigger.Request())
         if not call.done():
             return False
         del self.calls[name]
+        self.node.destroy_client(self.clients.pop(name))
         self.log(f'{name}: clock started again')
         return True
 
