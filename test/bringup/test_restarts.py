@@ -117,7 +117,8 @@ def test_each_killed_node_is_restarted_and_the_graph_restored():
         # a restarted simulator is a rebooted driver: its clock starts again from 0
         mark, steps = len(up.lines), len(truth.messages)
         os.kill(up.pids['/vts/vts_sim_node'], signal.SIGKILL)
-        assert harness.wait_until(lambda: up.said('graph whole again', mark), timeout=60.0)
+        assert harness.wait_until(lambda: up.said('graph whole again', mark), timeout=60.0), (
+            ''.join(up.lines[mark:]))        # what vts up said since the kill (flaky: STATUS)
         assert up.said('clock started again', mark)
         assert harness.wait_until(lambda: len(truth.messages) > steps + 1000, timeout=120.0)
 
