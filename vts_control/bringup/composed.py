@@ -29,7 +29,7 @@ from vts_control.nodes import topics
 from vts_control.nodes.fast_path import FastPath
 from vts_control.nodes.runner import (destroy, install_stop_signals, spin_until,
                                       spin_until_stopped)
-from vts_control.nodes.scheduling import normal_preexec, normal_scheduling, short_gil_switch
+from vts_control.nodes.scheduling import normal_scheduling, short_gil_switch
 
 #: nodes on the 1 kHz path (real time: their own executor thread)
 FAST_PATH = ('vts_sim_node', 'link_controller', 'stiffness_controller')
@@ -50,14 +50,14 @@ class ComposedGraph:
 
     def __init__(self, lockstep=True, params_file=None, overrides=None, context=None,
                  specs=NODES, edges=EDGES, namespaces=(topics.DEFAULT_NAMESPACE,),
-                 actuator_params=None, normal_side_thread=False):
+                 actuator_params=None):
         """
         Create each node of ``specs`` for each namespace, with the bring-up's parameters.
 
         ``overrides``: {node name or fully qualified name: {parameter: value}};
-        ``actuator_params``: {namespace: parameter file} for one actuator's nodes only;
-        ``normal_side_thread``: put the side executor's thread back on normal scheduling
-        (the process runs on SCHED_FIFO).
+        ``actuator_params``: {namespace: parameter file} for one actuator's nodes only.
+        The side executor's thread and the children run on normal scheduling, whatever the
+        process runs on (``vts up --rt-priority``: SCHED_FIFO).
         """
         self.context = context or rclpy.Context()
         self.lockstep, self.edges = lockstep, edges
@@ -91,14 +91,13 @@ class ComposedGraph:
             self.actuators[namespace] = nodes
         self.nodes = self.actuators[self.namespaces[0]]
         self.side_thread = None
-        self.normal_side_thread = normal_side_thread
 
     def _spawn(self, spec, namespace, params_files):
         from vts_control.bringup.processes import node_command
         # the process may be on SCHED_FIFO (--rt-priority): its nodes in other processes are not
         self.children.append(subprocess.Popen(
             node_command(spec, self.lockstep, params_files, namespace, self.namespaces),
-            env={**os.environ}, preexec_fn=normal_preexec))
+            env={**os.environ}, preexec_fn=normal_scheduling))
 
     def _executor_for(self, name):
         if self.side_executor is None or name in FAST_PATH:
@@ -154,8 +153,7 @@ class ComposedGraph:
         stop = self.side_stop = Future()
 
         def spin_side():
-            if self.normal_side_thread:
-                normal_scheduling()
+            normal_scheduling()           # a no-op unless the process is on SCHED_FIFO
             spin_until(self.side_executor, stop)
         self.side_thread = threading.Thread(target=spin_side, name='vts_side_executor',
                                             daemon=True)

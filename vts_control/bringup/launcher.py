@@ -147,8 +147,7 @@ def run_composed(options, log=print):
     if priority:
         os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
     graph = ComposedGraph(options.lockstep, options.params_file,
-                          namespaces=options.namespaces, actuator_params=options.actuator_params,
-                          normal_side_thread=bool(priority))
+                          namespaces=options.namespaces, actuator_params=options.actuator_params)
     try:
         watcher = rclpy.create_node('vts_up_monitor', context=graph.context)
         graph.add_side_node(watcher)

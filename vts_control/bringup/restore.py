@@ -75,7 +75,7 @@ class RestartRestorer:
             for topic in (topics.MULTISINE, topics.TRAJECTORY)})
 
     def _new_instance(self, name):
-        old = self.known.get(name, (set(), set()))[0]
+        old = self.known.get(name, (set(), {}))[0]
         return bool(_gids(self.node.get_publishers_info_by_topic(f'{name}/status')) - old)
 
     def restore(self, name):

@@ -90,18 +90,13 @@ def normal_scheduling():
     """
     Put the calling thread (and the threads it starts) back on normal scheduling.
 
-    For helper threads and worker processes of a node on SCHED_FIFO (they inherit it): at
+    For helper threads, worker processes and children (as a ``preexec_fn``: in a forked
+    child the one thread is the process) of a node on SCHED_FIFO, which inherit it: at
     the same priority FIFO does not time-slice, so a helper parsing a long trajectory would
     keep the 1 kHz path off its core until it is done. A no-op where nothing is real time.
     """
     if hasattr(os, 'sched_getscheduler') and os.sched_getscheduler(0) != os.SCHED_OTHER:
         os.sched_setscheduler(threading.get_native_id(), os.SCHED_OTHER, os.sched_param(0))
-
-
-def normal_preexec():
-    """Put a child of a SCHED_FIFO process back on normal scheduling (a ``preexec_fn``)."""
-    if os.sched_getscheduler(0) != os.SCHED_OTHER:
-        os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
 
 
 def fifo_preexec(priority):
