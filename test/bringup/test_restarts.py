@@ -65,6 +65,24 @@ class Up:
         return self.process.returncode, ''.join(self.lines)
 
 
+class Truth:
+    """The ground truth this test sees, by sim time."""
+
+    def __init__(self, harness):
+        """Probe ``ground_truth`` (deep queue: the kills make bursts)."""
+        self.probe = harness.probe(JointState, '/vts/ground_truth', QoSProfile(depth=1000))
+
+    def now(self):
+        """Return the sim time (s) of the newest truth (0 before the first)."""
+        messages = self.probe.messages
+        return stamp_ms(messages[-1]) / 1e3 if messages else 0.0
+
+    def between(self, field, index, start, end):
+        """Return one entry (``field``, ``index``) of each truth stamped in [start, end) s."""
+        return np.array([getattr(m, field)[index] for m in self.probe.messages
+                         if start <= stamp_ms(m) / 1e3 < end])
+
+
 @contextlib.contextmanager
 def restarting_graph():
     """Yield (harness, up): our ``vts up --restart`` and a test harness on one domain."""
@@ -84,50 +102,47 @@ def restarting_graph():
 
 def test_each_killed_node_is_restarted_and_the_graph_restored():
     with restarting_graph() as (harness, up):
-        truth = harness.probe(JointState, '/vts/ground_truth', QoSProfile(depth=1000))
+        truth = Truth(harness)
         state = harness.probe(JointState, '/vts/stiffness/state')
         status = harness.probe(String, '/vts/link_controller/status')
         command = harness.probe_node.create_publisher(String, '/vts/trajectory/multisine', 10)
-        assert harness.wait_until(lambda: up.said('clock started') and len(truth.messages) > 10
+        assert harness.wait_until(lambda: up.said('clock started')
+                                  and len(truth.probe.messages) > 10
                                   and command.get_subscription_count() > 0, timeout=60.0)
         command.publish(String(data='{"components": [{"amplitude_deg": 5, "frequency": 1.6}]}'))
         enable = harness.probe_node.create_client(SetBool, '/vts/stiffness_controller/enable')
         assert enable.wait_for_service(timeout_sec=10.0)
         reply = enable.call_async(SetBool.Request(data=True))
         assert harness.wait_until(reply.done, timeout=10.0) and reply.result().success
-
-        def sim_time():
-            return stamp_ms(truth.messages[-1]) / 1e3 if truth.messages else 0.0
-
-        def torques(start, end):
-            return np.array([m.effort[1] for m in truth.messages
-                             if start <= stamp_ms(m) / 1e3 < end])
-        assert harness.wait_until(lambda: sim_time() > 5.0, timeout=120.0)
-        peak = float(np.max(np.abs(torques(3.0, 5.0))))
+        assert harness.wait_until(lambda: truth.now() > 5.0, timeout=120.0)
+        peak = float(np.max(np.abs(truth.between('effort', 1, 3.0, 5.0))))
         for name in ('/vts/link_controller', '/vts/stiffness_controller', '/vts/tone_estimator'):
-            mark, killed_at = len(up.lines), sim_time()
+            mark, killed_at = len(up.lines), truth.now()
             os.kill(up.pids[name], signal.SIGKILL)       # a child of the vts up we started
             assert harness.wait_until(lambda: up.said('graph whole again', mark), timeout=60.0)
-            assert harness.wait_until(lambda: sim_time() > killed_at + 3.0, timeout=120.0)
-            assert np.max(np.abs(torques(killed_at, sim_time()))) <= peak + 1.05 * COULOMB, name
+            assert harness.wait_until(lambda: truth.now() > killed_at + 3.0, timeout=120.0)
+            torques = truth.between('effort', 1, killed_at, truth.now())
+            assert np.max(np.abs(torques)) <= peak + 1.05 * COULOMB, name
         assert up.said('resent the last accepted trajectory')
         assert any('accepted' in m.data for m in status.messages[-3:])
         # the restarted stiffness controller came back enabled (the parameter was remembered)
         assert state.messages[-1].position[6] == 1.0
         # a restarted simulator is a rebooted driver: its clock starts again from 0
-        mark, steps = len(up.lines), len(truth.messages)
+        mark, steps = len(up.lines), len(truth.probe.messages)
         os.kill(up.pids['/vts/vts_sim_node'], signal.SIGKILL)
         assert harness.wait_until(lambda: up.said('graph whole again', mark), timeout=60.0), (
             ''.join(up.lines[mark:]))        # what vts up said since the kill (flaky: STATUS)
         assert up.said('clock started again', mark)
-        assert harness.wait_until(lambda: len(truth.messages) > steps + 1000, timeout=120.0)
+        assert harness.wait_until(lambda: len(truth.probe.messages) > steps + 1000,
+                                  timeout=120.0)
 
 
 def test_a_restarted_link_controller_resumes_a_sampled_trajectory():
     with restarting_graph() as (harness, up):
-        truth = harness.probe(JointState, '/vts/ground_truth', QoSProfile(depth=1000))
+        truth = Truth(harness)
         command = harness.probe_node.create_publisher(JointTrajectory, '/vts/trajectory', 10)
-        assert harness.wait_until(lambda: up.said('clock started') and len(truth.messages) > 10
+        assert harness.wait_until(lambda: up.said('clock started')
+                                  and len(truth.probe.messages) > 10
                                   and command.get_subscription_count() > 0, timeout=60.0)
         times = np.arange(0.0, 30.0, 0.01)
         message = JointTrajectory(joint_names=['link'], points=[JointTrajectoryPoint(
@@ -135,19 +150,12 @@ def test_a_restarted_link_controller_resumes_a_sampled_trajectory():
             time_from_start=Duration(sec=int(t), nanosec=int(round(t % 1.0 * 1e9)) % 10 ** 9))
             for t in times])
         command.publish(message)
-
-        def sim_time():
-            return stamp_ms(truth.messages[-1]) / 1e3 if truth.messages else 0.0
-
-        def link_deg(start, end):
-            return np.degrees([m.position[0] for m in truth.messages
-                               if start <= stamp_ms(m) / 1e3 < end])
-        assert harness.wait_until(lambda: sim_time() > 4.0, timeout=120.0)
-        mark, killed_at = len(up.lines), sim_time()
+        assert harness.wait_until(lambda: truth.now() > 4.0, timeout=120.0)
+        mark, killed_at = len(up.lines), truth.now()
         os.kill(up.pids['/vts/link_controller'], signal.SIGKILL)   # our vts up's child
         assert harness.wait_until(lambda: up.said('graph whole again', mark), timeout=60.0)
         assert up.said('resent the last accepted sampled trajectory', mark)
-        assert harness.wait_until(lambda: sim_time() > killed_at + 5.0, timeout=120.0)
+        assert harness.wait_until(lambda: truth.now() > killed_at + 5.0, timeout=120.0)
         # the sampled sine goes on: 5 deg peaks again, within the +-60 deg command limit
-        swing = link_deg(killed_at + 3.0, killed_at + 5.0)
+        swing = np.degrees(truth.between('position', 0, killed_at + 3.0, killed_at + 5.0))
         assert 4.5 <= np.max(np.abs(swing)) <= 5.5
