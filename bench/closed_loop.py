@@ -23,6 +23,7 @@ from vts_control.core.parameters import ModelParameters, RodParameters
 from vts_control.core.reference import Blend, Hold, Shifted
 from vts_control.core.reference_generator import ReferenceGenerator
 from vts_control.core.trajectory import Multisine, SineComponent
+from vts_control.core.trajectory_commands import MultisineCommand
 from vts_sim_node.latency import CommandSchedule
 from vts_sim_node.plant import Plant, PlantConfig, PlantState
 from vts_sim_node.sensors import EncoderConfig, Encoders
@@ -49,6 +50,7 @@ class Scenario:
     physics_step: float = PHYSICS_STEP
     reenter: bool = True     # on ``reentered`` restart the reference as the node does
     retune: Optional[Tuple[float, float]] = None      # (time s, new K_s): the bearing moves
+    restart: Optional[Tuple[float, float]] = None     # (time s, resend after s), see run()
 
     @property
     def fundamental(self):
@@ -108,10 +110,31 @@ def reentered_reference(scenario, measured, t):
                  scenario.ramp).derivatives
 
 
+def restarted(controller, scenario, measured, t):
+    """
+    Return a new process's (controller, reference generator), as a restarted node starts.
+
+    The generator starts from the measured motion (eq. (1)) and fades it to a hold until
+    the multisine is given back (``vts up`` resends it, start time in the past).
+    """
+    new = LinkController(controller.model, controller.rod, controller.gains, controller.delay)
+    generator = ReferenceGenerator(scenario.ramp)
+    generator.start(link_motion_estimate(measured, ModelParameters(), RodParameters()), t)
+    return new, generator
+
+
+def resend(controller, generator, scenario, t):
+    """Give a restarted controller its multisine back (as ``vts up`` does) at ``t``."""
+    generator.apply(MultisineCommand(multisine_for(scenario), 0.0, scenario.ramp, None), t)
+    controller.set_harmonics([f for _, f in scenario.tones])
+
+
 def run(scenario, controller, harmonics=True, probe=None):
     """
     Run ``scenario`` against ``controller`` (a LinkController-like object).
 
+    ``scenario.restart = (T, d)``: at T the controller is replaced by a new process's
+    (:func:`restarted`), which gets the multisine back d later (:func:`resend`).
     ``probe(t, plant, controller)``, when given, is called after each command (tests).
     """
     rod = RodParameters()
@@ -132,6 +155,8 @@ def run(scenario, controller, harmonics=True, probe=None):
         missing.update(range(k0, k0 + count))
     steps = int(round(scenario.seconds / PERIOD))
     first = int(round(scenario.settle / PERIOD))
+    restart_step, resend_at = (int(round(scenario.restart[0] / PERIOD)),
+                               sum(scenario.restart)) if scenario.restart else (-1, math.inf)
     periods = (scenario.seconds - scenario.settle) * scenario.dominant
     out = {name: [] for name in ('t', 'torque', 'link', 'reference', 'angle', 'drive',
                                  'reentered', 'output', 'measured')}
@@ -147,6 +172,12 @@ def run(scenario, controller, harmonics=True, probe=None):
         if k not in missing:
             measured = Measurement(position[0], velocity[0], position[1], velocity[1],
                                    position[2], velocity[2], plant.drive_torque())
+            if k == restart_step:
+                controller, generator = restarted(controller, scenario, measured, t)
+                reference = generator.derivatives
+            if t >= resend_at:
+                resend(controller, generator, scenario, t)
+                resend_at = math.inf
             begin = time.perf_counter()
             command = controller.command(t, reference, measured)
             result.times.append(time.perf_counter() - begin)

@@ -6,22 +6,12 @@ Commands (:mod:`vts_control.core.trajectory_commands`) become pieces of
 being tracked, so q_l,d and its derivatives up to the 4th stay continuous.
 """
 
-import math
-
 from vts_control.core.reference import Blend, Braking, Hold, Oscillation, Shifted
 from vts_control.core.trajectory_commands import MultisineCommand, SplineCommand, StopCommand
 
 
 #: default ramps over which a start out of a measured oscillation fades to a hold
 FADE_RAMPS = 4.0
-#: (rad, rad/s): a resumed motion this close to the present reference is tracked at once
-RESUME_TOLERANCE = (math.radians(0.2), math.radians(2.0))
-
-
-def _on(motion, present):
-    """Tell whether ``motion`` matches ``present`` in position and velocity."""
-    return (abs(motion[0] - present[0]) <= RESUME_TOLERANCE[0]
-            and abs(motion[1] - present[1]) <= RESUME_TOLERANCE[1])
 
 
 class ReferenceGenerator:
@@ -32,6 +22,7 @@ class ReferenceGenerator:
         self.piece = None
         self.target = None           # the motion of the last command, once blended in
         self.reentry_end = None      # end of a re-entry blend (s), while one runs
+        self.fade = None             # (start, end) s of the fade out of a start's oscillation
         self.default_ramp = default_ramp
         self.description = 'idle'
 
@@ -56,13 +47,14 @@ class ReferenceGenerator:
         oscillating link (the usual case mid-run) continues as the harmonic motion that
         matches it, whose amplitude then fades slowly to a hold (over :data:`FADE_RAMPS`
         default ramps: a restarted controller's trajectory, resent by ``vts up``, finds the
-        link still on it);
+        link still nearly on it, and :meth:`apply` blends it back as slowly as it faded);
         otherwise a polynomial brings it to rest. Either way the first reference equals
         the measured motion, so the first torque equals the one already applied.
         """
         piece, ramp = self._from_measured(motion, now)
         self.piece = piece if isinstance(piece, Braking) else Blend(
             piece, Hold(piece.centre), now, ramp)
+        self.fade = None if isinstance(piece, Braking) else (now, now + ramp)
         self.target = self.reentry_end = None
         self.description = 'hold'
 
@@ -79,19 +71,19 @@ class ReferenceGenerator:
         piece, _ = self._from_measured(motion, now)
         ramp = max(2.0 * self.default_ramp, 1.0)
         self.piece = Blend(piece, self.target, now, ramp)
-        self.reentry_end = now + ramp
+        self.reentry_end, self.fade = now + ramp, None
 
     def apply(self, command, now):
         """
         Blend into a validated command at ``now``; return its absolute start time (s).
 
         A start time in the past joins the motion in progress (its phase runs from that
-        time); the blend itself always begins now, so nothing jumps. Such a command that the
-        link is on already (a restarted controller given back its trajectory: position and
-        velocity within :data:`RESUME_TOLERANCE` of the present reference) is tracked at once,
-        without a blend out of the start's estimate.
+        time); the blend itself always begins now, so nothing jumps. Such a command that
+        comes while a start's oscillation fades (a restarted controller given back its
+        trajectory) blends in no faster than the fade had run: the amplitude grows back at
+        the rate it decayed, which the drive does at antiresonance with no extra torque.
         """
-        current = self.piece
+        current, ramp, fade = self.piece, command.ramp, self.fade
         if isinstance(command, StopCommand):
             t0 = now
             target = Hold(self.derivatives(now)[0])
@@ -110,11 +102,10 @@ class ReferenceGenerator:
             self.description = 'trajectory'
         else:
             raise TypeError(f'unknown command {command!r}')
-        if t0 < now and _on(target.derivatives(now), self.derivatives(now)):
-            self.piece = target
-        else:
-            self.piece = Blend(current, target, max(t0, now), command.ramp)
-        self.target, self.reentry_end = target, None
+        if fade is not None and t0 < now:
+            ramp = max(ramp, 2.0 * (min(now, fade[1]) - fade[0]))
+        self.piece = Blend(current, target, max(t0, now), ramp)
+        self.target, self.reentry_end, self.fade = target, None, None
         return t0
 
     def commanded(self, t):
