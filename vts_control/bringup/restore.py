@@ -16,6 +16,8 @@ with a new GID appears on the node's ``~/status`` (and, before it resends a traj
 the command topic) before it acts.
 """
 
+import time
+
 from rcl_interfaces.msg import ParameterEvent
 from rclpy.parameter import parameter_value_to_python
 from rclpy.qos import DurabilityPolicy, QoSProfile
@@ -25,6 +27,7 @@ from trajectory_msgs.msg import JointTrajectory
 from vts_control.nodes import topics
 
 LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+RETRY_S = 1.0          # s, a ~/start call not answered by then is sent again
 
 
 def _gids(infos):
@@ -41,7 +44,7 @@ class RestartRestorer:
         self.accepted = {}            # namespace -> (topic, message) of the last accepted
         self.publishers = {}          # (namespace, topic) -> publisher
         self.known = {}               # name -> endpoint GIDs of the instance that died
-        self.calls = {}               # name -> pending ~/start call of a restarted sim
+        self.calls = {}               # name -> (pending ~/start call, monotonic time sent)
         self.clients = {}             # name -> the ~/start client of that call
         node.create_subscription(ParameterEvent, '/parameter_events', self.on_event, 100)
         for namespace in namespaces:
@@ -91,14 +94,22 @@ class RestartRestorer:
         return True
 
     def _start(self, name):
-        # one client per restart: a new client each poll would never finish its discovery
+        # One client per restart: a new client each poll would never finish its discovery.
+        # The killed sim's ghost ~/start server makes the client look ready before the new
+        # one has matched, and a request the ghost takes is never answered: so a call not
+        # answered within RETRY_S is sent again (~/start is idempotent).
         if name not in self.clients:
             self.clients[name] = self.node.create_client(Trigger, f'{name}/start')
-        call = self.calls.get(name)
+        client, now = self.clients[name], time.monotonic()
+        call, sent = self.calls.get(name, (None, 0.0))
+        if call is not None and not call.done() and now - sent > RETRY_S:
+            client.remove_pending_request(call)
+            call = None
         if call is None:
-            if not self.clients[name].service_is_ready():
+            if not client.service_is_ready():
                 return False
-            self.calls[name] = call = self.clients[name].call_async(Trigger.Request())
+            call = client.call_async(Trigger.Request())
+            self.calls[name] = call, now
         if not call.done():
             return False
         del self.calls[name]
