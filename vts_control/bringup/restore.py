@@ -104,6 +104,7 @@ class RestartRestorer:
         call, sent = self.calls.get(name, (None, 0.0))
         if call is not None and not call.done() and now - sent > RETRY_S:
             client.remove_pending_request(call)
+            self.log(f'{name}: ~/start not answered within {RETRY_S:g} s; asking again')
             call = None
         if call is None:
             if not client.service_is_ready():
