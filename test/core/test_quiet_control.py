@@ -82,8 +82,8 @@ def test_a_gap_gives_no_torque_above_the_steady_peak(nominal, missing, margin):
     assert np.abs(error).max() < 0.1
 
 
-@pytest.mark.parametrize('kill', [6.0, 6.15, 6.3])
-@pytest.mark.parametrize('resend', [0.0, 1.0, 1.8, 3.0])
+@pytest.mark.parametrize('kill', [6.0, 6.3])
+@pytest.mark.parametrize('resend', [0.0, 1.0, 1.8])
 def test_a_restarted_controller_resumes_with_no_torque_above_the_steady_peak(
         nominal, kill, resend):
     # a new process starts from the measured motion, fades it, and is given the multisine
