@@ -26,7 +26,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from tone_estimator_figures import accuracy_and_cost, dropped_states  # noqa: E402
 from tone_loop import (  # noqa: E402
     antiresonance, chirp_command, energy_per_oscillation, Loop, MODEL, multisine,
-    OracleScheduler, ROD, settle_time)
+    OracleScheduler, ROD, settle_time, sweep_floor_ratio)
 from vts_control.core.stiffness_schedule import (  # noqa: E402
     ScheduleSettings, StiffnessScheduler)
 
@@ -132,6 +132,10 @@ def chirp():
         ratios.append(worst)
     row('max |K_s / K_a(f(t)) - 1|', '<= 3 %', [mark(100 * e, e <= 0.03, '%') for e in errors])
     row('energy / held at K_a (worst)', '<= 1.3', [mark(r, r <= 1.3) for r in ratios])
+    floors = [sweep_floor_ratio(7, f, 1.2 / 30.0) for f in checkpoints]
+    print('  the floor of the physics, inverse dynamics (5), (6) at K_a(f(t)), sweep / held: '
+          + ', '.join(f'{f} Hz {r:.2f}' for f, r in zip(checkpoints, floors))
+          + f' (worst {max(floors):.2f}: the 1.3 target is below it)' * (max(floors) > 1.3))
     print('  held at antiresonance [J/oscillation]: ' + ', '.join(
         f'{f} Hz {e:.4f}' for f, e in held.items()) + '; oracle: the scheduler told the true '
         'frequency (the best any estimate can give)')

@@ -117,15 +117,18 @@ def gapless_and_energy(bag, meter):
     from vts_control.bag.reader import read_joint_topics
     data = read_joint_topics(bag)
     stamps = np.round(data['joint_states'][0] * 1000).astype(np.int64)
-    missing = int(np.sum(np.diff(stamps) - 1))
-    print(f'  bag: {stamps.size} states, {missing} missing (target 0)')
+    gaps = np.diff(stamps) - 1
+    print(f'  bag: {stamps.size} states, {int(np.sum(gaps))} missing (target 0) in '
+          f'{int(np.count_nonzero(gaps))} gaps, longest {int(gaps.max(initial=0))} ms')
     report = analyse(data, period=0.625)
     live = meter.energy_per_oscillation(0.625)
-    span = [o.true_mechanical for o in report.oscillations
-            if meter.start <= o.start and o.start + 0.625 <= meter.end]
-    from_bag = float(np.mean(span)) if span else math.nan
+    span = np.array([o.true_mechanical for o in report.oscillations
+                     if meter.start <= o.start and o.start + 0.625 <= meter.end], dtype=float)
+    known = span[np.isfinite(span)]
+    from_bag = float(np.mean(known)) if known.size else math.nan
     print(f'  mechanical energy per oscillation: vts energy {from_bag:.5f} J, live '
-          f'{live:.5f} J ({100 * (from_bag / live - 1):+.2f} %)')
+          f'{live:.5f} J ({100 * (from_bag / live - 1):+.2f} %), over {known.size} of '
+          f'{span.size} oscillations (the rest have no ground truth in the bag)')
 
 
 def big_trajectory(points=10000):

@@ -179,6 +179,38 @@ def energy_per_oscillation(run, start, end, frequency):
     return float((e[j - 1] - e[i]) / ((t[j - 1] - t[i]) * frequency))
 
 
+def sweep_floor_ratio(amplitude_deg, frequency, sweep_rate, step=1e-4):
+    """
+    Return the inverse-dynamics energy of a sweep over that of a held tone, both at K_a.
+
+    Eqs. (5), (6) with the stiffness at the instantaneous antiresonance K_a(f(t)) (the drive
+    at rest for a held tone), for ``sweep_rate`` Hz/s through ``frequency`` against 0 Hz/s:
+    abs drive energy over the two seconds around it (numerical derivatives; the link's
+    Coulomb friction smoothed over 0.05 rad/s). A sweep's quadrature acceleration
+    (A 2 pi sweep_rate cos phi) must come from a moving drive against the spring torque,
+    so no schedule of K_s makes a sweep as cheap as a held tone.
+    """
+    from vts_control.core.friction import drive_friction
+    tau = np.arange(-3.0, 3.0, step)
+    grid = np.linspace(0.5 * frequency, 1.5 * frequency, 200)
+    stiffness_grid = [antiresonance(f) for f in grid]
+    energies = []
+    for rate in (sweep_rate, 0.0):
+        q = math.radians(amplitude_deg) * np.sin(
+            2.0 * math.pi * (frequency * tau + 0.5 * rate * tau ** 2))
+        stiffness = np.interp(frequency + rate * tau, grid, stiffness_grid)
+        v = np.gradient(q, step)
+        load = (MODEL.link_inertia * np.gradient(v, step) + MODEL.gravity_stiffness * np.sin(q)
+                + MODEL.link_coulomb_friction * np.tanh(v / 0.05))
+        drive = q + load / stiffness
+        drive_velocity = np.gradient(drive, step)
+        torque = (MODEL.actuator_inertia * np.gradient(drive_velocity, step) + load
+                  + drive_friction(drive_velocity, MODEL))
+        inside = np.abs(tau) < 1.0
+        energies.append(float(np.sum(np.abs(torque * drive_velocity)[inside])) * step)
+    return energies[0] / energies[1]
+
+
 def settle_time(t, value, target, band, after):
     """Time (s) from ``after`` until ``value`` stays within ``band`` of ``target``."""
     inside = np.abs(value / target - 1.0) <= band

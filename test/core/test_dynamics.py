@@ -34,7 +34,7 @@ def test_inverse_dynamics_torque_reproduces_the_trajectory():
     desired, torque = _feed_forward(trajectory, stiffness)
     link, motion = desired(0.0)
     state = np.array([link[0, 0], link[1, 0], motion.position[0], motion.velocity[0]])
-    dt, t, worst = 2e-5, 0.0, 0.0
+    dt, t, worst = 1e-4, 0.0, 0.0
     while t < 0.5:
         state = rk4_step(t, state, dt, torque, stiffness, MODEL, SMOOTHING)
         t += dt
