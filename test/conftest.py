@@ -17,11 +17,16 @@ settings.register_profile('vts', derandomize=True, database=None)
 settings.load_profile('vts')
 
 
-def _shared_memory_files():
-    try:
-        return {name for name in os.listdir('/dev/shm') if name.startswith('fastrtps')}
-    except FileNotFoundError:
-        return set()
+def _shared_memory_maps():
+    """
+    Return the Fast DDS shared-memory files this process maps (not other processes').
+
+    A segment whose file is gone (``(deleted)``: its owner exited and it was removed) leaves
+    nothing behind; Fast DDS may unmap it a little later, so it does not count.
+    """
+    with open('/proc/self/maps', encoding='utf-8') as maps:
+        return {line.split()[5] for line in maps
+                if '/dev/shm/fastrtps' in line and not line.rstrip().endswith('(deleted)')}
 
 
 @pytest.fixture
@@ -30,7 +35,7 @@ def ros():
     from ros_harness import RosHarness
     import threading
     before_threads = {t.ident for t in threading.enumerate()}
-    before_shm = _shared_memory_files()
+    before_shm = _shared_memory_maps()
     harness = RosHarness()
     try:
         yield harness
@@ -39,5 +44,5 @@ def ros():
     leftover = [t for t in threading.enumerate()
                 if t.ident not in before_threads and t.is_alive() and not t.daemon]
     assert not leftover, f'threads left behind: {leftover}'
-    new_files = _shared_memory_files() - before_shm
-    assert not new_files, f'shared-memory files left behind: {sorted(new_files)}'
+    new_maps = _shared_memory_maps() - before_shm
+    assert not new_maps, f'shared-memory segments still mapped: {sorted(new_maps)}'

@@ -24,7 +24,16 @@ _DOMAINS = itertools.count()
 
 
 def next_domain_id():
-    """Return a domain id (1..200) not used by an earlier test of this process."""
+    """
+    Return a domain id not used by an earlier test of this process (nor by another worker).
+
+    Under ``pytest -n 2`` (pytest-xdist) worker ``gwK`` draws from its own hundred,
+    1 + 100 K .. 100 + 100 K, so two graphs running at once never share a domain; alone,
+    from 1..200.
+    """
+    worker = os.environ.get('PYTEST_XDIST_WORKER', '')
+    if worker.startswith('gw'):
+        return 1 + 100 * int(worker[2:]) + (os.getpid() * 7 + next(_DOMAINS)) % 100
     return 1 + (os.getpid() * 7 + next(_DOMAINS)) % 200
 
 

@@ -6,6 +6,7 @@ import subprocess
 import sys
 
 from diagnostic_msgs.msg import DiagnosticArray
+import pytest
 from rclpy.task import Future
 from ros_harness import next_domain_id
 from rosgraph_msgs.msg import Clock
@@ -69,6 +70,7 @@ def _shm_files():
     return {name for name in os.listdir('/dev/shm') if name.startswith('fastrtps')}
 
 
+@pytest.mark.exclusive          # it reads all of /dev/shm: alone, after the parallel part
 def test_processes_mode_reports_a_dead_node_and_restarts_it():
     # A SIGKILLed process cannot release its Fast DDS shared memory. These nodes talk over
     # UDP on loopback (an XML profile) and no participant of this test process takes part;
