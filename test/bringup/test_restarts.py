@@ -5,8 +5,9 @@ SIGKILL + restart of each node in processes mode (lock-step): the graph comes ba
 parameters (the stiffness controller's ``enabled``), starts a restarted simulator's clock
 again and resends a restarted link controller the trajectory it had accepted. Judged from
 the ground truth seen by this test: the link is tracking again with no torque above the
-steady peak + the drive's Coulomb friction (a restarted controller re-enters from the
-measured motion, which moves the drive: as after a stall, see test/nodes/test_faults.py).
+steady peak + 20 % (the issue's bound) over the 6 s after each kill, which hold a restarted
+controller's whole way back (it starts from the measured motion and blends into the resent
+trajectory no faster than it had faded; measured 0.97-1.04x over 12 restarts).
 """
 
 import contextlib
@@ -28,7 +29,6 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 PROFILE = os.path.join(ROOT, 'test', 'udp_loopback_profile.xml')
-COULOMB = 2.4          # N*m, the drive's Coulomb friction
 
 
 class Up:
@@ -120,9 +120,9 @@ def test_each_killed_node_is_restarted_and_the_graph_restored():
             mark, killed_at = len(up.lines), truth.now()
             os.kill(up.pids[name], signal.SIGKILL)       # a child of the vts up we started
             assert harness.wait_until(lambda: up.said('graph whole again', mark), timeout=60.0)
-            assert harness.wait_until(lambda: truth.now() > killed_at + 3.0, timeout=120.0)
+            assert harness.wait_until(lambda: truth.now() > killed_at + 6.0, timeout=120.0)
             torques = truth.between('effort', 1, killed_at, truth.now())
-            assert np.max(np.abs(torques)) <= peak + 1.05 * COULOMB, name
+            assert np.max(np.abs(torques)) <= 1.2 * peak, name
         assert up.said('resent the last accepted trajectory')
         assert any('accepted' in m.data for m in status.messages[-3:])
         # the restarted stiffness controller came back enabled (the parameter was remembered)
