@@ -80,8 +80,9 @@ class ReferenceGenerator:
         A start time in the past joins the motion in progress (its phase runs from that
         time); the blend itself always begins now, so nothing jumps. Such a command that
         comes while a start's oscillation fades (a restarted controller given back its
-        trajectory) blends in no faster than the fade had run: the amplitude grows back at
-        the rate it decayed, which the drive does at antiresonance with no extra torque.
+        trajectory) blends in over at least twice the time the fade had run: the amplitude
+        grows back at half the rate it decayed, which the drive does at antiresonance with
+        no extra torque (over 1 s the regrowth cost up to 1.5x the steady peak).
         """
         current, ramp, fade = self.piece, command.ramp, self.fade
         if isinstance(command, StopCommand):
