@@ -118,17 +118,22 @@ class Oscillation:
     @classmethod
     def fit(cls, motion, t0):
         """
-        Return the oscillation matching (q, qdot, qdd, q3) at ``t0``, or None.
+        Return the oscillation matching (q, qdot, qdd, q3, q4) at ``t0``, or None.
 
-        Harmonic motion has q3 = -w^2 qdot and qdd = -w^2 (q - centre).
+        Harmonic motion has q3 = -w^2 qdot and q4 = -w^2 qdd: w^2 is their least-squares
+        fit, well conditioned at a turning point (qdot ~ 0, where q3 / qdot alone is noise:
+        a restart there gave 3.5 Hz for a 1.6 Hz motion and 5x the torque) as at a zero
+        crossing (qdd ~ 0); then qdd = -w^2 (q - centre).
         """
-        q, v, a, j = (float(x) for x in motion[:4])
-        if abs(v) < 1e-3 or not j / v < 0.0:
+        q, v, a, j, s = (float(x) for x in motion[:5])
+        weight = v * v + a * a
+        if weight < 1e-6:
             return None
-        omega = math.sqrt(-j / v)
-        if not 2.0 * math.pi * 0.05 <= omega <= 2.0 * math.pi * 20.0:
+        square = -(j * v + s * a) / weight
+        if not (2.0 * math.pi * 0.05) ** 2 <= square <= (2.0 * math.pi * 20.0) ** 2:
             return None
-        centre = q + a / omega ** 2
+        omega = math.sqrt(square)
+        centre = q + a / square
         return cls(centre, q - centre, v / omega, omega, t0)
 
     def derivatives(self, t):
