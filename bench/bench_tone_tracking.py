@@ -133,9 +133,10 @@ def chirp():
     row('max |K_s / K_a(f(t)) - 1|', '<= 3 %', [mark(100 * e, e <= 0.03, '%') for e in errors])
     row('energy / held at K_a (worst)', '<= 1.3', [mark(r, r <= 1.3) for r in ratios])
     floors = [sweep_floor_ratio(7, f, 1.2 / 30.0) for f in checkpoints]
+    verdict = (f' (worst {max(floors):.2f}: the 1.3 target is below it)'
+               if max(floors) > 1.3 else '')
     print('  the floor of the physics, inverse dynamics (5), (6) at K_a(f(t)), sweep / held: '
-          + ', '.join(f'{f} Hz {r:.2f}' for f, r in zip(checkpoints, floors))
-          + f' (worst {max(floors):.2f}: the 1.3 target is below it)' * (max(floors) > 1.3))
+          + ', '.join(f'{f} Hz {r:.2f}' for f, r in zip(checkpoints, floors)) + verdict)
     print('  held at antiresonance [J/oscillation]: ' + ', '.join(
         f'{f} Hz {e:.4f}' for f, e in held.items()) + '; oracle: the scheduler told the true '
         'frequency (the best any estimate can give)')

@@ -104,10 +104,15 @@ def reentered_reference(scenario, measured, t):
     measurement, or a braking polynomial) blends back into the *same* multisine, phase
     continuous, over the scenario's ramp.
     """
+    return Blend(started_generator(scenario, measured, t).piece,
+                 reference_for(scenario, piece=True), t, scenario.ramp).derivatives
+
+
+def started_generator(scenario, measured, t):
+    """Return a :class:`ReferenceGenerator` started from the measured motion, as the node's."""
     generator = ReferenceGenerator(scenario.ramp)
     generator.start(link_motion_estimate(measured, ModelParameters(), RodParameters()), t)
-    return Blend(generator.piece, reference_for(scenario, piece=True), t,
-                 scenario.ramp).derivatives
+    return generator
 
 
 def restarted(controller, scenario, measured, t):
@@ -118,9 +123,7 @@ def restarted(controller, scenario, measured, t):
     the multisine is given back (``vts up`` resends it, start time in the past).
     """
     new = LinkController(controller.model, controller.rod, controller.gains, controller.delay)
-    generator = ReferenceGenerator(scenario.ramp)
-    generator.start(link_motion_estimate(measured, ModelParameters(), RodParameters()), t)
-    return new, generator
+    return new, started_generator(scenario, measured, t)
 
 
 def resend(controller, generator, scenario, t):

@@ -19,6 +19,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from vts_control.core.errors import PreviewError  # noqa: E402
+from vts_control.core.friction import drive_friction  # noqa: E402
 from vts_control.core.link_control import LinkController, Measurement  # noqa: E402
 from vts_control.core.parameters import ModelParameters, RodParameters  # noqa: E402
 from vts_control.core.preview import PlannedReference  # noqa: E402
@@ -190,15 +191,13 @@ def sweep_floor_ratio(amplitude_deg, frequency, sweep_rate, step=1e-4):
     (A 2 pi sweep_rate cos phi) must come from a moving drive against the spring torque,
     so no schedule of K_s makes a sweep as cheap as a held tone.
     """
-    from vts_control.core.friction import drive_friction
     tau = np.arange(-3.0, 3.0, step)
-    grid = np.linspace(0.5 * frequency, 1.5 * frequency, 200)
-    stiffness_grid = [antiresonance(f) for f in grid]
+    inside = np.abs(tau) < 1.0
     energies = []
     for rate in (sweep_rate, 0.0):
         q = math.radians(amplitude_deg) * np.sin(
             2.0 * math.pi * (frequency * tau + 0.5 * rate * tau ** 2))
-        stiffness = np.interp(frequency + rate * tau, grid, stiffness_grid)
+        stiffness = antiresonance(frequency + rate * tau)
         v = np.gradient(q, step)
         load = (MODEL.link_inertia * np.gradient(v, step) + MODEL.gravity_stiffness * np.sin(q)
                 + MODEL.link_coulomb_friction * np.tanh(v / 0.05))
@@ -206,7 +205,6 @@ def sweep_floor_ratio(amplitude_deg, frequency, sweep_rate, step=1e-4):
         drive_velocity = np.gradient(drive, step)
         torque = (MODEL.actuator_inertia * np.gradient(drive_velocity, step) + load
                   + drive_friction(drive_velocity, MODEL))
-        inside = np.abs(tau) < 1.0
         energies.append(float(np.sum(np.abs(torque * drive_velocity)[inside])) * step)
     return energies[0] / energies[1]
 

@@ -32,9 +32,8 @@ def next_domain_id():
     from 1..200.
     """
     worker = os.environ.get('PYTEST_XDIST_WORKER', '')
-    if worker.startswith('gw'):
-        return 1 + 100 * int(worker[2:]) + (os.getpid() * 7 + next(_DOMAINS)) % 100
-    return 1 + (os.getpid() * 7 + next(_DOMAINS)) % 200
+    first, span = (1 + 100 * int(worker[2:]), 100) if worker.startswith('gw') else (1, 200)
+    return first + (os.getpid() * 7 + next(_DOMAINS)) % span
 
 
 class TopicProbe:
