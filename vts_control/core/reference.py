@@ -1,6 +1,9 @@
 """
 The link reference the controller tracks: trajectories, smooth blends and holds.
 
+(The pieces a start enters by, out of a measured motion, are
+:mod:`vts_control.core.entry_pieces`.)
+
 Every piece returns q_l,d and its derivatives 0..4 (eq. (5) feeds eq. (6)) at one time as a
 tuple of floats, computed in plain Python: the link controller evaluates it every 1 ms
 step, where numpy's per-call overhead on five numbers would cost more than the maths. A new
@@ -12,19 +15,18 @@ up to the 4th, never jump.
 
 import bisect
 import copy
-import math
 from math import comb
 
 import numpy as np
 from scipy.interpolate import make_interp_spline, PPoly
 
-from vts_control.core.trajectory import MAX_DERIVATIVE, sine_derivatives
+from vts_control.core.trajectory import MAX_DERIVATIVE
 
 ORDERS = range(MAX_DERIVATIVE + 1)
 BINOMIAL = tuple(tuple(comb(k, j) for j in range(k + 1)) for k in ORDERS)
 
 
-def _falling(i, k):
+def falling(i, k):
     """Return i (i-1) ... (i-k+1), the factor of the k-th derivative of tau^i."""
     result = 1
     for m in range(k):
@@ -39,7 +41,7 @@ def derivative_coefficients(coefficients):
     ``coefficients[i]`` multiplies tau^i; entry k of the result holds
     ``falling(i, k) * coefficients[i]`` for i >= k, the k-th derivative.
     """
-    return tuple(tuple(_falling(i, k) * float(c) for i, c in enumerate(coefficients) if i >= k)
+    return tuple(tuple(falling(i, k) * float(c) for i, c in enumerate(coefficients) if i >= k)
                  for k in ORDERS)
 
 
@@ -73,75 +75,6 @@ class Hold:
     def derivatives(self, t):
         """Return (q, 0, 0, 0, 0)."""
         return (self.position, 0.0, 0.0, 0.0, 0.0)
-
-
-class Braking:
-    """
-    Bring a moving link to rest with a polynomial over [t0, t0 + duration].
-
-    It starts with the given derivatives (q, qdot, qdd, q3, q4: a polynomial of degree 8)
-    and ends at rest (derivatives 1..4 zero), then holds. Used for a bumpless start: the
-    first reference equals the measured motion up to the 4th derivative, so eq. (6) gives
-    the torque the drive is already applying.
-    """
-
-    def __init__(self, start, t0, duration):
-        """``start`` = (q, qdot, ...) at ``t0``; at rest after ``duration`` s."""
-        given = [float(x) / math.factorial(i) for i, x in enumerate(start)]
-        n = len(given)
-        self.t0, self.duration = float(t0), float(duration)
-        span = self.duration
-        degrees = range(n, n + MAX_DERIVATIVE)
-        matrix = np.array([[_falling(i, k) * span ** (i - k) for i in degrees]
-                           for k in range(1, MAX_DERIVATIVE + 1)])
-        rhs = -np.array([sum(_falling(i, k) * given[i] * span ** (i - k)
-                             for i in range(k, n)) for k in range(1, MAX_DERIVATIVE + 1)])
-        self.coefficients = np.concatenate([given, np.linalg.solve(matrix, rhs)])
-        self.stack = derivative_coefficients(self.coefficients)
-
-    def derivatives(self, t):
-        """Return the polynomial's q..q^(4) at ``t`` (at rest after the end)."""
-        if t - self.t0 > self.duration:
-            return (evaluate(self.stack[:1], self.duration)[0], 0.0, 0.0, 0.0, 0.0)
-        return tuple(evaluate(self.stack, max(t - self.t0, 0.0)))
-
-
-class Oscillation:
-    """A harmonic motion ``centre + a cos(w (t - t0)) + b sin(w (t - t0))`` (rad, rad/s)."""
-
-    def __init__(self, centre, cosine, sine, omega, t0):
-        """Oscillate about ``centre`` at ``omega`` rad/s from ``t0``."""
-        self.centre, self.omega, self.t0 = float(centre), float(omega), float(t0)
-        self.amplitude = math.hypot(cosine, sine)
-        self.phase = math.atan2(cosine, sine)
-
-    @classmethod
-    def fit(cls, motion, t0):
-        """
-        Return the oscillation matching (q, qdot, qdd, q3, q4) at ``t0``, or None.
-
-        Harmonic motion has q3 = -w^2 qdot and q4 = -w^2 qdd: w^2 is their least-squares
-        fit, well conditioned at a turning point (qdot ~ 0, where q3 / qdot alone is noise:
-        a restart there gave 3.5 Hz for a 1.6 Hz motion and 5x the torque) as at a zero
-        crossing (qdd ~ 0); then qdd = -w^2 (q - centre).
-        """
-        q, v, a, j, s = (float(x) for x in motion[:5])
-        weight = v * v + a * a
-        if weight < 1e-6:
-            return None
-        square = -(j * v + s * a) / weight
-        if not (2.0 * math.pi * 0.05) ** 2 <= square <= (2.0 * math.pi * 20.0) ** 2:
-            return None
-        omega = math.sqrt(square)
-        centre = q + a / square
-        return cls(centre, q - centre, v / omega, omega, t0)
-
-    def derivatives(self, t):
-        """Return q..q^(4) at ``t``."""
-        out = sine_derivatives(self.amplitude, self.omega,
-                               self.omega * (float(t) - self.t0) + self.phase)
-        out[0] += self.centre
-        return tuple(out)
 
 
 class Shifted:

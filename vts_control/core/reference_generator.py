@@ -6,7 +6,8 @@ Commands (:mod:`vts_control.core.trajectory_commands`) become pieces of
 being tracked, so q_l,d and its derivatives up to the 4th stay continuous.
 """
 
-from vts_control.core.reference import Blend, Braking, Hold, Oscillation, Shifted
+from vts_control.core.entry_pieces import Braking, Oscillation
+from vts_control.core.reference import Blend, Hold, Shifted
 from vts_control.core.trajectory_commands import MultisineCommand, SplineCommand, StopCommand
 
 

@@ -11,6 +11,7 @@ first state of every 5 ms of stamps), ``~/state``, ``/diagnostics``, answers eac
 :mod:`vts_control.core.link_control`; the safety rules :mod:`vts_control.core.supervisor`.
 Every state is checked at the edge (:mod:`vts_control.core.measurement`) and must come from
 the one source (:mod:`vts_control.nodes.source`) before it reaches the control law.
+Watchdogs, diagnostics and ``~/reset`` are :mod:`vts_control.nodes.link_health`.
 """
 
 import time
@@ -20,7 +21,6 @@ from rcl_interfaces.msg import FloatingPointRange
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
-from std_msgs.msg import Header
 from std_srvs.srv import Trigger
 from vts_control.core.gain_check import validate_gains
 from vts_control.core.gains import GAIN_SPEC, LinkControlGains, MODES
@@ -32,12 +32,12 @@ from vts_control.core.supervisor import FAULT, LIMIT_SPEC, Supervisor, Superviso
 from vts_control.core.trajectory_commands import CommandLimits
 from vts_control.nodes import topics
 from vts_control.nodes.guard import CallbackGuard
-from vts_control.nodes.messages import (
-    diagnostic_status, JointStatePublisher, NANOSECONDS, stamp_from_ns, subscribe_joint_states)
+from vts_control.nodes.link_health import LinkHealth
+from vts_control.nodes.messages import JointStatePublisher, NANOSECONDS, subscribe_joint_states
 from vts_control.nodes.plan_publisher import PlanPublisher
 from vts_control.nodes.ros_params import build, declare, LiveParameters
 from vts_control.nodes.runner import run_node
-from vts_control.nodes.source import other_publishers, StateSource
+from vts_control.nodes.source import StateSource
 from vts_control.nodes.trajectory_intake import TrajectoryIntake
 
 QOS = QoSProfile(depth=10)
@@ -46,7 +46,7 @@ STATE_NAMES = ['tracking_error', 'torque', 'torque_feed_forward', 'torque_feedba
 MODE_VALUES = {'hold': 0.0, 'run': 1.0, 'fault': 2.0}     # ~/state 'mode'
 
 
-class LinkControllerNode(Node):
+class LinkControllerNode(LinkHealth, Node):
     """Thin wrapper: parameters and messages in, the core's control law, commands out."""
 
     def __init__(self, **kwargs):
@@ -164,7 +164,7 @@ class LinkControllerNode(Node):
         if reentered:
             motion = link_motion_estimate(measured, self.model, self.rod)
             reference.reenter(motion, t) if reference.started else reference.start(motion, t)
-            self.counts['reentries'] += reference.started
+            self.counts['reentries'] += 1
         for command, what in self.pending:
             self.apply(command, what)
         self.pending = []
@@ -196,34 +196,6 @@ class LinkControllerNode(Node):
         elif count % 1000 == 0:
             self.report_diagnostics(*self.level())
 
-    def new_session(self, stamp_ns):
-        """Start over, holding: the states restarted (a rebooted driver, time set back)."""
-        self.guard.report(f'joint states restarted at {stamp_ns / NANOSECONDS:.3f} s (before '
-                          f'{self.last_stamp / NANOSECONDS:.3f} s): re-entering from the '
-                          f'measured motion and holding; send the trajectory again')
-        self.reference.piece = self.reference.target = None
-        self.controller.reset()
-        self.supervisor.last_time = None
-        self.supervisor.mode = 'hold' if self.supervisor.mode != FAULT else FAULT
-
-    def level(self):
-        """Return the diagnostic level and message for the current mode."""
-        supervisor = self.supervisor
-        if supervisor.mode == FAULT:
-            return 'ERROR', f'fault: {supervisor.reason}; drive on the damped hold'
-        if self.intruders:
-            return 'WARN', (f'second publisher on joint_states ignored: '
-                            f'{", ".join(self.intruders)}')
-        return 'OK', f'{supervisor.mode}: tracking {self.reference.description}'
-
-    def on_mode_change(self, before):
-        """Say what the supervisor did, on ~/status and /diagnostics."""
-        level, message = self.level()
-        if self.supervisor.mode == FAULT:
-            self.guard.report(f'FAULT at t = {self.now:.3f} s: {self.supervisor.reason}; the '
-                              f'drive holds, damped; call ~/reset, then send a new command')
-        self.report_diagnostics(level, message)
-
     # --- commands ---------------------------------------------------------------------
     def respond(self, accepted, text):
         """Answer a trajectory command on ``~/status`` and in the log."""
@@ -251,58 +223,6 @@ class LinkControllerNode(Node):
         self.controller.set_harmonics([c.frequency for c in multisine.components]
                                       if multisine is not None else [])
         self.respond(True, what)
-
-    def on_reset(self, request, response):
-        """Service ``~/reset``: leave a fault for a hold of the measured motion."""
-        response.success, response.message = self.supervisor.reset()
-        self.guard.say(f'reset: {response.message}')
-        if response.success:
-            self.reference.target = None
-            self.report_diagnostics(*self.level())
-        return response
-
-    # --- watchdogs --------------------------------------------------------------------
-    def check_stale(self):
-        """
-        Real time: joint states older than ``state_timeout`` (wall) stop the torque.
-
-        Off in lock-step (a ``/clock`` publisher exists): simulated time may pause, and a
-        zero torque sent then would overwrite this step's answer.
-        """
-        if self.last_state_wall is None or self.stale or self.clock_watch.lockstep:
-            return
-        if time.monotonic() - self.last_state_wall > self.state_timeout:
-            self.stale = True
-            self.counts['stale'] += 1
-            now = self.get_clock().now().nanoseconds
-            self.command_pub.publish(now, effort=(0.0,))
-            self.report_diagnostics('ERROR', f'joint states older than {self.state_timeout:g} '
-                                    f's: torque command set to zero')
-
-    def check_sources(self):
-        """Report a second publisher on joint_states (its states are refused by the rules)."""
-        intruders = other_publishers(self, self.resolve_topic_name(topics.JOINT_STATES))
-        if intruders != self.intruders:
-            self.intruders = intruders
-            if intruders:
-                self.guard.report(f'more than one publisher on joint_states: '
-                                  f'{", ".join(intruders)}; only the source\'s states are used')
-            self.report_diagnostics(*self.level())
-
-    def report_diagnostics(self, level, message):
-        """Publish one status on /diagnostics."""
-        values = {**self.counts, 'mode': self.supervisor.mode,
-                  'faults': self.supervisor.faults, 'reason': self.supervisor.reason,
-                  'reference': self.reference.description,
-                  'refused_states': self.source.refused,
-                  'rejected_messages': sum(self.guard.rejected.values()),
-                  'callback_errors': self.guard.errors,
-                  'compute_max_ms': f'{1e3 * self.compute_max:.3f}',
-                  'command_intake_max_ms': f'{1e3 * self.intake.take_path_max():.3f}'}
-        self.compute_max = 0.0
-        self.diag_pub.publish(DiagnosticArray(
-            header=Header(stamp=stamp_from_ns(self.last_stamp)),
-            status=[diagnostic_status(self, level, message, values)]))
 
     def destroy_node(self):
         """Stop the parsing worker."""

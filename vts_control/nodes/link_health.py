@@ -1,0 +1,100 @@
+"""
+The link controller's health: watchdogs, ``/diagnostics``, ``~/reset``, restarted states.
+
+A mixin of :class:`~vts_control.nodes.link_controller.LinkControllerNode` (its
+attributes: ``supervisor``, ``reference``, ``counts``, ``guard``, ...), kept apart so the
+node file reads as the path of one state.
+"""
+
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray
+from std_msgs.msg import Header
+from vts_control.core.supervisor import FAULT
+from vts_control.nodes import topics
+from vts_control.nodes.messages import diagnostic_status, NANOSECONDS, stamp_from_ns
+from vts_control.nodes.source import other_publishers
+
+
+class LinkHealth:
+    """Watchdogs, diagnostics and recovery of the link controller node."""
+
+    def new_session(self, stamp_ns):
+        """Start over, holding: the states restarted (a rebooted driver, time set back)."""
+        self.guard.report(f'joint states restarted at {stamp_ns / NANOSECONDS:.3f} s (before '
+                          f'{self.last_stamp / NANOSECONDS:.3f} s): re-entering from the '
+                          f'measured motion and holding; send the trajectory again')
+        self.reference.piece = self.reference.target = None
+        self.controller.reset()
+        self.supervisor.last_time = None
+        self.supervisor.mode = 'hold' if self.supervisor.mode != FAULT else FAULT
+
+    def on_reset(self, request, response):
+        """Service ``~/reset``: leave a fault for a hold of the measured motion."""
+        response.success, response.message = self.supervisor.reset()
+        self.guard.say(f'reset: {response.message}')
+        if response.success:
+            self.reference.target = None
+            self.report_diagnostics(*self.level())
+        return response
+
+    def level(self):
+        """Return the diagnostic level and message for the current mode."""
+        supervisor = self.supervisor
+        if supervisor.mode == FAULT:
+            return 'ERROR', f'fault: {supervisor.reason}; drive on the damped hold'
+        if self.intruders:
+            return 'WARN', (f'second publisher on joint_states ignored: '
+                            f'{", ".join(self.intruders)}')
+        return 'OK', f'{supervisor.mode}: tracking {self.reference.description}'
+
+    def on_mode_change(self, before):
+        """Say what the supervisor did, on ~/status and /diagnostics."""
+        level, message = self.level()
+        if self.supervisor.mode == FAULT:
+            self.guard.report(f'FAULT at t = {self.now:.3f} s: {self.supervisor.reason}; the '
+                              f'drive holds, damped; call ~/reset, then send a new command')
+        self.report_diagnostics(level, message)
+
+    # --- watchdogs --------------------------------------------------------------------
+    def check_stale(self):
+        """
+        Real time: joint states older than ``state_timeout`` (wall) stop the torque.
+
+        Off in lock-step (a ``/clock`` publisher exists): simulated time may pause, and a
+        zero torque sent then would overwrite this step's answer.
+        """
+        if self.last_state_wall is None or self.stale or self.clock_watch.lockstep:
+            return
+        if time.monotonic() - self.last_state_wall > self.state_timeout:
+            self.stale = True
+            self.counts['stale'] += 1
+            now = self.get_clock().now().nanoseconds
+            self.command_pub.publish(now, effort=(0.0,))
+            self.report_diagnostics('ERROR', f'joint states older than {self.state_timeout:g} '
+                                    f's: torque command set to zero')
+
+    def check_sources(self):
+        """Report a second publisher on joint_states (its states are refused by the rules)."""
+        intruders = other_publishers(self, self.resolve_topic_name(topics.JOINT_STATES))
+        if intruders != self.intruders:
+            self.intruders = intruders
+            if intruders:
+                self.guard.report(f'more than one publisher on joint_states: '
+                                  f'{", ".join(intruders)}; only the source\'s states are used')
+            self.report_diagnostics(*self.level())
+
+    def report_diagnostics(self, level, message):
+        """Publish one status on /diagnostics."""
+        values = {**self.counts, 'mode': self.supervisor.mode,
+                  'faults': self.supervisor.faults, 'reason': self.supervisor.reason,
+                  'reference': self.reference.description,
+                  'refused_states': self.source.refused,
+                  'rejected_messages': sum(self.guard.rejected.values()),
+                  'callback_errors': self.guard.errors,
+                  'compute_max_ms': f'{1e3 * self.compute_max:.3f}',
+                  'command_intake_max_ms': f'{1e3 * self.intake.take_path_max():.3f}'}
+        self.compute_max = 0.0
+        self.diag_pub.publish(DiagnosticArray(
+            header=Header(stamp=stamp_from_ns(self.last_stamp)),
+            status=[diagnostic_status(self, level, message, values)]))
