@@ -16,6 +16,7 @@ import time
 from typing import Callable, Optional, Tuple
 
 import numpy as np
+from restarted import Restarted
 from vts_control.analysis.harmonics import harmonic_residual
 from vts_control.core.energy_map import compute_energy_map
 from vts_control.core.link_control import link_motion_estimate, LinkController, Measurement
@@ -115,20 +116,9 @@ def started_generator(scenario, measured, t):
     return generator
 
 
-def restarted(controller, scenario, measured, t):
-    """
-    Return a new process's (controller, reference generator), as a restarted node starts.
-
-    The generator starts from the measured motion (eq. (1)) and fades it to a hold until
-    the multisine is given back (``vts up`` resends it, start time in the past).
-    """
-    new = LinkController(controller.model, controller.rod, controller.gains, controller.delay)
-    return new, started_generator(scenario, measured, t)
-
-
-def resend(controller, generator, scenario, t):
+def resend(controller, scenario, t):
     """Give a restarted controller its multisine back (as ``vts up`` does) at ``t``."""
-    generator.apply(MultisineCommand(multisine_for(scenario), 0.0, scenario.ramp, None), t)
+    controller.apply(MultisineCommand(multisine_for(scenario), 0.0, scenario.ramp, None), t)
     controller.set_harmonics([f for _, f in scenario.tones])
 
 
@@ -137,7 +127,7 @@ def run(scenario, controller, harmonics=True, probe=None):
     Run ``scenario`` against ``controller`` (a LinkController-like object).
 
     ``scenario.restart = (T, d)``: at T the controller is replaced by a new process's
-    (:func:`restarted`), which gets the multisine back d later (:func:`resend`).
+    (:class:`Restarted`), which gets the multisine back d later (:func:`resend`).
     ``probe(t, plant, controller)``, when given, is called after each command (tests).
     """
     rod = RodParameters()
@@ -176,10 +166,10 @@ def run(scenario, controller, harmonics=True, probe=None):
             measured = Measurement(position[0], velocity[0], position[1], velocity[1],
                                    position[2], velocity[2], plant.drive_torque())
             if k == restart_step:
-                controller, generator = restarted(controller, scenario, measured, t)
-                reference = generator.derivatives
+                controller = Restarted(controller, scenario.ramp, measured, t)
+                reference = controller.derivatives
             if t >= resend_at:
-                resend(controller, generator, scenario, t)
+                resend(controller, scenario, t)
                 resend_at = math.inf
             begin = time.perf_counter()
             command = controller.command(t, reference, measured)

@@ -82,21 +82,23 @@ def test_a_gap_gives_no_torque_above_the_steady_peak(nominal, missing, margin):
     assert np.abs(error).max() < 0.1
 
 
-@pytest.mark.parametrize('kill', [6.0, 6.3])
+@pytest.mark.parametrize('kill', [6.0, 6.3, 5.312])
 @pytest.mark.parametrize('resend', [0.0, 1.0, 1.8])
 def test_a_restarted_controller_resumes_with_no_torque_above_the_steady_peak(
         nominal, kill, resend):
     # a new process starts from the measured motion, fades it, and is given the multisine
     # back ``resend`` s later (how long vts up takes to see the new instance); it blends back
     # no faster than it faded. The bound: the steady peak's +-2 % scatter plus the tones'
-    # re-convergence from zero in the new process (measured 1.01-1.10 over these cases)
+    # re-convergence from zero in the new process. Kill at 5.312 s: a zero crossing where one
+    # state's velocity was 6 % off (1.32x before the entry window). Measured 1.03-1.07x,
+    # the start's error at most 0.06 deg
     back = kill + max(1.0, 3.0 * resend)        # the blend back ends: see ReferenceGenerator
     result = run(Scenario(seconds=back + 2.0, settle=5.0, restart=(kill, resend)),
                  controller_for(LinkControlGains()))
     steady, _ = window(nominal, 5.0)
     after, error = window(result, kill)
-    assert np.abs(after).max() <= 1.12 * np.abs(steady).max()
-    assert np.abs(error).max() < 0.5                   # deg: the start's fit of the motion
+    assert np.abs(after).max() <= 1.10 * np.abs(steady).max()
+    assert np.abs(error).max() < 0.1                   # deg: the start's fit of the motion
     assert np.abs(window(result, back + 1.0)[1]).max() < 0.05    # on the multisine again
 
 

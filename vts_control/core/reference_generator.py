@@ -13,6 +13,10 @@ from vts_control.core.trajectory_commands import MultisineCommand, SplineCommand
 
 #: default ramps over which a start out of a measured oscillation fades to a hold
 FADE_RAMPS = 4.0
+#: a start begins again (:meth:`ReferenceGenerator.restart`) only if the new fit's frequency
+#: is within this fraction of the start's (offline, in closed loop: one tone within 4 %, the
+#: noise of one state's fit; the dual sine 0.8 + 1.6 Hz 10-27 % at 13 of 16 phases)
+REFIT_TOLERANCE = 0.05
 
 
 class ReferenceGenerator:
@@ -24,6 +28,7 @@ class ReferenceGenerator:
         self.target = None           # the motion of the last command, once blended in
         self.reentry_end = None      # end of a re-entry blend (s), while one runs
         self.fade = None             # (start, end) s of the fade out of a start's oscillation
+        self.entry = None            # the oscillation a start fitted, until :meth:`restart`
         self.default_ramp = default_ramp
         self.description = 'idle'
 
@@ -35,7 +40,7 @@ class ReferenceGenerator:
     def _from_measured(self, motion, now):
         """Return (piece, ramp): the measured motion continued, and the blend time out of it."""
         ramp = max(FADE_RAMPS * self.default_ramp, 1.0)
-        oscillation = Oscillation.fit(motion, now)
+        oscillation = self.entry = Oscillation.fit(motion, now)
         if oscillation is None:
             return Braking(motion, now, ramp), ramp
         return oscillation, ramp
@@ -70,9 +75,35 @@ class ReferenceGenerator:
             self.start(motion, now)
             return
         piece, _ = self._from_measured(motion, now)
+        self.entry = None
         ramp = max(2.0 * self.default_ramp, 1.0)
         self.piece = Blend(piece, self.target, now, ramp)
         self.reentry_end, self.fade = now + ramp, None
+
+    def restart(self, motion, now):
+        """
+        Start again at ``now`` from a better measurement of the motion (the entry window).
+
+        Only if the new fit's frequency is close to the start's (:data:`REFIT_TOLERANCE`):
+        a switch jumps the reference's jerk and snap with omega^2, which costs more torque
+        than the better velocity saves (in a dual sine, where one tone's fits differ from
+        state to state, switching anyway peaked at 3.5x the steady torque offline). A
+        command that came since the start still blends in, as it would have, from the new
+        start. Return whether it started again.
+        """
+        piece, target, description, entry = self.piece, self.target, self.description, self.entry
+        self.entry = None
+        better = Oscillation.fit(motion, now)
+        if (entry is None or better is None
+                or abs(better.omega / entry.omega - 1.0) > REFIT_TOLERANCE
+                or target is not None and not isinstance(piece, Blend)):
+            return False                  # another frequency, or the command has taken over
+        self.start(motion, now)
+        self.entry = None
+        if target is not None:
+            self.piece = Blend(self.piece, target, piece.t0, piece.duration)
+            self.target, self.fade, self.description = target, None, description
+        return True
 
     def apply(self, command, now):
         """

@@ -10,8 +10,10 @@ first state of every 5 ms of stamps), ``~/state``, ``/diagnostics``, answers eac
 ``~/reset`` (std_srvs/Trigger) clears a fault. The control law is
 :mod:`vts_control.core.link_control`; the safety rules :mod:`vts_control.core.supervisor`.
 Every state is checked at the edge (:mod:`vts_control.core.measurement`) and must come from
-the one source (:mod:`vts_control.nodes.source`) before it reaches the control law.
-Watchdogs, diagnostics and ``~/reset`` are :mod:`vts_control.nodes.link_health`.
+the one source (:mod:`vts_control.nodes.source`) before it reaches the control law. A start
+(the first state, a restart) continues the measured motion, fitted again over the next
+states (:mod:`vts_control.core.entry_window`); watchdogs, diagnostics and ``~/reset`` are
+:mod:`vts_control.nodes.link_health`.
 """
 
 import time
@@ -22,6 +24,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from std_srvs.srv import Trigger
+from vts_control.core.entry_window import EntryWindow
 from vts_control.core.gain_check import validate_gains
 from vts_control.core.gains import GAIN_SPEC, LinkControlGains, MODES
 from vts_control.core.link_control import link_motion_estimate, LinkController
@@ -92,6 +95,7 @@ class LinkControllerNode(LinkHealth, Node):
         self.last_stamp = 0
         self.now = self.last_state_wall = None
         self.pending = []
+        self.entry = None              # the states after a start (EntryWindow)
         self.stale = False
         self.intruders = []
         self.clock_watch = self.guard.clock_watch
@@ -163,8 +167,12 @@ class LinkControllerNode(LinkHealth, Node):
         reentered = supervisor.gap(t, self.controller.gains.gap_limit)
         if reentered:
             motion = link_motion_estimate(measured, self.model, self.rod)
+            self.entry = None if reference.started else EntryWindow(t, measured)
             reference.reenter(motion, t) if reference.started else reference.start(motion, t)
             self.counts['reentries'] += 1
+        elif self.entry is not None and self.entry.add(t, measured):
+            reference.restart(self.entry.motion(self.model, self.rod), t)   # a better start
+            self.entry = None
         for command, what in self.pending:
             self.apply(command, what)
         self.pending = []
