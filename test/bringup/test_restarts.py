@@ -77,10 +77,31 @@ class Truth:
         messages = self.probe.messages
         return stamp_ms(messages[-1]) / 1e3 if messages else 0.0
 
+    def stamps(self, start, end):
+        """Return the sim times (s) of the truths stamped in [start, end) s."""
+        return np.array([stamp_ms(m) / 1e3 for m in self.probe.messages
+                         if start <= stamp_ms(m) / 1e3 < end])
+
     def between(self, field, index, start, end):
         """Return one entry (``field``, ``index``) of each truth stamped in [start, end) s."""
         return np.array([getattr(m, field)[index] for m in self.probe.messages
                          if start <= stamp_ms(m) / 1e3 < end])
+
+
+def send_until_accepted(harness, publisher, message, status):
+    """
+    Publish ``message`` until the link controller's ``~/status`` says it was accepted.
+
+    The publisher may see the subscription before the subscriber has matched it, and a
+    message published then is lost (volatile); a second copy within 2 s is harmless.
+    """
+    for _ in range(5):
+        count = len(status.messages)
+        publisher.publish(message)
+        if harness.wait_until(lambda: any(m.data.startswith('accepted')
+                                          for m in status.messages[count:]), timeout=2.0):
+            return True
+    return False
 
 
 @contextlib.contextmanager
@@ -109,20 +130,28 @@ def test_each_killed_node_is_restarted_and_the_graph_restored():
         assert harness.wait_until(lambda: up.said('clock started')
                                   and len(truth.probe.messages) > 10
                                   and command.get_subscription_count() > 0, timeout=60.0)
-        command.publish(String(data='{"components": [{"amplitude_deg": 5, "frequency": 1.6}]}'))
+        assert send_until_accepted(harness, command, String(
+            data='{"components": [{"amplitude_deg": 5, "frequency": 1.6}]}'), status)
         enable = harness.probe_node.create_client(SetBool, '/vts/stiffness_controller/enable')
         assert enable.wait_for_service(timeout_sec=10.0)
         reply = enable.call_async(SetBool.Request(data=True))
         assert harness.wait_until(reply.done, timeout=10.0) and reply.result().success
-        assert harness.wait_until(lambda: truth.now() > 5.0, timeout=120.0)
-        peak = float(np.max(np.abs(truth.between('effort', 1, 3.0, 5.0))))
+        # the steady peak over 8 periods once the blend in is over (over 3 periods it ran
+        # 4 % below the later steady peaks of the same run)
+        assert harness.wait_until(lambda: truth.now() > 8.0, timeout=120.0)
+        peak = float(np.max(np.abs(truth.between('effort', 1, 3.0, 8.0))))
         for name in ('/vts/link_controller', '/vts/stiffness_controller', '/vts/tone_estimator'):
             mark, killed_at = len(up.lines), truth.now()
             os.kill(up.pids[name], signal.SIGKILL)       # a child of the vts up we started
             assert harness.wait_until(lambda: up.said('graph whole again', mark), timeout=60.0)
             assert harness.wait_until(lambda: truth.now() > killed_at + 6.0, timeout=120.0)
-            torques = truth.between('effort', 1, killed_at, truth.now())
-            assert np.max(np.abs(torques)) <= 1.2 * peak, name
+            end = truth.now()
+            torques = np.abs(truth.between('effort', 1, killed_at, end))
+            worst = int(np.argmax(torques))
+            when = truth.stamps(killed_at, end)[worst] - killed_at
+            assert torques[worst] <= 1.2 * peak, (
+                f'{name}: {torques[worst]:.2f} N*m {when:.3f} s after the kill (steady peak '
+                f'{peak:.2f}); vts up said: {"".join(up.lines[mark:])[-2000:]}')
         assert up.said('resent the last accepted trajectory')
         assert any('accepted' in m.data for m in status.messages[-3:])
         # the restarted stiffness controller came back enabled (the parameter was remembered)
@@ -140,6 +169,7 @@ def test_each_killed_node_is_restarted_and_the_graph_restored():
 def test_a_restarted_link_controller_resumes_a_sampled_trajectory():
     with restarting_graph() as (harness, up):
         truth = Truth(harness)
+        status = harness.probe(String, '/vts/link_controller/status')
         command = harness.probe_node.create_publisher(JointTrajectory, '/vts/trajectory', 10)
         assert harness.wait_until(lambda: up.said('clock started')
                                   and len(truth.probe.messages) > 10
@@ -149,7 +179,7 @@ def test_a_restarted_link_controller_resumes_a_sampled_trajectory():
             positions=[float(np.radians(5.0) * np.sin(2 * np.pi * 1.6 * t))],
             time_from_start=Duration(sec=int(t), nanosec=int(round(t % 1.0 * 1e9)) % 10 ** 9))
             for t in times])
-        command.publish(message)
+        assert send_until_accepted(harness, command, message, status)
         assert harness.wait_until(lambda: truth.now() > 4.0, timeout=120.0)
         mark, killed_at = len(up.lines), truth.now()
         os.kill(up.pids['/vts/link_controller'], signal.SIGKILL)   # our vts up's child
