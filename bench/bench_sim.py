@@ -24,7 +24,8 @@ from vts_control.core.friction import smooth_sign, smooth_sign_rates  # noqa: E4
 from vts_control.core.inverse_dynamics import actuator_motion, actuator_torque  # noqa: E402
 from vts_control.core.parameters import ModelParameters  # noqa: E402
 from vts_control.core.trajectory import Multisine  # noqa: E402
-from vts_sim_node.plant import Plant, PlantConfig, PlantState  # noqa: E402
+from vts_sim_node.plant import Plant, PlantState  # noqa: E402
+from vts_sim_node.plant_config import PlantConfig  # noqa: E402
 from graph_speed import lockstep_composed, lockstep_processes, realtime  # noqa: E402, I100
 
 

@@ -26,7 +26,8 @@ from vts_control.core.reference_generator import ReferenceGenerator
 from vts_control.core.trajectory import Multisine, SineComponent
 from vts_control.core.trajectory_commands import MultisineCommand
 from vts_sim_node.latency import CommandSchedule
-from vts_sim_node.plant import Plant, PlantConfig, PlantState
+from vts_sim_node.plant import Plant, PlantState
+from vts_sim_node.plant_config import PlantConfig
 from vts_sim_node.sensors import EncoderConfig, Encoders
 
 PERIOD, PHYSICS_STEP = 1e-3, 1e-4

@@ -24,13 +24,15 @@ from vts_control.core.link_control import LinkController, Measurement  # noqa: E
 from vts_control.core.parameters import ModelParameters, RodParameters  # noqa: E402
 from vts_control.core.preview import PlannedReference  # noqa: E402
 from vts_control.core.reference_generator import ReferenceGenerator  # noqa: E402
+from vts_control.core.sampled_trajectory import parse_sampled  # noqa: E402
 from vts_control.core.stiffness_schedule import StiffnessScheduler  # noqa: E402
 from vts_control.core.tone_blend import blend_shape  # noqa: E402
 from vts_control.core.tone_estimation import Tone  # noqa: E402
 from vts_control.core.tone_trackers import make_tracker  # noqa: E402
 from vts_control.core.trajectory_commands import (  # noqa: E402
-    MultisineCommand, parse_multisine, parse_sampled)
-from vts_sim_node.plant import Plant, PlantConfig, PlantState  # noqa: E402
+    MultisineCommand, parse_multisine)
+from vts_sim_node.plant import Plant, PlantState  # noqa: E402
+from vts_sim_node.plant_config import PlantConfig  # noqa: E402
 from vts_sim_node.sensors import EncoderConfig, Encoders  # noqa: E402
 
 MODEL, ROD = ModelParameters(), RodParameters()

@@ -9,7 +9,7 @@ from vts_control.core.parameters import MODEL_SPEC, ModelParameters, ROD_SPEC, R
 from vts_control.nodes.ros_params import build, declare
 from vts_control.nodes.topics import normalize_namespace
 from vts_sim_node.faults import fault_plan
-from vts_sim_node.plant import AXIS_SPEC, BearingAxis, DRIVE_SPEC, DriveLimits, PlantConfig
+from vts_sim_node.plant_config import AXIS_SPEC, BearingAxis, DRIVE_SPEC, DriveLimits, PlantConfig
 from vts_sim_node.sensors import ENCODER_SPEC, EncoderConfig
 
 MODES = ('lockstep', 'realtime')

@@ -12,7 +12,8 @@ from vts_control.core.preview import PlannedReference
 from vts_control.core.stiffness_schedule import ScheduleSettings, StiffnessScheduler
 from vts_control.core.tone_estimation import Tone, ToneEstimate
 from vts_control.core.tone_trackers import make_tracker
-from vts_sim_node.plant import BearingAxis, Plant, PlantConfig, PlantState
+from vts_sim_node.plant import Plant, PlantState
+from vts_sim_node.plant_config import BearingAxis, PlantConfig
 
 MODEL, ROD = ModelParameters(), RodParameters()
 

@@ -7,7 +7,8 @@ import pytest
 
 from vts_control.core.natural_dynamics import antiresonance_frequency
 from vts_control.core.parameters import ModelParameters
-from vts_sim_node.plant import Plant, PlantConfig, PlantState
+from vts_sim_node.plant import Plant, PlantState
+from vts_sim_node.plant_config import PlantConfig
 from vts_sim_node.sensors import EncoderConfig, Encoders
 
 MODEL = ModelParameters()
