@@ -11,6 +11,7 @@ names are relative: the bring-up pushes the namespace (``/vts`` by default).
 Clocks: :mod:`vts_sim_node.lockstep` (message-driven, with the command-latency model of
 :mod:`vts_sim_node.latency`) or :mod:`vts_sim_node.realtime` (a driver's tick on its own
 thread). Faults can be injected at run time (:mod:`vts_sim_node.faults`, ``faults.*``).
+Commands are checked and scheduled by :mod:`vts_sim_node.command_input`.
 """
 
 from dataclasses import replace
@@ -30,9 +31,8 @@ from vts_control.nodes.messages import (
     diagnostic_status, NANOSECONDS, stamp_from_ns, subscribe_joint_states)
 from vts_control.nodes.ros_params import declare
 from vts_control.nodes.runner import run_node
-from vts_control.nodes.source import other_publishers
 from vts_sim_node.actuator import AXES, SimulatedActuator
-from vts_sim_node.commands import CommandError, parse_command
+from vts_sim_node.command_input import CommandInput
 from vts_sim_node.diagnostics import sim_diagnostics
 from vts_sim_node.faults import FaultInjector
 from vts_sim_node.lockstep import LockstepClock
@@ -43,7 +43,7 @@ from vts_sim_node.settings import declare_faults, declare_settings, fault_parame
 STATE_QOS = QoSProfile(depth=10)
 
 
-class VtsSimNode(Node):
+class VtsSimNode(CommandInput, Node):
     """The simulated actuator; see the module docstring for its interface."""
 
     def __init__(self, **kwargs):
@@ -166,92 +166,6 @@ class VtsSimNode(Node):
         """Return the stamp (ns) of ``step`` (default: the current step)."""
         step = self.actuator.step if step is None else step
         return step * self.period_ns if self.lockstep else self.clock.stamp_ns(step)
-
-    def answered_stamp(self, axis):
-        """Return the stamp of the newest valid command of ``axis`` (None: none yet)."""
-        return self.answered_stamps[axis]
-
-    def on_command(self, axis, msg):
-        """Validate a command; schedule it by the latency model; let the clock go on."""
-        limit, unit = self.limits[axis]
-        try:
-            value, clamped = parse_command(msg.name, msg.position, msg.velocity, msg.effort,
-                                           axis, limit, unit)
-        except CommandError as error:
-            self.counts['rejected'] += 1
-            self.guard.report(f'rejected {axis} command: {error}; keeping '
-                              f'{self.actuator.newest(axis):g} {unit}')
-            return
-        problem = self.stamp_problem(axis, msg.stamp_ns)
-        if problem:
-            self.counts['rejected'] += 1
-            self.guard.report(f'rejected {axis} command: {problem}')
-            return
-        self.counts[f'{axis}_commands'] += 1
-        if clamped:
-            self.counts['clamped'] += 1
-            self.guard.report(f'clamped {axis} command {msg.effort[0]:g} {unit} to the '
-                              f'limit {value:g} {unit}')
-        if self.lockstep:
-            self._schedule_lockstep(axis, value, msg.stamp_ns)
-            self.clock.on_command(axis, msg.stamp_ns)
-        else:
-            with self.clock.lock:        # the tick thread reads the schedule
-                # latched at the next tick: it acts from the end of the period being run
-                now = self.actuator.time
-                self.actuator.command(axis, value, now + self.period, now)
-                self.answered_stamps[axis] = msg.stamp_ns
-            if axis == 'drive':
-                self.clock.on_command(msg.stamp_ns)
-
-    def stamp_problem(self, axis, stamp_ns):
-        """
-        Return why a command's stamp answers no state of this sim ('' if it does).
-
-        A command answers one published state: its stamp sits on the period grid, is not in
-        the future, not older than the watchdog timeout, and newer than the last command of
-        that axis. The first answer to a state wins; a second one (another publisher) is
-        refused.
-        """
-        if not self.started:
-            return 'the clock has not started'
-        step, rest = divmod(stamp_ns - self.stamp_ns(0), self.period_ns)
-        when = f'stamp {stamp_ns / NANOSECONDS:.6f} s'
-        if rest:
-            return f'{when} answers no state (off the {self.period * 1e3:g} ms grid)'
-        if step > self.actuator.step:
-            return (f'{when} is newer than the newest state '
-                    f'{self.stamp_ns() / NANOSECONDS:.6f} s')
-        if (self.actuator.step - step) * self.period > self.settings.watchdog_timeout:
-            return (f'{when} answers a state older than the watchdog timeout '
-                    f'{self.settings.watchdog_timeout:g} s')
-        last = self.answered_stamps[axis]
-        if last is not None and stamp_ns <= last:
-            return (f'{when}: the {axis} command for that state came already (a second '
-                    f'publisher?)')
-        return ''
-
-    def check_publishers(self):
-        """Report more than one publisher on a command topic (a second one is refused)."""
-        for axis, subscription in self.command_subs.items():
-            names = other_publishers(self, subscription.topic_name)
-            if names != self.intruders.get(axis, []):
-                self.intruders[axis] = names
-                if names:
-                    self.guard.report(f'more than one publisher on {axis}/command: '
-                                      f'{", ".join(names)}; only the first answer to each '
-                                      f'state is used')
-
-    def _schedule_lockstep(self, axis, value, stamp_ns):
-        """Lock-step: the command stamped t takes effect at t + command_delay."""
-        step = int(round(stamp_ns / self.period_ns))
-        if self.faults.ignores_command(step, axis):
-            self.counts['ignored'] += 1
-            return
-        stamp = stamp_ns / NANOSECONDS
-        effect = stamp + self.settings.command_delay + self.faults.extra_delay(step)
-        self.actuator.command(axis, value, effect, min(stamp, self.actuator.time))
-        self.answered_stamps[axis] = stamp_ns
 
     # --- stepping -----------------------------------------------------------------------
     def step_once(self):
