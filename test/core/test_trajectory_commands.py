@@ -9,7 +9,7 @@ import pytest
 
 from vts_control.core.reference_generator import ReferenceGenerator
 from vts_control.core.trajectory_commands import (
-    CommandRejected, MultisineCommand, parse_multisine, parse_sampled, StopCommand)
+    CommandRejected, MultisineCommand, parse_multisine, StopCommand)
 
 TONE = st.fixed_dictionaries({'amplitude_deg': st.floats(0.0, 8.0),
                               'frequency': st.floats(0.1, 3.0)},
@@ -71,19 +71,6 @@ def test_limits_name_the_value_and_the_limit():
     with pytest.raises(CommandRejected, match='velocity: peak'):
         parse_multisine('{"components": [{"amplitude_deg": 40, "frequency": 5}]}')
     assert isinstance(parse_multisine('stop: true'), StopCommand)
-
-
-def test_sampled_trajectory_checks():
-    command = parse_sampled(['link'], [0.0, 1.0, 2.0], [0.0, 0.1, 0.0])
-    assert command.times.tolist() == [0.0, 1.0, 2.0]
-    for args, needle in (((['elbow'], [0, 1], [0, 0]), 'joint_names'),
-                         ((['link'], [0, 1, 1], [0, 0, 0]), 'points[2].time_from_start'),
-                         ((['link'], [0, 1], [0, 2.0]), 'points[1].positions'),
-                         ((['link'], [0, 1], [0, float('nan')]), 'points[1].positions'),
-                         ((['link'], [0], [0]), 'at least 2'),
-                         ((['link'], [0, 0.01], [0, 0.5]), 'velocity')):
-        with pytest.raises(CommandRejected, match=needle.replace('[', r'\[')):
-            parse_sampled(*args)
 
 
 def test_transitions_are_continuous_up_to_the_4th_derivative():

@@ -8,7 +8,8 @@ Two kinds, both validated against :class:`CommandLimits` before anything changes
   ``offset_deg``/``offset_rad``, ``start`` (``now`` or a time in s), ``ramp`` (s),
   ``duration`` (s, or ``null`` for endless); or ``{stop: true}``;
 - a sampled trajectory for joint ``link``: times from start and positions, optional
-  velocities/accelerations (checked against the limits), interpolated by a quintic spline.
+  velocities/accelerations (checked against the limits), interpolated by a quintic spline
+  (:mod:`vts_control.core.sampled_trajectory`).
 
 Every error names the field, the value and the limit.
 """
@@ -83,7 +84,8 @@ class StopCommand:
     ramp: float
 
 
-def _number(value, field, unit):
+def checked_number(value, field, unit):
+    """Return ``value`` as a finite float, or raise CommandRejected naming ``field``."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise CommandRejected(f'{field} = {_short(value)}: must be a number in {unit}')
     try:
@@ -107,9 +109,9 @@ def _angle(entry, name, field, required=True):
     if has_deg and has_rad:
         raise CommandRejected(f'{field}: give {name}_deg or {name}_rad, not both')
     if has_deg:
-        return math.radians(_number(entry[f'{name}_deg'], f'{field}.{name}_deg', 'deg'))
+        return math.radians(checked_number(entry[f'{name}_deg'], f'{field}.{name}_deg', 'deg'))
     if has_rad:
-        return _number(entry[f'{name}_rad'], f'{field}.{name}_rad', 'rad')
+        return checked_number(entry[f'{name}_rad'], f'{field}.{name}_rad', 'rad')
     if name in entry:
         raise CommandRejected(f'{field}.{name}: units must be explicit, use {name}_deg or '
                               f'{name}_rad')
@@ -121,7 +123,7 @@ def _angle(entry, name, field, required=True):
 def _ramp(document, limits, field='ramp'):
     if document.get(field) is None:
         return limits.default_ramp
-    ramp = _number(document[field], field, 's')
+    ramp = checked_number(document[field], field, 's')
     if not 0.0 <= ramp <= limits.max_ramp:
         raise CommandRejected(f'{field} = {ramp:g} s: allowed range is [0, {limits.max_ramp:g}] s')
     return ramp
@@ -185,7 +187,7 @@ def parse_multisine(text, limits=CommandLimits()):
             raise CommandRejected(f'{field}.amplitude = {amplitude:g} rad: must be >= 0')
         if 'frequency' not in entry:
             raise CommandRejected(f'{field}.frequency (Hz) is missing')
-        frequency = _number(entry['frequency'], f'{field}.frequency', 'Hz')
+        frequency = checked_number(entry['frequency'], f'{field}.frequency', 'Hz')
         if not 0.0 < frequency <= limits.max_frequency:
             raise CommandRejected(f'{field}.frequency = {frequency:g} Hz: must be > 0 and '
                                   f'<= {limits.max_frequency:g} Hz')
@@ -197,12 +199,12 @@ def parse_multisine(text, limits=CommandLimits()):
     if start in (None, 'now'):
         start = None
     else:
-        start = _number(start, 'start', 's (or "now")')
+        start = checked_number(start, 'start', 's (or "now")')
         if start < 0.0:
             raise CommandRejected(f'start = {start:g} s: must be >= 0 or "now"')
     duration = document.get('duration')
     if duration is not None:
-        duration = _number(duration, 'duration', 's (or null for endless)')
+        duration = checked_number(duration, 'duration', 's (or null for endless)')
         if duration <= 0.0:
             raise CommandRejected(f'duration = {duration:g} s: must be > 0 (or null)')
     return MultisineCommand(multisine, start, _ramp(document, limits), duration)
@@ -222,48 +224,3 @@ def _check_multisine_limits(multisine, limits):
     if acceleration > limits.acceleration:
         raise CommandRejected(f'acceleration: peak {acceleration:.3g} rad/s^2 exceeds the '
                               f'limit {limits.acceleration:g} rad/s^2')
-
-
-def parse_sampled(joint_names, times, positions, velocities=(), accelerations=(),
-                  limits=CommandLimits(), ramp=None, start=None):
-    """Validate a sampled link trajectory (JointTrajectory content) and return the command."""
-    names = list(joint_names)
-    if names != ['link']:
-        raise CommandRejected(f"joint_names = {names!r}: expected ['link']")
-    count = len(times)
-    if count < 2:
-        raise CommandRejected(f'points: {count} given, at least 2 are needed')
-    if count > limits.max_points:
-        raise CommandRejected(f'points: {count} given, at most {limits.max_points} allowed')
-    if len(positions) != count:
-        raise CommandRejected(f'positions: {len(positions)} values for {count} points')
-    times = [_number(t, f'points[{i}].time_from_start', 's') for i, t in enumerate(times)]
-    positions = [_number(p, f'points[{i}].positions[0]', 'rad') for i, p in enumerate(positions)]
-    if times[0] < 0.0:
-        raise CommandRejected(f'points[0].time_from_start = {times[0]:g} s: must be >= 0')
-    for i in range(1, count):
-        if not times[i] > times[i - 1]:
-            raise CommandRejected(f'points[{i}].time_from_start = {times[i]:g} s: times must '
-                                  f'increase (previous {times[i - 1]:g} s)')
-    for i, p in enumerate(positions):
-        if abs(p) > limits.position:
-            raise CommandRejected(f'points[{i}].positions[0] = {p:g} rad exceeds the joint '
-                                  f'limit {limits.position:.4g} rad')
-    for field, values, limit in (('velocities', velocities, limits.velocity),
-                                 ('accelerations', accelerations, limits.acceleration)):
-        for i, value in enumerate(values):
-            value = _number(value, f'points[{i}].{field}[0]', 'SI')
-            if abs(value) > limit:
-                raise CommandRejected(f'points[{i}].{field}[0] = {value:g} exceeds the limit '
-                                      f'{limit:g}')
-    spline = SplineTrajectory(times, positions, 0.0)
-    command = SplineCommand(np.array(times), np.array(positions),
-                            limits.default_ramp if ramp is None else ramp, spline, start)
-    _, derivatives = spline.sample()
-    for k, (field, limit) in enumerate((('velocity', limits.velocity),
-                                        ('acceleration', limits.acceleration)), start=1):
-        peak = float(np.max(np.abs(derivatives[k])))
-        if not peak <= limit:
-            raise CommandRejected(f'{field}: the interpolated trajectory reaches {peak:.3g}, '
-                                  f'above the limit {limit:g}')
-    return command

@@ -23,9 +23,9 @@ from rclpy.qos import DurabilityPolicy, QoSProfile
 from rclpy.serialization import deserialize_message, serialize_message
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+from vts_control.core.sampled_trajectory import parse_sampled
 from vts_control.core.trajectory_commands import (
-    CommandRejected, MultisineCommand, parse_multisine, parse_sampled, SplineCommand,
-    StopCommand)
+    CommandRejected, MultisineCommand, parse_multisine, SplineCommand, StopCommand)
 from vts_control.nodes import topics
 from vts_control.nodes.messages import NANOSECONDS, stamp_to_ns
 from vts_control.nodes.scheduling import normal_scheduling, short_gil_switch
