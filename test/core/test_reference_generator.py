@@ -1,5 +1,6 @@
 """The reference generator's start out of a measured motion, and its start again (pure Python)."""
 
+import copy
 import math
 
 import pytest
@@ -64,3 +65,39 @@ def test_a_command_given_during_the_window_still_blends_in():
     assert generator.description == 'multisine'
     end = 0.31 + command.ramp
     assert generator.derivatives(end + 0.5) == pytest.approx(tone(end + 0.5 - 0.31), abs=1e-9)
+
+
+def test_a_command_that_has_taken_over_is_kept():
+    # a multisine with a duration is itself a blend into a hold; once its blend in is over,
+    # starting again would bring back the fading start and lose the command
+    generator = ReferenceGenerator()
+    generator.start(tone(0.3), 0.3)
+    generator.apply(parse_multisine('{"components": [{"amplitude_deg": 10, "frequency": 0.5}],'
+                                    ' "ramp": 0.01, "duration": 10}'), 0.305)
+    generator.derivatives(0.316)               # as each state does: the blend in is over
+    untouched = copy.deepcopy(generator)        # (evaluating drops finished blends)
+    before = [untouched.derivatives(t) for t in (0.32, 1.0, 5.0)]
+    assert not generator.restart(tone(0.32), 0.32)
+    assert [generator.derivatives(t) for t in (0.32, 1.0, 5.0)] == before
+
+
+def test_two_commands_in_the_window_are_both_kept():
+    generator = ReferenceGenerator()
+    generator.start(tone(0.3), 0.3)
+    for at, frequency in ((0.305, 0.5), (0.31, 0.8)):
+        generator.apply(parse_multisine(
+            f'{{"components": [{{"amplitude_deg": 5, "frequency": {frequency}}}]}}'), at)
+    untouched = copy.deepcopy(generator)
+    before = [untouched.derivatives(t) for t in (0.32, 0.8, 1.5)]
+    assert not generator.restart(tone(0.32), 0.32)
+    assert [generator.derivatives(t) for t in (0.32, 0.8, 1.5)] == before
+
+
+def test_a_multisine_with_a_duration_and_no_ramp_runs_until_its_end():
+    generator = ReferenceGenerator()
+    generator.start((0.0, 0.0, 0.0, 0.0, 0.0), 0.0)
+    generator.apply(parse_multisine('{"components": [{"amplitude_deg": 10, "frequency": 0.5}],'
+                                    ' "ramp": 0, "duration": 10}'), 0.0)
+    q = generator.derivatives(0.5)[0]
+    assert q == pytest.approx(math.radians(10.0) * math.sin(math.pi * 0.5))
+    assert generator.derivatives(20.0)[1:] == (0.0, 0.0, 0.0, 0.0)

@@ -28,7 +28,7 @@ class ReferenceGenerator:
         self.target = None           # the motion of the last command, once blended in
         self.reentry_end = None      # end of a re-entry blend (s), while one runs
         self.fade = None             # (start, end) s of the fade out of a start's oscillation
-        self.entry = None            # the oscillation a start fitted, until :meth:`restart`
+        self.entry = None            # (oscillation, piece) a start built, until :meth:`restart`
         self.default_ramp = default_ramp
         self.description = 'idle'
 
@@ -40,7 +40,7 @@ class ReferenceGenerator:
     def _from_measured(self, motion, now):
         """Return (piece, ramp): the measured motion continued, and the blend time out of it."""
         ramp = max(FADE_RAMPS * self.default_ramp, 1.0)
-        oscillation = self.entry = Oscillation.fit(motion, now)
+        oscillation = Oscillation.fit(motion, now)
         if oscillation is None:
             return Braking(motion, now, ramp), ramp
         return oscillation, ramp
@@ -61,6 +61,7 @@ class ReferenceGenerator:
         self.piece = piece if isinstance(piece, Braking) else Blend(
             piece, Hold(piece.centre), now, ramp)
         self.fade = None if isinstance(piece, Braking) else (now, now + ramp)
+        self.entry = None if isinstance(piece, Braking) else (piece, self.piece)
         self.target = self.reentry_end = None
         self.description = 'hold'
 
@@ -93,14 +94,18 @@ class ReferenceGenerator:
         """
         piece, target, description, entry = self.piece, self.target, self.description, self.entry
         self.entry = None
+        if entry is None:
+            return False
+        oscillation, started = entry
+        if not (piece is started or isinstance(piece, Blend) and piece.old is started
+                and piece.new is target):
+            return False                    # the start is gone, or more than one command came
         better = Oscillation.fit(motion, now)
-        if (entry is None or better is None
-                or abs(better.omega / entry.omega - 1.0) > REFIT_TOLERANCE
-                or target is not None and not isinstance(piece, Blend)):
-            return False                  # another frequency, or the command has taken over
+        if better is None or abs(better.omega / oscillation.omega - 1.0) > REFIT_TOLERANCE:
+            return False
         self.start(motion, now)
         self.entry = None
-        if target is not None:
+        if piece is not started:            # a command was blending in from the start
             self.piece = Blend(self.piece, target, piece.t0, piece.duration)
             self.target, self.fade, self.description = target, None, description
         return True
