@@ -102,12 +102,12 @@ class Blend:
 
     def derivatives(self, t):
         """Leibniz rule: d^k[(1-s) a + s b] = sum_j C(k,j) s^(j) (b - a)^(k-j) + a^(k)."""
-        new = self.new.derivatives(t)
-        if self.duration <= 0.0 or t >= self.t0 + self.duration:
-            return new
+        if t >= self.t0 + self.duration:
+            return self.new.derivatives(t)
         old = self.old.derivatives(t)
-        if t <= self.t0:
+        if t <= self.t0:                      # (a blend of no duration switches at t0)
             return old
+        new = self.new.derivatives(t)
         step = smoothstep((t - self.t0) / self.duration)
         rate = 1.0 / self.duration
         step = [s * rate ** k for k, s in enumerate(step)]      # d^k s / dt^k
