@@ -28,7 +28,7 @@ class ReferenceGenerator:
         self.target = None           # the motion of the last command, once blended in
         self.reentry_end = None      # end of a re-entry blend (s), while one runs
         self.fade = None             # (start, end) s of the fade out of a start's oscillation
-        self.entry = None            # (oscillation, piece) a start built, until :meth:`restart`
+        self.start_piece = None      # the fade a start built, until :meth:`restart`
         self.default_ramp = default_ramp
         self.description = 'idle'
 
@@ -61,7 +61,7 @@ class ReferenceGenerator:
         self.piece = piece if isinstance(piece, Braking) else Blend(
             piece, Hold(piece.centre), now, ramp)
         self.fade = None if isinstance(piece, Braking) else (now, now + ramp)
-        self.entry = None if isinstance(piece, Braking) else (piece, self.piece)
+        self.start_piece = None if isinstance(piece, Braking) else self.piece
         self.target = self.reentry_end = None
         self.description = 'hold'
 
@@ -76,7 +76,7 @@ class ReferenceGenerator:
             self.start(motion, now)
             return
         piece, _ = self._from_measured(motion, now)
-        self.entry = None
+        self.start_piece = None
         ramp = max(2.0 * self.default_ramp, 1.0)
         self.piece = Blend(piece, self.target, now, ramp)
         self.reentry_end, self.fade = now + ramp, None
@@ -92,19 +92,17 @@ class ReferenceGenerator:
         command that came since the start still blends in, as it would have, from the new
         start. Return whether it started again.
         """
-        piece, target, description, entry = self.piece, self.target, self.description, self.entry
-        self.entry = None
-        if entry is None:
-            return False
-        oscillation, started = entry
-        if not (piece is started or isinstance(piece, Blend) and piece.old is started
-                and piece.new is target):
+        piece, target, description, started = (self.piece, self.target, self.description,
+                                               self.start_piece)
+        self.start_piece = None
+        if started is None or not (piece is started or isinstance(piece, Blend)
+                                   and piece.old is started and piece.new is target):
             return False                    # the start is gone, or more than one command came
-        better = Oscillation.fit(motion, now)
-        if better is None or abs(better.omega / oscillation.omega - 1.0) > REFIT_TOLERANCE:
+        better = Oscillation.fit(motion, now)          # started.old: the start's oscillation
+        if better is None or abs(better.omega / started.old.omega - 1.0) > REFIT_TOLERANCE:
             return False
         self.start(motion, now)
-        self.entry = None
+        self.start_piece = None
         if piece is not started:            # a command was blending in from the start
             self.piece = Blend(self.piece, target, piece.t0, piece.duration)
             self.target, self.fade, self.description = target, None, description
