@@ -6,8 +6,9 @@ parameters (the stiffness controller's ``enabled``), starts a restarted simulato
 again and resends a restarted link controller the trajectory it had accepted. Judged from
 the ground truth seen by this test: the link is tracking again with no torque above the
 steady peak + 20 % (the issue's bound) over the 6 s after each kill, which hold a restarted
-controller's whole way back (it starts from the measured motion and blends into the resent
-trajectory no faster than it had faded; measured 0.97-1.04x over 12 restarts).
+controller's whole way back (it starts from the measured motion, fitted again over its first
+19 ms, and blends into the resent trajectory no faster than it had faded). Still flaky: in
+the real graph 3 of 24 restarts went above the bound (docs/STATUS.md, known problems).
 """
 
 import contextlib
@@ -77,15 +78,13 @@ class Truth:
         messages = self.probe.messages
         return stamp_ms(messages[-1]) / 1e3 if messages else 0.0
 
-    def stamps(self, start, end):
-        """Return the sim times (s) of the truths stamped in [start, end) s."""
-        return np.array([stamp_ms(m) / 1e3 for m in self.probe.messages
-                         if start <= stamp_ms(m) / 1e3 < end])
+    def within(self, start, end):
+        """Return the truths stamped in [start, end) s."""
+        return [m for m in self.probe.messages if start <= stamp_ms(m) / 1e3 < end]
 
     def between(self, field, index, start, end):
         """Return one entry (``field``, ``index``) of each truth stamped in [start, end) s."""
-        return np.array([getattr(m, field)[index] for m in self.probe.messages
-                         if start <= stamp_ms(m) / 1e3 < end])
+        return np.array([getattr(m, field)[index] for m in self.within(start, end)])
 
 
 def send_until_accepted(harness, publisher, message, status):
@@ -145,13 +144,12 @@ def test_each_killed_node_is_restarted_and_the_graph_restored():
             os.kill(up.pids[name], signal.SIGKILL)       # a child of the vts up we started
             assert harness.wait_until(lambda: up.said('graph whole again', mark), timeout=60.0)
             assert harness.wait_until(lambda: truth.now() > killed_at + 6.0, timeout=120.0)
-            end = truth.now()
-            torques = np.abs(truth.between('effort', 1, killed_at, end))
-            worst = int(np.argmax(torques))
-            when = truth.stamps(killed_at, end)[worst] - killed_at
-            assert torques[worst] <= 1.2 * peak, (
-                f'{name}: {torques[worst]:.2f} N*m {when:.3f} s after the kill (steady peak '
-                f'{peak:.2f}); vts up said: {"".join(up.lines[mark:])[-2000:]}')
+            after = truth.within(killed_at, truth.now())
+            worst = max(after, key=lambda m: abs(m.effort[1]))
+            assert abs(worst.effort[1]) <= 1.2 * peak, (
+                f'{name}: {abs(worst.effort[1]):.2f} N*m {stamp_ms(worst) / 1e3 - killed_at:.3f}'
+                f' s after the kill (steady peak {peak:.2f}); vts up said: '
+                f'{"".join(up.lines[mark:])[-2000:]}')
         assert up.said('resent the last accepted trajectory')
         assert any('accepted' in m.data for m in status.messages[-3:])
         # the restarted stiffness controller came back enabled (the parameter was remembered)
