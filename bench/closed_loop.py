@@ -100,21 +100,17 @@ def reference_for(scenario, piece=False):
 
 def reentered_reference(scenario, measured, t):
     """
-    Re-enter after a gap as the node does at start: from the measured motion (eq. (1)).
+    Re-enter after a gap as the node does: from the measured motion (eq. (1)).
 
-    The entry piece (:class:`ReferenceGenerator`: the harmonic motion that matches the
-    measurement, or a braking polynomial) blends back into the *same* multisine, phase
-    continuous, over the scenario's ramp.
+    :meth:`ReferenceGenerator.reenter` rejoins the *same* multisine, phase continuous, if
+    the link is still on it, or blends back into it from the harmonic motion that matches
+    the measurement (or a braking polynomial).
     """
-    return Blend(started_generator(scenario, measured, t).piece,
-                 reference_for(scenario, piece=True), t, scenario.ramp).derivatives
-
-
-def started_generator(scenario, measured, t):
-    """Return a :class:`ReferenceGenerator` started from the measured motion, as the node's."""
     generator = ReferenceGenerator(scenario.ramp)
-    generator.start(link_motion_estimate(measured, ModelParameters(), RodParameters()), t)
-    return generator
+    generator.start((0.0,) * 5, 0.0)
+    generator.apply(MultisineCommand(multisine_for(scenario), 0.0, scenario.ramp, None), 0.0)
+    generator.reenter(link_motion_estimate(measured, ModelParameters(), RodParameters()), t)
+    return generator.derivatives
 
 
 def resend(controller, scenario, t):

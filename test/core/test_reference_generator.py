@@ -101,3 +101,70 @@ def test_a_multisine_with_a_duration_and_no_ramp_runs_until_its_end():
     q = generator.derivatives(0.5)[0]
     assert q == pytest.approx(math.radians(10.0) * math.sin(math.pi * 0.5))
     assert generator.derivatives(20.0)[1:] == (0.0, 0.0, 0.0, 0.0)
+
+
+FIGURE_10 = '{"components": [{"amplitude_deg": 5, "frequency": 1.6}, ' \
+            '{"amplitude_deg": 5, "frequency": 2.4}], "start": 0.0}'
+
+
+def figure_10(t):
+    """Return q..q4 of 5 deg at 1.6 Hz plus 5 deg at 2.4 Hz (Figure 10) at t."""
+    return tuple(a + b for a, b in zip(tone(t), tone(t, omega=OMEGA * 1.5)))
+
+
+def estimated(motion, velocity=1.0, snap=1.0):
+    """Return ``motion`` as one state measures it: velocity and snap scaled."""
+    q, v, a, j, s = motion
+    return (q, velocity * v, a, j, snap * s)
+
+
+@pytest.mark.parametrize('at', [0.3, 0.45, 0.6, 0.77])
+def test_a_link_still_on_its_trajectory_rejoins_it(at):
+    # a restart in lock-step: the command is there at the first state, and the link is on
+    # it; one state's snap is off by the drive's friction (8 % in a real restart). A fitted
+    # tone continued that state and blended into the dual sine: 1.5-2.2x the steady torque
+    generator = ReferenceGenerator()
+    measured = estimated(figure_10(at), velocity=1.01, snap=0.92)
+    generator.start(measured, at)
+    generator.apply(parse_multisine(FIGURE_10), at)
+    assert generator.derivatives(at)[:2] == pytest.approx(measured[:2], abs=1e-12)
+    for t in (at + 0.01, at + 0.2, at + 0.5, at + 0.9):
+        error = [r - f for r, f in zip(generator.derivatives(t), figure_10(t))]
+        assert abs(error[0]) <= abs(0.01 * measured[1]) * 1.0 + 1e-9   # the velocity's offset
+        assert abs(error[2]) <= 1.0                                    # REJOIN_ACCELERATION
+    assert generator.derivatives(at + 1.5) == pytest.approx(figure_10(at + 1.5), abs=1e-9)
+
+
+def test_the_refit_rejoins_again_from_the_better_velocity():
+    generator = ReferenceGenerator()
+    generator.start(estimated(figure_10(0.5), velocity=1.06), 0.5)
+    generator.apply(parse_multisine(FIGURE_10), 0.5)
+    assert generator.restart(figure_10(0.52), 0.52)
+    assert generator.derivatives(0.52) == pytest.approx(figure_10(0.52), abs=1e-9)
+    assert not generator.restart(figure_10(0.54), 0.54)          # once per start
+
+
+def test_a_link_off_its_trajectory_blends_into_it():
+    # half the amplitude (a real-time restart, the drive held while the process came back):
+    # the reference continues the measured motion, acceleration included, and blends
+    generator = ReferenceGenerator()
+    measured = tuple(0.5 * x for x in tone(0.3))
+    generator.start(measured, 0.3)
+    generator.apply(parse_multisine('{"components": [{"amplitude_deg": 5, "frequency": 1.6}],'
+                                    ' "start": 0.0}'), 0.3)
+    assert generator.derivatives(0.3) == pytest.approx(measured, abs=1e-9)
+    assert generator.derivatives(1.4) == pytest.approx(tone(1.4), abs=1e-9)
+
+
+def test_a_reentry_near_the_trajectory_rejoins_it():
+    generator = ReferenceGenerator()
+    generator.start(tone(0.0), 0.0)
+    generator.apply(parse_multisine('{"components": [{"amplitude_deg": 5, "frequency": 1.6}],'
+                                    ' "start": 0.0, "ramp": 0.1}'), 0.0)
+    generator.derivatives(2.0)
+    measured = estimated(tone(2.05), velocity=1.02, snap=1.1)      # after a 50 ms stall
+    generator.reenter(measured, 2.05)
+    reference = generator.derivatives(2.05)
+    assert reference[:2] == pytest.approx(measured[:2], abs=1e-12)
+    assert reference[2:] == pytest.approx(tone(2.05)[2:], abs=1e-9)
+    assert generator.commanded(2.06) == pytest.approx(tone(2.06), abs=1e-9)

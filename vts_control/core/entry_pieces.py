@@ -5,14 +5,15 @@ A start (:class:`~vts_control.core.reference_generator.ReferenceGenerator`) cont
 motion it measures: as the harmonic motion that matches it (:class:`Oscillation`), or
 brought to rest by a polynomial (:class:`Braking`). The first reference then equals the
 measured motion (the polynomial up to the 4th derivative), so eq. (6) gives the torque the
-drive is already applying.
+drive is already applying. A link still on the trajectory it was given (a restart in
+lock-step, a short stall) rejoins that trajectory instead (:func:`rejoin`).
 """
 
 import math
 
 import numpy as np
 
-from vts_control.core.reference import derivative_coefficients, evaluate, falling
+from vts_control.core.reference import Blend, derivative_coefficients, evaluate, falling
 from vts_control.core.trajectory import MAX_DERIVATIVE, sine_derivatives
 
 
@@ -81,3 +82,49 @@ class Oscillation:
                                self.omega * (float(t) - self.t0) + self.phase)
         out[0] += self.centre
         return tuple(out)
+
+
+class Offset:
+    """A piece plus the straight line ``position + velocity (t - t0)`` (rad, rad/s)."""
+
+    def __init__(self, piece, position, velocity, t0):
+        """Add the line through (``t0``, ``position``) with slope ``velocity`` to ``piece``."""
+        self.piece, self.t0 = piece, float(t0)
+        self.position, self.velocity = float(position), float(velocity)
+
+    def derivatives(self, t):
+        """Return the piece's q..q^(4) at ``t``, q and qdot offset by the line."""
+        q, v, a, j, s = self.piece.derivatives(t)
+        return (q + self.position + self.velocity * (t - self.t0), v + self.velocity, a, j, s)
+
+
+#: the rejoin grid: points over its span at which the correction's acceleration is checked
+REJOIN_CHECKS = 40
+
+
+def rejoin(motion, target, t0, duration, limit, jerk_limit=math.inf):
+    """
+    Return the target corrected by the motion's offset from it at ``t0``, or None.
+
+    The link is where ``motion`` = (q, qdot, qdd, ...) says, near the trajectory ``target``
+    (a piece): the reference starts at the motion's q and qdot and the target's higher
+    derivatives, and its offset in q and qdot fades out over ``duration`` with the smooth
+    step. So the drive torque, which eq. (6) takes from the higher derivatives, is the one
+    the trajectory asks for (one state's estimate of the jerk and snap of the link is off
+    by up to the drive's friction: the 4th derivative of a restart in lock-step was 8 % off,
+    and a fitted oscillation continuing it drifted 1.4 deg from the trajectory). Only if
+    the motion's acceleration and the correction's differ from the target's by at most
+    ``limit`` (rad/s^2), and its jerk by at most ``jerk_limit`` (rad/s^3): the jerk sets
+    the drive's velocity (eq. (5): qdot_a = qdot_l + I_l q3 / K_s + ...), which its
+    feedback holds stiffly (a step of 5.5 rad/s^3 out of a fading start cost a 23 N*m
+    step); otherwise None, and the caller blends.
+    """
+    on = target.derivatives(t0)
+    position, velocity = motion[0] - on[0], motion[1] - on[1]
+    if not (abs(motion[2] - on[2]) <= limit and abs(motion[3] - on[3]) <= jerk_limit):
+        return None
+    piece = Blend(Offset(target, position, velocity, t0), target, t0, duration)
+    for t in np.linspace(t0, t0 + duration, REJOIN_CHECKS):
+        if not abs(piece.derivatives(t)[2] - target.derivatives(t)[2]) <= limit:
+            return None
+    return piece

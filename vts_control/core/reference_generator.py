@@ -6,7 +6,9 @@ Commands (:mod:`vts_control.core.trajectory_commands`) become pieces of
 being tracked, so q_l,d and its derivatives up to the 4th stay continuous.
 """
 
-from vts_control.core.entry_pieces import Braking, Oscillation
+import math
+
+from vts_control.core.entry_pieces import Braking, Oscillation, rejoin
 from vts_control.core.reference import Blend, Hold, Shifted
 from vts_control.core.trajectory_commands import MultisineCommand, SplineCommand, StopCommand
 
@@ -17,19 +19,30 @@ FADE_RAMPS = 4.0
 #: is within this fraction of the start's (offline, in closed loop: one tone within 4 %, the
 #: noise of one state's fit; the dual sine 0.8 + 1.6 Hz 10-27 % at 13 of 16 phases)
 REFIT_TOLERANCE = 0.05
+#: a link still on its trajectory rejoins it (:func:`~vts_control.core.entry_pieces.rejoin`)
+#: if that changes the reference's acceleration by at most this (rad/s^2): the torque of
+#: about 1-2 N*m over the link's and drive's inertia, below the drive's Coulomb friction
+REJOIN_ACCELERATION = 1.0
+#: ... and, out of a tracked reference or after a gap, its jerk by at most this (rad/s^3):
+#: the drive's velocity by I_l q3 / K_s, 0.03 rad/s at 70.8 N*m/rad. At a start the
+#: measured jerk is not checked: it carries the lost process's harmonic feed-forward, not a
+#: motion off the trajectory (Figure 10 restarts: 1.01x the steady peak unchecked)
+REJOIN_JERK = 2.5
 
 
 class ReferenceGenerator:
     """Holds the tracked piece; ``start`` it from the measured state, then feed commands."""
 
-    def __init__(self, default_ramp=1.0):
-        """Nothing is tracked until :meth:`start`."""
+    def __init__(self, default_ramp=1.0, rejoin_acceleration=REJOIN_ACCELERATION):
+        """Nothing is tracked until :meth:`start` (``rejoin_acceleration`` 0: never rejoin)."""
         self.piece = None
         self.target = None           # the motion of the last command, once blended in
         self.reentry_end = None      # end of a re-entry blend (s), while one runs
         self.fade = None             # (start, end) s of the fade out of a start's oscillation
         self.start_piece = None      # the fade a start built, until :meth:`restart`
-        self.default_ramp = default_ramp
+        self.rejoined = None         # the piece a rejoin out of a start built, until restart
+        self.measured = (None, None)  # (time, motion) a start began from
+        self.default_ramp, self.rejoin_acceleration = default_ramp, rejoin_acceleration
         self.description = 'idle'
 
     @property
@@ -58,22 +71,40 @@ class ReferenceGenerator:
         the measured motion, so the first torque equals the one already applied.
         """
         piece, ramp = self._from_measured(motion, now)
+        self.measured = (now, motion)
         self.piece = piece if isinstance(piece, Braking) else Blend(
             piece, Hold(piece.centre), now, ramp)
         self.fade = None if isinstance(piece, Braking) else (now, now + ramp)
         self.start_piece = None if isinstance(piece, Braking) else self.piece
-        self.target = self.reentry_end = None
+        self.target = self.reentry_end = self.rejoined = None
         self.description = 'hold'
+
+    def _rejoin(self, motion, target, now, jerk_limit=math.inf):
+        """Track ``target`` corrected from ``motion`` (see :func:`rejoin`); return whether."""
+        if self.rejoin_acceleration <= 0.0:
+            return False
+        piece = rejoin(motion, target, now, max(self.default_ramp, 0.1),
+                       self.rejoin_acceleration, jerk_limit)
+        if piece is None:
+            return False
+        self.piece, self.target, self.fade, self.start_piece = piece, target, None, None
+        return True
 
     def reenter(self, motion, now):
         """
         Re-enter bumplessly after a gap: from the measured motion back into the trajectory.
 
         Like :meth:`start`, but the measured motion blends (over the default ramp) into the
-        motion of the last command, which runs on in time as if nothing had happened.
+        motion of the last command, which runs on in time as if nothing had happened; a
+        link still on that motion, jerk included (:data:`REJOIN_JERK`: the drive ran on
+        the held torque through the gap), rejoins it (:func:`rejoin`).
         """
         if self.target is None:
             self.start(motion, now)
+            return
+        self.rejoined = None
+        if self._rejoin(motion, self.target, now, REJOIN_JERK):
+            self.reentry_end = now + self.piece.duration
             return
         piece, _ = self._from_measured(motion, now)
         self.start_piece = None
@@ -90,14 +121,20 @@ class ReferenceGenerator:
         than the better velocity saves (in a dual sine, where one tone's fits differ from
         state to state, switching anyway peaked at 3.5x the steady torque offline). A
         command that came since the start still blends in, as it would have, from the new
-        start. Return whether it started again.
+        start, unless it rejoins the command from the better motion; a start that has
+        rejoined its command (:meth:`apply`) rejoins it again from it. Return whether it
+        started again.
         """
         piece, target, description, started = (self.piece, self.target, self.description,
                                                self.start_piece)
-        self.start_piece = None
+        self.start_piece, rejoined, self.rejoined = None, self.rejoined, None
+        if rejoined is not None:
+            return piece is rejoined and self._rejoin(motion, target, now)
         if started is None or not (piece is started or isinstance(piece, Blend)
                                    and piece.old is started and piece.new is target):
             return False                    # the start is gone, or more than one command came
+        if piece is not started and self._rejoin(motion, target, now):
+            return True                     # a command came in the window: rejoin it
         better = Oscillation.fit(motion, now)          # started.old: the start's oscillation
         if better is None or abs(better.omega / started.old.omega - 1.0) > REFIT_TOLERANCE:
             return False
@@ -115,9 +152,11 @@ class ReferenceGenerator:
         A start time in the past joins the motion in progress (its phase runs from that
         time); the blend itself always begins now, so nothing jumps. Such a command that
         comes while a start's oscillation fades (a restarted controller given back its
-        trajectory) blends in over at least twice the time the fade had run: the amplitude
-        grows back at half the rate it decayed, which the drive does at antiresonance with
-        no extra torque (over 1 s the regrowth cost up to 1.5x the steady peak).
+        trajectory) rejoins it if the link is still on it (:func:`rejoin`: a restart in
+        lock-step, or a quick one); otherwise it blends in over at least twice the time the
+        fade had run: the amplitude grows back at half the rate it decayed, which the drive
+        does at antiresonance with no extra torque (over 1 s the regrowth cost up to 1.5x the
+        steady peak).
         """
         current, ramp, fade = self.piece, command.ramp, self.fade
         if isinstance(command, StopCommand):
@@ -138,10 +177,18 @@ class ReferenceGenerator:
             self.description = 'trajectory'
         else:
             raise TypeError(f'unknown command {command!r}')
+        self.reentry_end = self.rejoined = None
         if fade is not None and t0 < now:
+            # at the start's own state, from the motion measured (a fitted tone of a motion
+            # of several tones has another jerk); later, from the reference tracked since
+            measured = self.measured[0] == now
+            motion = self.measured[1] if measured else self.derivatives(now)
+            if self._rejoin(motion, target, now, math.inf if measured else REJOIN_JERK):
+                self.rejoined = self.piece
+                return t0
             ramp = max(ramp, 2.0 * (min(now, fade[1]) - fade[0]))
         self.piece = Blend(current, target, max(t0, now), ramp)
-        self.target, self.reentry_end, self.fade = target, None, None
+        self.target, self.fade = target, None
         return t0
 
     def commanded(self, t):
