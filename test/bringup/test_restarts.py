@@ -12,6 +12,7 @@ the real graph 3 of 24 restarts went above the bound (docs/STATUS.md, known prob
 """
 
 import contextlib
+import json
 import os
 import re
 import signal
@@ -21,7 +22,7 @@ import threading
 
 from builtin_interfaces.msg import Duration
 import numpy as np
-from rclpy.qos import QoSProfile
+from rclpy.qos import DurabilityPolicy, QoSProfile
 from ros_harness import next_domain_id, RosHarness, stamp_ms
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
@@ -125,6 +126,8 @@ def test_each_killed_node_is_restarted_and_the_graph_restored():
         truth = Truth(harness)
         state = harness.probe(JointState, '/vts/stiffness/state')
         status = harness.probe(String, '/vts/link_controller/status')
+        accepted = harness.probe(String, '/vts/link_controller/accepted', QoSProfile(
+            depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
         command = harness.probe_node.create_publisher(String, '/vts/trajectory/multisine', 10)
         assert harness.wait_until(lambda: up.said('clock started')
                                   and len(truth.probe.messages) > 10
@@ -150,8 +153,11 @@ def test_each_killed_node_is_restarted_and_the_graph_restored():
                 f'{name}: {abs(worst.effort[1]):.2f} N*m {stamp_ms(worst) / 1e3 - killed_at:.3f}'
                 f' s after the kill (steady peak {peak:.2f}); vts up said: '
                 f'{"".join(up.lines[mark:])[-2000:]}')
-        assert up.said('resent the last accepted trajectory')
+        assert up.said('handed the last accepted trajectory over')
         assert any('accepted' in m.data for m in status.messages[-3:])
+        # the restarted controller took the same command back, with the same start (phase)
+        assert harness.wait_until(lambda: len(accepted.messages) >= 2, timeout=10.0)
+        assert json.loads(accepted.messages[-1].data) == json.loads(accepted.messages[0].data)
         # the restarted stiffness controller came back enabled (the parameter was remembered)
         assert state.messages[-1].position[6] == 1.0
         # a restarted simulator is a rebooted driver: its clock starts again from 0
@@ -182,7 +188,7 @@ def test_a_restarted_link_controller_resumes_a_sampled_trajectory():
         mark, killed_at = len(up.lines), truth.now()
         os.kill(up.pids['/vts/link_controller'], signal.SIGKILL)   # our vts up's child
         assert harness.wait_until(lambda: up.said('graph whole again', mark), timeout=60.0)
-        assert up.said('resent the last accepted sampled trajectory', mark)
+        assert up.said('handed the last accepted sampled trajectory over', mark)
         assert harness.wait_until(lambda: truth.now() > killed_at + 5.0, timeout=120.0)
         # the sampled sine goes on: 5 deg peaks again, within the +-60 deg command limit
         swing = np.degrees(truth.between('position', 0, killed_at + 3.0, killed_at + 5.0))

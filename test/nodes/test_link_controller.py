@@ -47,6 +47,8 @@ class Rig(GraphDriver):
 SINE = {'components': [{'amplitude_deg': 10, 'frequency': 1.6}], 'ramp': 1.0}
 DUAL = {'components': [{'amplitude_deg': 10, 'frequency': 1.6},
                        {'amplitude_deg': 5, 'frequency': 0.8}], 'ramp': 1.0}
+FIGURE_10 = {'components': [{'amplitude_deg': 5, 'frequency': 1.6},
+                            {'amplitude_deg': 5, 'frequency': 2.4}], 'ramp': 1.0}
 MISMATCH = ({'plant.link_inertia': 0.94 * 1.1, 'plant.link_mass': 6.81 * 1.1,
              'plant.link_coulomb_friction': 0.033 * 1.1,
              'plant.drive_coulomb_friction': 2.4 * 1.1},
@@ -120,6 +122,36 @@ def test_trajectory_switch_and_restart_have_no_torque_spike(ros):
     rig.until(10.0)
     assert np.max(np.abs(rig.torques(7.0, 10.0))) <= 1.2 * dual
     assert np.max(np.abs(rig.errors_deg(9.5, 10.0))) <= 0.05       # the dual sine again
+
+
+def test_a_controller_restarted_with_its_command_rejoins_it(ros, tmp_path):
+    # as vts up restarts one: the new process is handed the echo of the last accepted
+    # command (resume_file), so it has it at its first state and rejoins it (1.005x the
+    # steady peak, 0.017 deg). Continuing one fitted tone of this dual sine (Figure 10), as
+    # a restart did, went 0.74 deg off the trajectory here and to 1.5-2.2x the peak offline
+    from rclpy.qos import DurabilityPolicy, QoSProfile
+    from vts_control.nodes.resume import write_resume
+    rig = Rig(ros)
+    echoes = ros.probe(String, '/vts/link_controller/accepted',
+                       QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
+    assert rig.send(FIGURE_10).startswith('accepted')
+    rig.until(4.3)
+    steady = np.max(np.abs(rig.torques(2.5, 4.3)))
+    ros.remove(rig.link)
+    path = str(tmp_path / 'link_controller.cdr')
+    write_resume(path, 'trajectory/multisine', echoes.messages[-1])
+    rig.link = ros.add(LinkControllerNode, resume_file=path)
+    rig.until(7.0)
+    assert np.max(np.abs(rig.torques(4.3, 7.0))) <= 1.1 * steady
+    assert np.max(np.abs(rig.errors_deg(4.3, 7.0))) <= 0.05
+    assert echoes.messages[-1].data == echoes.messages[0].data     # the same start (phase)
+    # a file that holds no command is reported, and the controller holds
+    ros.remove(rig.link)
+    (tmp_path / 'bad.cdr').write_bytes(b'trajectory/multisine\nnot cdr')
+    rig.link = ros.add(LinkControllerNode, resume_file=str(tmp_path / 'bad.cdr'))
+    assert rig.status.wait_for(lambda messages: any(
+        'rejected: resume_file' in m.data or 'are not a std_msgs/String' in m.data
+        for m in messages))
 
 
 def test_commands_are_answered_and_bad_ones_name_the_field(ros):

@@ -131,6 +131,7 @@ def run_processes(options, log=print):
             health.summary()
     finally:
         codes = supervisor.stop()
+        restorer.close()
         log('stopped: ' + ', '.join(f'{n} ({c})' for n, c in codes.items()))
         executor.shutdown(timeout_sec=2.0)
         monitor.destroy_node()

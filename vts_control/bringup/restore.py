@@ -6,9 +6,10 @@ Restarts that restore: what ``vts up`` gives back to a node it restarted.
 - a restarted simulator is started again (``~/start``);
 - a restarted link controller gets the last trajectory it had accepted (it echoes each
   accepted command, with absolute start times: a multisine document or a stop on
-  ``~/accepted``, a sampled trajectory on ``~/accepted_trajectory``; the newer one counts) and
-  blends into it from the measured motion, or holds where there was none; it says which on
-  its ``~/status``.
+  ``~/accepted``, a sampled trajectory on ``~/accepted_trajectory``; the newer one counts),
+  in a file named by its ``resume_file`` parameter (:mod:`vts_control.nodes.resume`), so it
+  has it at its first state: it rejoins it if the link is still on it, blends into it from
+  the measured motion if not, and holds where there was none; it says which on ``~/status``.
 
 A killed process stays in the DDS graph until its lease runs out, so edge counts cannot
 tell the new instance from the ghost of the old one: the restorer waits until an endpoint
@@ -16,6 +17,9 @@ with a new GID appears on the node's ``~/status`` (and, before it resends a traj
 the command topic) before it acts.
 """
 
+import os
+import shutil
+import tempfile
 import time
 
 from rcl_interfaces.msg import ParameterEvent
@@ -25,6 +29,7 @@ from std_msgs.msg import String
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 from vts_control.nodes import topics
+from vts_control.nodes.resume import write_resume
 
 LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 RETRY_S = 1.0          # s, a ~/start call not answered by then is sent again
@@ -46,6 +51,8 @@ class RestartRestorer:
         self.known = {}               # name -> endpoint GIDs of the instance that died
         self.calls = {}               # name -> (pending ~/start call, monotonic time sent)
         self.clients = {}             # name -> the ~/start client of that call
+        self.resume_files = {}        # name -> the resume file a restarted controller got
+        self.directory = None         # where the resume files are (made at the first one)
         node.create_subscription(ParameterEvent, '/parameter_events', self.on_event, 100)
         for namespace in namespaces:
             controller = topics.resolve(namespace, 'link_controller')
@@ -66,13 +73,23 @@ class RestartRestorer:
             values[parameter.name] = parameter_value_to_python(parameter.value)
 
     def remembered(self, name):
-        """Return the run-time parameters of the node ``name`` (fully qualified)."""
-        return dict(self.parameters.get(name, {}))
+        """Return the run-time parameters of the node ``name`` (and its resume file)."""
+        values = dict(self.parameters.get(name, {}))
+        if name in self.resume_files:
+            values['resume_file'] = self.resume_files[name]
+        return values
 
     def restarting(self, name):
-        """Note the endpoints of the instance of ``name`` that died (before its restart)."""
+        """Note the endpoints of the instance of ``name`` that died; write its resume file."""
         node = self.node
         namespace = name.rpartition('/')[0] or '/'
+        self.resume_files.pop(name, None)
+        if name.endswith('/link_controller') and namespace in self.accepted:
+            if self.directory is None:
+                self.directory = tempfile.mkdtemp(prefix='vts_up_resume_')
+            path = os.path.join(self.directory, name.strip('/').replace('/', '.') + '.cdr')
+            write_resume(path, *self.accepted[namespace])
+            self.resume_files[name] = path
         self.known[name] = (_gids(node.get_publishers_info_by_topic(f'{name}/status')), {
             topic: _gids(node.get_subscriptions_info_by_topic(topics.resolve(namespace, topic)))
             for topic in (topics.MULTISINE, topics.TRAJECTORY)})
@@ -118,16 +135,24 @@ class RestartRestorer:
         self.log(f'{name}: clock started again')
         return True
 
+    def close(self):
+        """Remove the resume files."""
+        if self.directory is not None:
+            shutil.rmtree(self.directory, ignore_errors=True)
+
     def _resend(self, name, namespace):
         if namespace not in self.accepted:
             self.log(f'{name}: no trajectory had been accepted; it holds')
             return True
         topic, message = self.accepted[namespace]
+        kind = 'sampled trajectory' if topic == topics.TRAJECTORY else 'trajectory'
+        if name in self.resume_files:
+            self.log(f'{name}: handed the last accepted {kind} over at its start')
+            return True
         old = self.known.get(name, (set(), {}))[1].get(topic, set())
         if not _gids(self.node.get_subscriptions_info_by_topic(
                 topics.resolve(namespace, topic))) - old:
             return False
         self.publishers[namespace, topic].publish(message)
-        kind = 'sampled trajectory' if topic == topics.TRAJECTORY else 'trajectory'
         self.log(f'{name}: resent the last accepted {kind}')
         return True

@@ -6,7 +6,8 @@ Subscribes ``joint_states`` and the trajectory commands ``trajectory``
 and ``trajectory/multisine`` (std_msgs/String, YAML/JSON). Answers every state with
 ``drive/command`` stamped with the state's time, publishes ``link_reference`` (the
 first state of every 5 ms of stamps), ``~/state``, ``/diagnostics``, answers each command on
-``~/status`` and echoes the accepted one on ``~/accepted`` (latched, for restarts). Service
+``~/status`` and echoes the accepted one on ``~/accepted`` (latched; ``vts up`` hands it to a
+restarted controller in the ``resume_file`` parameter, :mod:`vts_control.nodes.resume`). Service
 ``~/reset`` (std_srvs/Trigger) clears a fault. The control law is
 :mod:`vts_control.core.link_control`; the safety rules :mod:`vts_control.core.supervisor`.
 Every state is checked at the edge (:mod:`vts_control.core.measurement`) and must come from
@@ -103,6 +104,8 @@ class LinkControllerNode(LinkHealth, Node):
                                        self.clock_watch.refresh)
         self.clock_watch.add_listener(self.intake.set_inline)
         self.plan = PlanPublisher(self, self.intake.run_off_path)
+        self.intake.resume(declare(self, 'resume_file', '', 'a command to continue from the '
+                                   'first state (vts up writes it for a restart; empty: none)'))
         subscribe_joint_states(self, topics.JOINT_STATES, self.on_state, QOS)
         self.create_service(Trigger, '~/reset', self.guard.service(self.on_reset, 'reset'))
         steady = Clock(clock_type=ClockType.STEADY_TIME)

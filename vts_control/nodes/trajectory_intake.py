@@ -28,6 +28,7 @@ from vts_control.core.trajectory_commands import (
     CommandRejected, MultisineCommand, parse_multisine, SplineCommand, StopCommand)
 from vts_control.nodes import topics
 from vts_control.nodes.messages import NANOSECONDS, stamp_to_ns
+from vts_control.nodes.resume import read_resume, ResumeError
 from vts_control.nodes.scheduling import normal_scheduling, short_gil_switch
 
 LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -114,6 +115,8 @@ class TrajectoryIntake:
         self.done = []                  # finished futures, applied at the next state
         guard = node.guard
         self.path_max = 0.0      # s: the longest a command kept the node's thread (window)
+        self.parsers = {topics.MULTISINE: parse_multisine_bytes,
+                        topics.TRAJECTORY: parse_trajectory_bytes}
         guard.subscribe(String, topics.MULTISINE,
                         lambda data: self.submit(parse_multisine_bytes, data), 10)
         guard.subscribe(JointTrajectory, topics.TRAJECTORY,
@@ -150,6 +153,17 @@ class TrajectoryIntake:
         future = self.worker.submit(parse, bytes(data), self.limits)
         future.add_done_callback(self.done.append)     # list.append is atomic
         self.path_max = max(self.path_max, time.perf_counter() - began)
+
+    def resume(self, path):
+        """Take the command of a resume file (:mod:`vts_control.nodes.resume`; '': none) now."""
+        if not path:
+            return
+        try:
+            topic, data = read_resume(path)
+        except ResumeError as error:
+            self.respond(False, f'resume_file: {error}')
+            return
+        self._finish(self.parsers[topic], data)
 
     def _finish(self, parse, data):
         try:

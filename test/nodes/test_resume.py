@@ -1,0 +1,42 @@
+"""The resume file a restarted link controller is given: round trips through real files."""
+
+from builtin_interfaces.msg import Duration
+import pytest
+from rclpy.serialization import deserialize_message
+from std_msgs.msg import String
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+from vts_control.nodes import topics
+from vts_control.nodes.resume import read_resume, ResumeError, write_resume
+
+
+def test_a_multisine_echo_round_trips(tmp_path):
+    path = str(tmp_path / 'link_controller.cdr')
+    echo = String(data='{"components": [{"amplitude_rad": 0.087, "frequency": 1.6}], '
+                       '"start": 12.5}')
+    write_resume(path, topics.MULTISINE, echo)
+    topic, data = read_resume(path)
+    assert topic == topics.MULTISINE
+    assert deserialize_message(data, String) == echo
+
+
+def test_a_sampled_trajectory_round_trips(tmp_path):
+    path = str(tmp_path / 'link_controller.cdr')
+    echo = JointTrajectory(joint_names=['link'], points=[JointTrajectoryPoint(
+        positions=[0.01 * i], time_from_start=Duration(sec=i)) for i in range(1000)])
+    echo.header.stamp.sec = 42
+    write_resume(path, topics.TRAJECTORY, echo)
+    topic, data = read_resume(path)
+    assert topic == topics.TRAJECTORY
+    assert deserialize_message(data, JointTrajectory) == echo
+
+
+def test_a_file_that_holds_no_command_is_refused_by_name(tmp_path):
+    missing = str(tmp_path / 'none.cdr')
+    with pytest.raises(ResumeError, match='cannot read .*none.cdr'):
+        read_resume(missing)
+    other = tmp_path / 'other.cdr'
+    other.write_bytes(b'joint_states\n\x00\x01\x00\x00')
+    with pytest.raises(ResumeError, match="names 'joint_states', not a command topic"):
+        read_resume(str(other))
+    with pytest.raises(ResumeError, match="topic 'joint_states' is not a command topic"):
+        write_resume(str(other), 'joint_states', String())
