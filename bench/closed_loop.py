@@ -22,7 +22,7 @@ from vts_control.core.energy_map import compute_energy_map
 from vts_control.core.link_control import link_motion_estimate, LinkController, Measurement
 from vts_control.core.parameters import ModelParameters, RodParameters
 from vts_control.core.reference import Blend, Hold, Shifted
-from vts_control.core.reference_generator import ReferenceGenerator
+from vts_control.core.reference_generator import REJOIN_ACCELERATION, ReferenceGenerator
 from vts_control.core.trajectory import Multisine, SineComponent
 from vts_control.core.trajectory_commands import MultisineCommand
 from vts_sim_node.latency import CommandSchedule
@@ -53,6 +53,7 @@ class Scenario:
     reenter: bool = True     # on ``reentered`` restart the reference as the node does
     retune: Optional[Tuple[float, float]] = None      # (time s, new K_s): the bearing moves
     restart: Optional[Tuple[float, float]] = None     # (time s, resend after s), see run()
+    rejoin: bool = True      # a restart or re-entry may rejoin the trajectory (False: never)
 
     @property
     def fundamental(self):
@@ -106,7 +107,7 @@ def reentered_reference(scenario, measured, t):
     the link is still on it, or blends back into it from the harmonic motion that matches
     the measurement (or a braking polynomial).
     """
-    generator = ReferenceGenerator(scenario.ramp)
+    generator = ReferenceGenerator(scenario.ramp, REJOIN_ACCELERATION * scenario.rejoin)
     generator.start((0.0,) * 5, 0.0)
     generator.apply(MultisineCommand(multisine_for(scenario), 0.0, scenario.ramp, None), 0.0)
     generator.reenter(link_motion_estimate(measured, ModelParameters(), RodParameters()), t)
@@ -163,7 +164,8 @@ def run(scenario, controller, harmonics=True, probe=None):
             measured = Measurement(position[0], velocity[0], position[1], velocity[1],
                                    position[2], velocity[2], plant.drive_torque())
             if k == restart_step:
-                controller = Restarted(controller, scenario.ramp, measured, t)
+                controller = Restarted(controller, scenario.ramp, measured, t,
+                                       REJOIN_ACCELERATION * scenario.rejoin)
                 reference = controller.derivatives
             if t >= resend_at:
                 resend(controller, scenario, t)

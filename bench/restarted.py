@@ -17,11 +17,11 @@ class Restarted:
     states (:class:`EntryWindow`), and blends into the commands given to it.
     """
 
-    def __init__(self, controller, ramp, measured, t):
+    def __init__(self, controller, ramp, measured, t, rejoin_acceleration):
         """Make a new controller like ``controller``; start at the state ``measured`` at t."""
         self.controller = LinkController(controller.model, controller.rod, controller.gains,
                                          controller.delay)
-        self.generator = ReferenceGenerator(ramp)
+        self.generator = ReferenceGenerator(ramp, rejoin_acceleration)
         self.generator.start(link_motion_estimate(measured, controller.model, controller.rod),
                              t)
         self.entry = EntryWindow(t, measured)

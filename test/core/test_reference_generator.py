@@ -168,3 +168,22 @@ def test_a_reentry_near_the_trajectory_rejoins_it():
     assert reference[:2] == pytest.approx(measured[:2], abs=1e-12)
     assert reference[2:] == pytest.approx(tone(2.05)[2:], abs=1e-9)
     assert generator.commanded(2.06) == pytest.approx(tone(2.06), abs=1e-9)
+
+
+@pytest.mark.parametrize('document, motion, rejoins', [
+    ('{"components": [{"amplitude_deg": 5, "frequency": 1.6}], "start": 0.0}', tone, False),
+    (FIGURE_10, figure_10, True)], ids=['one tone', 'Figure 10'])
+def test_after_a_gap_only_a_motion_of_one_tone_needs_its_jerk_to_match(document, motion,
+                                                                       rejoins):
+    # the drive ran on the held torque: its velocity, the link's jerk, is 5 rad/s^3 off.
+    # One tone is continued as the harmonic motion that matches the state (it does); a
+    # dual sine is rejoined (continuing one fitted tone of it peaked at 2.2-2.7x)
+    generator = ReferenceGenerator()
+    generator.start(motion(0.0), 0.0)
+    generator.apply(parse_multisine(document), 0.0)
+    generator.derivatives(2.0)
+    q, v, a, j, s = motion(2.05)
+    generator.reenter((q, v, a, j + 5.0, s), 2.05)
+    reference = generator.derivatives(2.05)
+    assert reference[:3] == pytest.approx((q, v, a), abs=1e-12)
+    assert (reference[3] == pytest.approx(motion(2.05)[3], abs=1e-9)) == rejoins

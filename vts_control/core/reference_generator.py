@@ -96,14 +96,19 @@ class ReferenceGenerator:
 
         Like :meth:`start`, but the measured motion blends (over the default ramp) into the
         motion of the last command, which runs on in time as if nothing had happened; a
-        link still on that motion, jerk included (:data:`REJOIN_JERK`: the drive ran on
-        the held torque through the gap), rejoins it (:func:`rejoin`).
+        link still on that motion rejoins it (:func:`rejoin`). In a motion of one tone only
+        if its jerk matches too (:data:`REJOIN_JERK`: the drive ran on the held torque
+        through the gap, and the harmonic motion fitted to the state continues it well);
+        in any other motion one fitted tone does not: blending out of it after a 20 ms gap
+        peaked at 2.2-2.7x the steady torque in the dual sines of Figures 7 and 10, rejoining
+        at 1.01x (``bench/bench_restarts.py``).
         """
         if self.target is None:
             self.start(motion, now)
             return
         self.rejoined = None
-        if self._rejoin(motion, self.target, now, REJOIN_JERK):
+        one_tone = isinstance(self.target, Shifted) and len(self.target.piece.components) == 1
+        if self._rejoin(motion, self.target, now, REJOIN_JERK if one_tone else math.inf):
             self.reentry_end = now + self.piece.duration
             return
         piece, _ = self._from_measured(motion, now)
