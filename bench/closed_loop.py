@@ -22,7 +22,7 @@ from vts_control.core.energy_map import compute_energy_map
 from vts_control.core.link_control import link_motion_estimate, LinkController, Measurement
 from vts_control.core.parameters import ModelParameters, RodParameters
 from vts_control.core.reference import Blend, Hold, Shifted
-from vts_control.core.reference_generator import REJOIN_ACCELERATION, ReferenceGenerator
+from vts_control.core.reference_generator import ReferenceGenerator, REJOIN_ACCELERATION
 from vts_control.core.trajectory import Multisine, SineComponent
 from vts_control.core.trajectory_commands import MultisineCommand
 from vts_sim_node.latency import CommandSchedule
