@@ -81,8 +81,8 @@ def main():
                 worst, median, error = outcome(tones, event, rejoin, steady)
                 cells.append(f'{worst:5.2f}x {median:5.2f}x {error:8.3f} deg')
             print(f'{name:<40} {event:<10} {cells[0]:>24} {cells[1]:>24}', flush=True)
-    print('bound for restarts (issue 11): 1.20x; the gaps re-enter only where the jerk '
-          'matches (REJOIN_JERK), so they change little')
+    print('bound for restarts (issue 11): 1.20x; after a gap one tone rejoins only where the '
+          'jerk matches too (REJOIN_JERK), so its rows change little')
 
 
 if __name__ == '__main__':
