@@ -1,14 +1,14 @@
 """
 SIGKILL + restart of each node in processes mode (lock-step): the graph comes back whole.
 
-``vts up --processes --lockstep --restart`` restarts a killed node, gives it back its run-time
-parameters (the stiffness controller's ``enabled``), starts a restarted simulator's clock
-again and resends a restarted link controller the trajectory it had accepted. Judged from
-the ground truth seen by this test: the link is tracking again with no torque above the
-steady peak + 20 % (the issue's bound) over the 6 s after each kill, which hold a restarted
-controller's whole way back (it starts from the measured motion, fitted again over its first
-19 ms, and blends into the resent trajectory no faster than it had faded). Still flaky: in
-the real graph 3 of 24 restarts went above the bound (docs/STATUS.md, known problems).
+``vts up --processes --lockstep --restart`` restarts a killed node, gives it back its
+run-time parameters (the stiffness controller's ``enabled``), starts a restarted simulator's
+clock again and hands a restarted link controller the trajectory it had accepted
+(``resume_file``, there at its first state). Judged from the ground truth seen by this
+test: no torque above the steady peak + 20 % (the issue's bound) over the 6 s after each
+kill, which hold a restarted controller's whole way back (the link is still on its
+trajectory, and the new controller rejoins it: over 20 kills of the real graph at most
+1.16x, docs/safety.md#restarts).
 """
 
 import contextlib

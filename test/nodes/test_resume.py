@@ -9,25 +9,24 @@ from vts_control.nodes import topics
 from vts_control.nodes.resume import read_resume, ResumeError, write_resume
 
 
-def test_a_multisine_echo_round_trips(tmp_path):
-    path = str(tmp_path / 'link_controller.cdr')
-    echo = String(data='{"components": [{"amplitude_rad": 0.087, "frequency": 1.6}], '
-                       '"start": 12.5}')
-    write_resume(path, topics.MULTISINE, echo)
-    topic, data = read_resume(path)
-    assert topic == topics.MULTISINE
-    assert deserialize_message(data, String) == echo
-
-
-def test_a_sampled_trajectory_round_trips(tmp_path):
-    path = str(tmp_path / 'link_controller.cdr')
+def sampled_echo():
+    """Return a 1000-point trajectory echo, header stamp = its absolute start."""
     echo = JointTrajectory(joint_names=['link'], points=[JointTrajectoryPoint(
         positions=[0.01 * i], time_from_start=Duration(sec=i)) for i in range(1000)])
     echo.header.stamp.sec = 42
-    write_resume(path, topics.TRAJECTORY, echo)
-    topic, data = read_resume(path)
-    assert topic == topics.TRAJECTORY
-    assert deserialize_message(data, JointTrajectory) == echo
+    return echo
+
+
+@pytest.mark.parametrize('topic, echo', [
+    (topics.MULTISINE, String(data='{"components": [{"amplitude_rad": 0.087, "frequency": '
+                                   '1.6}], "start": 12.5}')),
+    (topics.TRAJECTORY, sampled_echo())], ids=['multisine', 'sampled'])
+def test_an_echo_round_trips(tmp_path, topic, echo):
+    path = str(tmp_path / 'link_controller.cdr')
+    write_resume(path, topic, echo)
+    name, data = read_resume(path)
+    assert name == topic
+    assert deserialize_message(data, type(echo)) == echo
 
 
 def test_a_file_that_holds_no_command_is_refused_by_name(tmp_path):

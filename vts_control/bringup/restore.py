@@ -29,7 +29,7 @@ from std_msgs.msg import String
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 from vts_control.nodes import topics
-from vts_control.nodes.resume import write_resume
+from vts_control.nodes.resume import ResumeError, write_resume
 
 LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 RETRY_S = 1.0          # s, a ~/start call not answered by then is sent again
@@ -88,8 +88,11 @@ class RestartRestorer:
             if self.directory is None:
                 self.directory = tempfile.mkdtemp(prefix='vts_up_resume_')
             path = os.path.join(self.directory, name.strip('/').replace('/', '.') + '.cdr')
-            write_resume(path, *self.accepted[namespace])
-            self.resume_files[name] = path
+            try:
+                write_resume(path, *self.accepted[namespace])
+                self.resume_files[name] = path
+            except (OSError, ResumeError) as error:     # then it is resent on the topic
+                self.log(f'{name}: cannot write {path} ({error}); resending instead')
         self.known[name] = (_gids(node.get_publishers_info_by_topic(f'{name}/status')), {
             topic: _gids(node.get_subscriptions_info_by_topic(topics.resolve(namespace, topic)))
             for topic in (topics.MULTISINE, topics.TRAJECTORY)})
