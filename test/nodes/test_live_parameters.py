@@ -130,6 +130,16 @@ def test_unstable_link_gains_are_refused_and_the_old_gains_stay(ros):
     assert remote.get('gains.drive_bandwidth') == old == remote.applied('gains.drive_bandwidth')
 
 
+def test_a_tracker_gap_within_one_grid_step_is_refused_and_the_old_value_stays(ros):
+    # the range alone admits 0.001 s; at 200 Hz every grid step would be a gap, and the
+    # value failed only when applied (post-set), after it had been reported as set
+    remote = Remote(ros, 'tone_estimator')
+    old = remote.get('tracker.max_gap')
+    ok, reason = remote.assign('tracker.max_gap', 0.004)
+    assert not ok and 'max_gap = 0.004' in reason and '1 / rate = 0.005' in reason, reason
+    assert remote.get('tracker.max_gap') == old == remote.applied('tracker.max_gap')
+
+
 def test_state_timeout_is_live_in_real_time(ros):
     """Real time (no /clock): states that stop are stale after the new state_timeout."""
     remote = Remote(ros, 'link_controller')

@@ -76,8 +76,11 @@ class TrackerSettings:
     lock_time: float = TRACKER_SPEC['lock_time'].default
 
     def __post_init__(self):
-        """Validate against :data:`TRACKER_SPEC` and the band's order."""
+        """Validate against :data:`TRACKER_SPEC`, the band's order and the grid's gap."""
         validate_fields(self, TRACKER_SPEC)
+        if not self.max_gap > 1.0 / self.rate:      # else every grid step is a gap
+            raise ParameterError('max_gap', self.max_gap,
+                                 f'must be above 1 / rate = {1.0 / self.rate:g} s')
         for low, high, unit in (('min_frequency', 'max_frequency', 'Hz'),
                                 ('min_ramp', 'max_ramp', 's')):
             if getattr(self, low) >= getattr(self, high):
