@@ -170,4 +170,3 @@ def test_a_live_parameter_set_at_run_time_changes_the_behaviour(ros, reference, 
     assert before and after
     assert before == reference(base)[node][0], 'lock-step did not repeat before the change'
     assert after != reference(base)[node][1], f'{name} = {value!r} changed nothing'
-
