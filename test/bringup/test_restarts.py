@@ -164,7 +164,7 @@ def test_each_killed_node_is_restarted_and_the_graph_restored():
         mark, steps = len(up.lines), len(truth.probe.messages)
         os.kill(up.pids['/vts/vts_sim_node'], signal.SIGKILL)
         assert harness.wait_until(lambda: up.said('graph whole again', mark), timeout=60.0), (
-            ''.join(up.lines[mark:]))        # what vts up said since the kill (flaky: STATUS)
+            ''.join(up.lines[mark:]))        # what vts up said since the kill
         assert up.said('clock started again', mark)
         assert harness.wait_until(lambda: len(truth.probe.messages) > steps + 1000,
                                   timeout=120.0)
