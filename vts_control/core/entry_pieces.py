@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from vts_control.core.reference import Blend, derivative_coefficients, evaluate, falling
+from vts_control.core.reference import Blend, derivative_coefficients, evaluate, falling, Hold
 from vts_control.core.trajectory import MAX_DERIVATIVE, sine_derivatives
 
 
@@ -123,8 +123,10 @@ def rejoin(motion, target, t0, duration, limit, jerk_limit=math.inf):
     position, velocity = motion[0] - on[0], motion[1] - on[1]
     if not (abs(motion[2] - on[2]) <= limit and abs(motion[3] - on[3]) <= jerk_limit):
         return None
-    piece = Blend(Offset(target, position, velocity, t0), target, t0, duration)
+    # the correction alone: the blend is linear, so on a zero piece it is the offset that fades
+    still = Hold(0.0)
+    correction = Blend(Offset(still, position, velocity, t0), still, t0, duration)
     for t in np.linspace(t0, t0 + duration, REJOIN_CHECKS):
-        if not abs(piece.derivatives(t)[2] - target.derivatives(t)[2]) <= limit:
+        if not abs(correction.derivatives(t)[2]) <= limit:
             return None
-    return piece
+    return Blend(Offset(target, position, velocity, t0), target, t0, duration)

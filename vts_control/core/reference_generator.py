@@ -41,7 +41,7 @@ class ReferenceGenerator:
         self.fade = None             # (start, end) s of the fade out of a start's oscillation
         self.start_piece = None      # the fade a start built, until :meth:`restart`
         self.rejoined = None         # the piece a rejoin out of a start built, until restart
-        self.measured = (None, None)  # (time, motion) a start began from
+        self.start_motion = None     # the measured motion a start began from (at fade[0])
         self.default_ramp, self.rejoin_acceleration = default_ramp, rejoin_acceleration
         self.description = 'idle'
 
@@ -71,7 +71,7 @@ class ReferenceGenerator:
         the measured motion, so the first torque equals the one already applied.
         """
         piece, ramp = self._from_measured(motion, now)
-        self.measured = (now, motion)
+        self.start_motion = motion
         self.piece = piece if isinstance(piece, Braking) else Blend(
             piece, Hold(piece.centre), now, ramp)
         self.fade = None if isinstance(piece, Braking) else (now, now + ramp)
@@ -186,8 +186,8 @@ class ReferenceGenerator:
         if fade is not None and t0 < now:
             # at the start's own state, from the motion measured (a fitted tone of a motion
             # of several tones has another jerk); later, from the reference tracked since
-            measured = self.measured[0] == now
-            motion = self.measured[1] if measured else self.derivatives(now)
+            measured = fade[0] == now
+            motion = self.start_motion if measured else self.derivatives(now)
             if self._rejoin(motion, target, now, math.inf if measured else REJOIN_JERK):
                 self.rejoined = self.piece
                 return t0

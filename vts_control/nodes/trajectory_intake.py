@@ -115,12 +115,12 @@ class TrajectoryIntake:
         self.done = []                  # finished futures, applied at the next state
         guard = node.guard
         self.path_max = 0.0      # s: the longest a command kept the node's thread (window)
-        self.parsers = {topics.MULTISINE: parse_multisine_bytes,
+        self.parsers = {topics.MULTISINE: parse_multisine_bytes,     # also for resume files
                         topics.TRAJECTORY: parse_trajectory_bytes}
         guard.subscribe(String, topics.MULTISINE,
-                        lambda data: self.submit(parse_multisine_bytes, data), 10)
+                        lambda data: self.submit(self.parsers[topics.MULTISINE], data), 10)
         guard.subscribe(JointTrajectory, topics.TRAJECTORY,
-                        lambda data: self.submit(parse_trajectory_bytes, data), 10,
+                        lambda data: self.submit(self.parsers[topics.TRAJECTORY], data), 10,
                         max_bytes=MAX_TRAJECTORY_BYTES)
         self.accepted_pub = node.create_publisher(String, '~/accepted', LATCHED)
         self.accepted_trajectory_pub = node.create_publisher(
