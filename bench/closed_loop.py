@@ -47,6 +47,8 @@ class Scenario:
     encoders: EncoderConfig = EncoderConfig()
     ramp: float = 1.0
     gaps: Tuple[Tuple[float, int], ...] = ()          # (time s, states missed)
+    stalls: Tuple[Tuple[float, int], ...] = ()        # (time s, periods stalled), see run()
+    catch_up: int = 3                # states a stalled controller answers per period after
     disturbance: Optional[Callable[[float], float]] = None   # link torque (N*m) at t
     start: Tuple[float, float] = (0.0, 0.0)           # initial (q_l, v_l) of the plant
     physics_step: float = PHYSICS_STEP
@@ -99,9 +101,9 @@ def reference_for(scenario, piece=False):
     return reference if piece else reference.derivatives
 
 
-def reentered_reference(scenario, measured, t):
+def reentered_reference(scenario, motion, t):
     """
-    Re-enter after a gap as the node does: from the measured motion (eq. (1)).
+    Re-enter after a gap as the node does: from ``motion`` (``LinkController.entry_motion``).
 
     :meth:`ReferenceGenerator.reenter` rejoins the *same* multisine, phase continuous, if
     the link is still on it, or blends back into it from the harmonic motion that matches
@@ -110,7 +112,7 @@ def reentered_reference(scenario, measured, t):
     generator = ReferenceGenerator(scenario.ramp, REJOIN_ACCELERATION * scenario.rejoin)
     generator.start((0.0,) * 5, 0.0)
     generator.apply(MultisineCommand(multisine_for(scenario), 0.0, scenario.ramp, None), 0.0)
-    generator.reenter(link_motion_estimate(measured, ModelParameters(), RodParameters()), t)
+    generator.reenter(motion, t)
     return generator.derivatives
 
 
@@ -127,6 +129,10 @@ def run(scenario, controller, harmonics=True, probe=None):
     ``scenario.restart = (T, d)``: at T the controller is replaced by a new process's
     (:class:`Restarted`), which gets the multisine back d later (:func:`resend`).
     ``probe(t, plant, controller)``, when given, is called after each command (tests).
+    ``scenario.stalls``: the controller's process is stopped for that many periods while the
+    states queue up (no gap in the stamps), then answers the backlog ``catch_up`` states per
+    period; each late command takes effect at the tick after it was computed, as real time
+    latches it (the plant holds the last command meanwhile).
     """
     rod = RodParameters()
     bearing = rod.torsional_rigidity / scenario.stiffness
@@ -144,6 +150,13 @@ def run(scenario, controller, harmonics=True, probe=None):
     for start, count in scenario.gaps:
         k0 = int(round(start / PERIOD))
         missing.update(range(k0, k0 + count))
+    stalled = set()
+    for start, count in scenario.stalls:
+        k0 = int(round(start / PERIOD))
+        stalled.update(range(k0, k0 + count))
+    backlog = []                     # (k, measured) of the states not answered yet
+    truth, drive = {}, {}            # the plant's q_l, q_a at each state
+    answered = None                  # stamp of the last state answered
     steps = int(round(scenario.seconds / PERIOD))
     first = int(round(scenario.settle / PERIOD))
     restart_step, resend_at = (int(round(scenario.restart[0] / PERIOD)),
@@ -158,36 +171,52 @@ def run(scenario, controller, harmonics=True, probe=None):
         t = k * PERIOD
         s = plant.state
         position, velocity = encoders.measure(s.q_l, s.q_a, s.q_s)
+        truth[k], drive[k] = s.q_l, s.q_a
         if k == first:
             ledger0 = [getattr(s.energy, name) for name in LEDGER]
         if k not in missing:
-            measured = Measurement(position[0], velocity[0], position[1], velocity[1],
-                                   position[2], velocity[2], plant.drive_torque())
-            if k == restart_step:
-                controller = Restarted(controller, scenario.ramp, measured, t,
+            backlog.append((k, Measurement(position[0], velocity[0], position[1], velocity[1],
+                                           position[2], velocity[2], plant.drive_torque())))
+        answers = 0 if k in stalled else (len(backlog) if len(backlog) <= 1
+                                          else scenario.catch_up)
+        for j, measured in backlog[:answers]:
+            tj = j * PERIOD
+            if j == restart_step:
+                controller = Restarted(controller, scenario.ramp, measured, tj,
                                        REJOIN_ACCELERATION * scenario.rejoin)
                 reference = controller.derivatives
-            if t >= resend_at:
-                resend(controller, scenario, t)
+            if tj >= resend_at:
+                resend(controller, scenario, tj)
                 resend_at = math.inf
+            motion = None                # the node re-enters from it before the command
+            if answered is not None and tj - answered > getattr(
+                    getattr(controller, 'gains', None), 'gap_limit', math.inf) + 1e-9:
+                motion = controller.entry_motion(tj, measured)
+            answered = tj
             begin = time.perf_counter()
-            command = controller.command(t, reference, measured)
+            command = controller.command(tj, reference, measured)
             result.times.append(time.perf_counter() - begin)
-            schedule.push(t + scenario.delay, command.torque)
+            late = j < k             # latched at the next tick after it was computed
+            schedule.push(max(tj + scenario.delay, t + PERIOD) if late else tj + scenario.delay,
+                          command.torque)
             if getattr(command, 'reentered', False):
-                out['reentered'].append(t)
+                out['reentered'].append(tj)
                 if scenario.reenter:
-                    reference = reentered_reference(scenario, measured, t)
-            out['output'].append((t, command))
+                    if motion is None:
+                        motion = link_motion_estimate(measured, ModelParameters(),
+                                                      RodParameters())
+                    reference = reentered_reference(scenario, motion, tj)
+            out['output'].append((tj, command))
             out['measured'].append(measured)
             if probe is not None:
-                probe(t, plant, controller)
-            if k >= first:
-                out['t'].append(t)
+                probe(tj, plant, controller)
+            if j >= first:
+                out['t'].append(tj)
                 out['torque'].append(command.torque)
-                out['link'].append(s.q_l)
-                out['reference'].append(reference(t)[0])
-                out['drive'].append(s.q_a)
+                out['link'].append(truth[j])
+                out['reference'].append(reference(tj)[0])
+                out['drive'].append(drive[j])
+        del backlog[:answers]
         if scenario.disturbance is not None:
             s.v_l += scenario.disturbance(t) * PERIOD / inertia
         if scenario.retune is not None and t >= scenario.retune[0]:    # 0.4 m/s, as the PID

@@ -31,8 +31,8 @@ ESTIMATED = (('stiffness_controller', 'preview', False),)
 ESTIMATED_END = 5.0
 #: the damped hold's gains act in a fault: in both runs of those the link controller faults
 FAULTED = (('link_controller', 'supervisor.max_tracking_error', 1e-4),)
-#: the tracker's ``max_gap`` acts on gaps in the stamps: in both runs 20 of every 100 states
-#: are lost (so the estimator's input has 20 ms gaps)
+#: the tracker's ``max_gap`` and the link controller's ``gains.bridge_limit`` act on gaps in
+#: the stamps: in both runs 20 of every 100 states are lost (so the inputs have 20 ms gaps)
 LOSSY = (('vts_sim_node', 'faults.drop_burst', (20, 100)),)     # (a tuple: a cache key)
 OUTPUT = {'link_controller': '/vts/drive/command',
           'stiffness_controller': '/vts/bearing/command',
@@ -156,6 +156,7 @@ CASES = [
     ('link_controller', 'gains.fault_drive_bandwidth', 20.0, FAULTED),
     ('link_controller', 'gains.fault_torque_limit', 1.0, FAULTED),
     ('tone_estimator', 'tracker.max_gap', 0.01, LOSSY),
+    ('link_controller', 'gains.bridge_limit', 0.0001, LOSSY),
     ('stiffness_controller', 'move.horizon', 0.0, ESTIMATED),
     ('stiffness_controller', 'move.significance', 100.0, ESTIMATED),
     ('stiffness_controller', 'schedule.min_confidence', 1.0, ESTIMATED),

@@ -41,6 +41,9 @@ GAIN_SPEC = {
         'time steps themselves come from the stamps)'),
     'gap_limit': ParameterSpec(
         0.01, 's', 1e-4, 1.0, 'a longer gap between states re-initialises the observer'),
+    'bridge_limit': ParameterSpec(
+        0.04, 's', 1e-4, 1.0, 'after a longer gap than gap_limit but up to this one the '
+        'observer keeps its disturbances and the tones their corrections'),
     'delay_margin': ParameterSpec(
         1.0, 'periods', 0.0, 5.0, 'extra command latency the loop must stay stable with'),
     'observer_torque_noise': ParameterSpec(
@@ -89,6 +92,7 @@ class LinkControlGains:
     velocity_filter: float = GAIN_SPEC['velocity_filter'].default
     sample_period: float = GAIN_SPEC['sample_period'].default
     gap_limit: float = GAIN_SPEC['gap_limit'].default
+    bridge_limit: float = GAIN_SPEC['bridge_limit'].default
     delay_margin: float = GAIN_SPEC['delay_margin'].default
     observer_torque_noise: float = GAIN_SPEC['observer_torque_noise'].default
     observer_disturbance_rate: float = GAIN_SPEC['observer_disturbance_rate'].default

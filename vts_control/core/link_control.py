@@ -7,7 +7,10 @@ The link controller: flatness feed-forward (5), (6) plus feedback that sees stat
    Kalman gain scheduled with K_s) predicts to t with the commands as the plant saw them
    and corrects with the encoders; a gap longer than ``gap_limit`` re-initialises it from
    the measurement (``reentered``; the torque of that step is the feed-forward of the
-   measured motion, and the feedback fades in over ``ENGAGE_TIME``, so there is no bump);
+   measured motion, and the feedback fades in over ``ENGAGE_TIME``, so there is no bump).
+   After a gap up to ``bridge_limit`` it keeps its disturbance estimates and the tones
+   their corrections (both are the plant's, not the gap's), and the reference re-enters
+   from :meth:`LinkController.entry_motion`;
 2. the state is predicted to t + d, when this command acts (d = ``delay``);
 3. feed-forward of the reference at t + d (eqs. (5), (6), K_s(t) and its rate) with the
    adapted tone correction (:mod:`vts_control.core.harmonic_feedforward`); state feedback
@@ -140,6 +143,7 @@ class LinkController:
         rate = -stiffness * measured.bearing_velocity / measured.bearing
         dt = g.sample_period if self.time is None else t - self.time
         gap = self.time is not None and dt > g.gap_limit + 1e-9     # (stamps in float s)
+        bridged = gap and dt <= g.bridge_limit + 1e-9
         self.fault_hold.release()
         if g.mode == 'classic':
             if gap:
@@ -149,8 +153,8 @@ class LinkController:
             torque = self.classic.torque(dt, ff, measured, stiffness)
             error = ff.link[0] - measured.link
         else:
-            ff, torque, error = self._observer_law(t, dt, gap, reference, measured, stiffness,
-                                                   rate)
+            ff, torque, error = self._observer_law(t, dt, gap, bridged, reference, measured,
+                                                   stiffness, rate)
         saturated = abs(torque) > g.torque_limit
         if saturated:
             torque = math.copysign(g.torque_limit, torque)
@@ -163,14 +167,36 @@ class LinkController:
                                   stiffness, gap)
         return self.last
 
-    def _observer_law(self, t, dt, gap, reference, measured, stiffness, rate):
+    def entry_motion(self, t, measured):
+        """
+        Return the link's (q, qdot, qdd, q3, q4) at ``t`` to re-enter the reference from.
+
+        After a gap up to ``bridge_limit`` the velocities are the observer's, bridged over
+        the gap with the commands that stayed in force and corrected with this state; the
+        encoders' one-state difference is off by up to a count per period, which a rejoined
+        reference carries through its fade (after 20-30 ms gaps 0.1-0.35 deg of tracking
+        error, ``bench/bench_restarts.py``). Else, and for the positions, the measurement's
+        (:func:`link_motion_estimate`).
+        """
+        obs = self.observer
+        if (self.gains.mode == 'observer' and obs.started and _usable(measured)
+                and obs.time < t <= obs.time + self.gains.bridge_limit + 1e-9):
+            stiffness = self.rod.torsional_rigidity / measured.bearing
+            state = obs.corrected(t, measured, stiffness, self.schedule.at(stiffness)[1])[0]
+            measured = measured._replace(link_velocity=state[1], drive_velocity=state[3])
+        return link_motion_estimate(measured, self.model, self.rod)
+
+    def _observer_law(self, t, dt, gap, bridged, reference, measured, stiffness, rate):
         g, m, obs = self.gains, self.model, self.observer
         if self.scheduled[0] != stiffness:            # the bearing moved: interpolate anew
             self.scheduled = (stiffness, self.schedule.at(stiffness))
         feedback, gain = self.scheduled[1]
         if gap or not obs.started:
-            obs.start(t, measured, measured.drive_torque)
-            self.tones.reset(t)
+            if bridged:
+                obs.start(t, measured, measured.drive_torque, obs.state[4:])
+            else:
+                obs.start(t, measured, measured.drive_torque)
+                self.tones.reset(t)
             self.engaged = t
             motion = link_motion_estimate(measured, m, self.rod)
             desired = motion             # this step tracks what it sees: no bump

@@ -31,10 +31,10 @@ class JointObserver:
         """Tell whether an estimate exists."""
         return self.state is not None
 
-    def start(self, t, measured, torque_in_force):
-        """(Re)initialise from a measurement: positions, driver velocities, no disturbance."""
+    def start(self, t, measured, torque_in_force, disturbances=(0.0, 0.0)):
+        """(Re)initialise from a measurement: positions, driver velocities, ``disturbances``."""
         self.state = [measured.link, measured.link_velocity, measured.drive,
-                      measured.drive_velocity, 0.0, 0.0]
+                      measured.drive_velocity, *disturbances]
         self.time, self.in_force = t, torque_in_force
         self.pending = [p for p in self.pending if p[0] > t]
 
@@ -77,13 +77,17 @@ class JointObserver:
 
     def update(self, t, measured, stiffness, gain):
         """Predict to the stamp ``t`` and correct with the encoders (``gain``: 6 x 2 row-major)."""
-        state, self.in_force, used = self.propagate(self.state, self.time, t, stiffness,
-                                                    self.in_force, self.pending)
+        self.state, self.in_force, used = self.corrected(t, measured, stiffness, gain)
         del self.pending[:used]
-        r_l, r_a = measured.link - state[0], measured.drive - state[2]
-        self.state = [x + gain[2 * i] * r_l + gain[2 * i + 1] * r_a
-                      for i, x in enumerate(state)]
         self.time = t
+
+    def corrected(self, t, measured, stiffness, gain):
+        """Return (state, command in force, commands used) of :meth:`update`, changing nothing."""
+        state, in_force, used = self.propagate(self.state, self.time, t, stiffness,
+                                               self.in_force, self.pending)
+        r_l, r_a = measured.link - state[0], measured.drive - state[2]
+        return ([x + gain[2 * i] * r_l + gain[2 * i + 1] * r_a for i, x in enumerate(state)],
+                in_force, used)
 
     def predict(self, horizon, stiffness):
         """Return the state ``horizon`` s ahead, with the commands already sent."""

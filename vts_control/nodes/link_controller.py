@@ -28,7 +28,7 @@ from std_srvs.srv import Trigger
 from vts_control.core.entry_window import EntryWindow
 from vts_control.core.gain_check import validate_gains
 from vts_control.core.gains import GAIN_SPEC, LinkControlGains, MODES
-from vts_control.core.link_control import link_motion_estimate, LinkController
+from vts_control.core.link_control import LinkController
 from vts_control.core.measurement import check_joint_state, StateRejected
 from vts_control.core.parameters import MODEL_SPEC, ModelParameters, ROD_SPEC, RodParameters
 from vts_control.core.reference_generator import ReferenceGenerator
@@ -169,7 +169,7 @@ class LinkControllerNode(LinkHealth, Node):
         # and the reference re-enters from the measured motion (before the limits judge it)
         reentered = supervisor.gap(t, self.controller.gains.gap_limit)
         if reentered:
-            motion = link_motion_estimate(measured, self.model, self.rod)
+            motion = self.controller.entry_motion(t, measured)
             self.entry = None if reference.started else EntryWindow(t, measured)
             reference.reenter(motion, t) if reference.started else reference.start(motion, t)
             self.counts['reentries'] += 1
