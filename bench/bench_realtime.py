@@ -41,7 +41,7 @@ def realtime_row(values):
             f'p50 {values.get("command_latency_p50_total_ms")} p99 '
             f'{values.get("command_latency_p99_total_ms")} max '
             f'{values.get("command_latency_max_ms")} ms, watchdog trips '
-            f'{values.get("watchdog_trips")}')
+            f'{values.get("watchdog_trips")}, host steal {values.get("host_steal_ms", 0):.0f} ms')
 
 
 def figures(result):

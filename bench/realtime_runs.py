@@ -26,6 +26,22 @@ SCENARIOS = {
 }
 
 
+def host_steal_ms():
+    """
+    Return the CPU time the host took from this VM so far (ms, all CPUs; nan if unknown).
+
+    The ``steal`` column of ``/proc/stat``: time a virtual CPU was ready but the hypervisor
+    ran something else. While it grows, every thread here is stopped, SCHED_FIFO or not, so
+    a deadline missed then is the host's, not the graph's.
+    """
+    try:
+        with open('/proc/stat', encoding='ascii') as stream:
+            fields = stream.readline().split()
+        return 1e3 * int(fields[8]) / os.sysconf('SC_CLK_TCK')
+    except (OSError, IndexError, ValueError):
+        return float('nan')
+
+
 def env(domain):
     """Environment of every child: this checkout, its own domain, DDS on loopback."""
     return {**os.environ, 'PYTHONPATH': ROOT, 'ROS_DOMAIN_ID': str(domain),
@@ -81,7 +97,7 @@ class RealtimeRun:
         return child
 
     def run(self, duration=ENABLE_AT + SETTLE + SPAN + 2.0):
-        """Run; return (bag directory, the simulator's last diagnostics values)."""
+        """Run; return (bag, the sim's last diagnostics + host_steal_ms, enabled at)."""
         from driver import Driver
         if self.hog:              # a busy loop pinned to core 0
             self._start([sys.executable, '-c', 'while True: pass'],
@@ -90,6 +106,7 @@ class RealtimeRun:
         with open(params, 'w', encoding='utf-8') as stream:     # detuned, as in lock-step
             stream.write('/vts/vts_sim_node:\n  ros__parameters:\n    initial:\n'
                          f'      bearing_position: {15.0 / 56.3!r}\n')
+        steal = host_steal_ms()
         up = vts('up', '--processes' if self.processes else '--composed', '--params', params)
         if self.priority:
             up += ['--rt-priority', str(self.priority)]
@@ -105,7 +122,8 @@ class RealtimeRun:
             driver.spin(duration - ENABLE_AT)
             recorder.send_signal(signal.SIGINT)
             recorder.wait(timeout=60)
-            return self.bag, driver.sim_values(), enabled_at
+            values = {**driver.sim_values(), 'host_steal_ms': host_steal_ms() - steal}
+            return self.bag, values, enabled_at
         finally:
             driver.close()
             self.stop()

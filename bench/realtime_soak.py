@@ -22,7 +22,7 @@ import tempfile
 import time
 
 import numpy as np
-from realtime_runs import env, vts
+from realtime_runs import env, host_steal_ms, vts
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -88,6 +88,7 @@ def soak(minutes, domain):
     from truth_meter import TruthMeter
     run, driver = Soak(domain), Driver(domain)
     meter = TruthMeter(driver.node)
+    steal = host_steal_ms()
     try:
         run.start(driver)
         driver.spin(60.0)
@@ -97,6 +98,7 @@ def soak(minutes, domain):
         driver.spin(max(0.0, minutes * 60.0 - 60.0))
         last = {pid: rss_kb(pid) for pid in processes}
         values = driver.sim_values()
+        steal = host_steal_ms() - steal
         faults = [name for name, v in driver.diagnostics.items() if v.get('faults', '0') != '0']
     finally:
         run.stop()
@@ -107,7 +109,8 @@ def soak(minutes, domain):
         print(f'  {name:40s} RSS {first[pid] / 1024:6.1f} -> {last[pid] / 1024:6.1f} MiB '
               f'({100 * growth:+.1f} %, target <= +10 %)')
     print(f'  watchdog trips {values.get("watchdog_trips")} (target 0), faults {faults or 0}, '
-          f'deadline misses {values.get("deadline_misses")} of {values.get("periods")}')
+          f'deadline misses {values.get("deadline_misses")} of {values.get("periods")}, host '
+          f'steal {steal:.0f} ms (the VM stopped: see realtime_runs.host_steal_ms)')
     gapless_and_energy(run.bag, meter)
 
 
