@@ -60,9 +60,27 @@ def evaluate(stack, tau):
 SMOOTHSTEP = derivative_coefficients((0, 0, 0, 0, 0, 126, -420, 540, -315, 70))
 
 
+#: s(u) as numpy coefficients (descending powers, for np.polyval)
+SMOOTHSTEP_SHAPE = np.array(SMOOTHSTEP[0][::-1], dtype=float)
+
+
 def smoothstep(u):
     """Return s(u) and its u-derivatives 0..4 for u in [0, 1] (clamped outside)."""
     return evaluate(SMOOTHSTEP, min(max(u, 0.0), 1.0))
+
+
+def positions(piece, times):
+    """
+    Return q_l,d of ``piece`` at each of ``times`` (array), vectorised where the piece is.
+
+    For the planned points of the preview (hundreds per message, off the 1 kHz path, but in
+    a composed graph on its GIL): a piece without its own ``positions`` is evaluated point
+    by point.
+    """
+    times = np.asarray(times, dtype=float)
+    if hasattr(piece, 'positions'):
+        return piece.positions(times)
+    return np.array([piece.derivatives(float(t))[0] for t in times])
 
 
 class Hold:
@@ -76,6 +94,10 @@ class Hold:
         """Return (q, 0, 0, 0, 0)."""
         return (self.position, 0.0, 0.0, 0.0, 0.0)
 
+    def positions(self, times):
+        """Return q at each of ``times`` (see :func:`positions`)."""
+        return np.full(np.shape(times), self.position)
+
 
 class Shifted:
     """A multisine started at ``t0``: evaluates it at ``t - t0``."""
@@ -88,6 +110,10 @@ class Shifted:
         """Evaluate the multisine at ``t - t0``."""
         return self.piece.at(t - self.t0)
 
+    def positions(self, times):
+        """Return q at each of ``times`` (see :func:`positions`)."""
+        return self.piece.derivatives(times - self.t0, order=0)[0]
+
 
 class Blend:
     """Blend from ``old`` to ``new`` over [t0, t0 + duration] with the smooth step."""
@@ -99,6 +125,13 @@ class Blend:
     def finished(self, t):
         """Tell whether the blend is over at ``t`` (the new piece alone remains)."""
         return t >= self.t0 + self.duration
+
+    def positions(self, times):
+        """Return q at each of ``times``: (1 - s) old + s new (see :func:`positions`)."""
+        old, new = positions(self.old, times), positions(self.new, times)
+        u = np.clip((times - self.t0) / self.duration, 0.0, 1.0) if self.duration > 0 else (
+            (times >= self.t0).astype(float))
+        return old + np.polyval(SMOOTHSTEP_SHAPE, u) * (new - old)
 
     def derivatives(self, t):
         """Leibniz rule: d^k[(1-s) a + s b] = sum_j C(k,j) s^(j) (b - a)^(k-j) + a^(k)."""
@@ -163,6 +196,11 @@ class SplineTrajectory:
         if local < first or local > last:
             return (out[0], 0.0, 0.0, 0.0, 0.0)
         return tuple(out)
+
+    def positions(self, times):
+        """Return q at each of ``times`` (held outside; see :func:`positions`)."""
+        local = np.clip(times - self.t0, self.times[0], self.times[-1])
+        return self.spline(local)
 
     def sample(self, count=2000):
         """Return (t, derivatives) on a grid over the whole trajectory (for validation)."""

@@ -26,17 +26,17 @@ from typing import NamedTuple
 
 import numpy as np
 
-from vts_control.core.reference import SMOOTHSTEP, smoothstep
+from vts_control.core.reference import SMOOTHSTEP, smoothstep, SMOOTHSTEP_SHAPE
 from vts_control.core.tone_fit import TWO_PI
 
 #: s(u) and s'(u) coefficients, highest power first (for numpy.polyval).
-SHAPE = np.array(SMOOTHSTEP[0][::-1], dtype=float)
 SLOPE = np.array(SMOOTHSTEP[1][::-1], dtype=float)
 
 
 def blend_shape(times, start, ramp):
     """Return the smooth step s((t - start) / ramp) of the link controller's blends."""
-    return np.polyval(SHAPE, np.clip((np.asarray(times, dtype=float) - start) / ramp, 0.0, 1.0))
+    return np.polyval(SMOOTHSTEP_SHAPE,
+                      np.clip((np.asarray(times, dtype=float) - start) / ramp, 0.0, 1.0))
 
 
 def takeover_fraction(old, new):
@@ -97,7 +97,7 @@ class BlendProblem:
         start, ramp, free = theta[0], theta[1], theta[2:]
         u = (t - start) / ramp
         clamped = np.clip(u, 0.0, 1.0)
-        s = np.polyval(SHAPE, clamped)
+        s = np.polyval(SMOOTHSTEP_SHAPE, clamped)
         angle = TWO_PI * np.outer(t, free)
         cos = np.concatenate([self.held_cos, np.cos(angle)], axis=1)
         sin = np.concatenate([self.held_sin, np.sin(angle)], axis=1)

@@ -18,8 +18,10 @@ command does not change) on the intake's worker in real time, so the 1 kHz path 
 import math
 
 from builtin_interfaces.msg import Duration
+import numpy as np
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+from vts_control.core.reference import positions
 from vts_control.core.trajectory_commands import MultisineCommand, SplineCommand
 from vts_control.nodes import topics
 from vts_control.nodes.messages import NANOSECONDS, stamp_from_ns
@@ -31,12 +33,12 @@ def plan_message(piece, now, horizon):
     """Return the JointTrajectory of ``piece``'s q_l,d from now - 1 s to now + horizon."""
     count = int(round((LOOKBACK + horizon) * RATE)) + 1
     start = now - LOOKBACK
+    offsets = np.arange(count) / RATE
     msg = JointTrajectory(joint_names=['link'])
     msg.header.stamp = stamp_from_ns(int(round(start * NANOSECONDS)))
-    for k in range(count):
-        offset = k / RATE
+    for offset, position in zip(offsets.tolist(), positions(piece, start + offsets).tolist()):
         msg.points.append(JointTrajectoryPoint(
-            positions=[float(piece.derivatives(start + offset)[0])],
+            positions=[position],
             time_from_start=Duration(sec=int(offset),
                                      nanosec=int(round((offset % 1.0) * NANOSECONDS)))))
     return msg
