@@ -19,6 +19,18 @@ from vts_control.bringup.graph import node_parameters, NODES
 from vts_control.nodes import topics
 
 STOP_GRACE_S = 5.0
+#: Fast DDS transports of the node processes unless the user chose them
+#: (``FASTDDS_BUILTIN_TRANSPORTS``): UDP only (on loopback, as the discovery range says).
+#: With the shared-memory transport a writer that opens the port of a newly matched reader
+#: may run the port's health check inside the publish call and wait 333 ms
+#: (eProsima/Fast-DDS#6535): the simulator's 1 kHz tick stalled 0.33 s when ``vts record``
+#: joined, in 3 of 6 runs (4 watchdog trips each); with UDP in none of 4.
+NODE_TRANSPORTS = 'UDPv4'
+
+
+def node_environment(environ):
+    """Return the environment of a node process: ``environ`` with :data:`NODE_TRANSPORTS`."""
+    return {'FASTDDS_BUILTIN_TRANSPORTS': NODE_TRANSPORTS, **environ}
 
 
 def param_args(values):
@@ -78,7 +90,8 @@ class Supervisor:
         files = (self.params_file, self.actuator_params.get(namespace))
         extra = {**self.extra.get(name, {}), **(remembered or {})}
         process = subprocess.Popen(node_command(spec, self.lockstep, files, namespace,
-                                                self.namespaces, extra), env={**os.environ},
+                                                self.namespaces, extra),
+                                   env=node_environment(os.environ),
                                    preexec_fn=self.preexec.get(spec.name))
         self.children[name] = (namespace, spec, process)
         given = ', '.join(f'{k} = {v!r}' for k, v in (remembered or {}).items())
