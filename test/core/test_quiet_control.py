@@ -178,3 +178,19 @@ def test_the_gains_follow_the_stiffness_while_the_bearing_moves():
     _, settled = window(result, 9.0)
     assert np.abs(moving).max() < 0.05 and np.sqrt(np.mean(settled ** 2)) < 0.005
     assert result.peak_torque < 12.0          # 10 N*m steady at 70.8, no spike
+
+
+def test_a_state_within_bridge_limit_after_the_observer_was_cleared_starts_it_afresh():
+    # a fault's hold clears the observer after gap_limit; a state that comes within
+    # bridge_limit of the last one has no disturbances to keep (it raised TypeError)
+    controller = controller_for(LinkControlGains())
+    rest = Measurement(0.0, 0.0, 0.0, 0.0, 15.0 / 70.8, 0.0, 0.0)
+
+    def still(t):
+        return (0.0,) * 5
+    for k in range(10):
+        controller.command(k * 1e-3, still, rest)
+    controller.hold(0.025, rest)
+    assert not controller.observer.started
+    out = controller.command(0.03, still, rest)
+    assert out.reentered and controller.observer.started and out.torque == 0.0

@@ -192,7 +192,7 @@ class LinkController:
             self.scheduled = (stiffness, self.schedule.at(stiffness))
         feedback, gain = self.scheduled[1]
         if gap or not obs.started:
-            if bridged:
+            if bridged and obs.started:
                 obs.start(t, measured, measured.drive_torque, obs.state[4:])
             else:
                 obs.start(t, measured, measured.drive_torque)
