@@ -24,7 +24,7 @@ STOP_GRACE_S = 5.0
 #: With the shared-memory transport a writer that opens the port of a newly matched reader
 #: may run the port's health check inside the publish call and wait 333 ms
 #: (eProsima/Fast-DDS#6535): the simulator's 1 kHz tick stalled 0.33 s when ``vts record``
-#: joined, in 3 of 6 runs (4 watchdog trips each); with UDP in none of 4.
+#: joined, in 3 of 6 runs (4 watchdog trips each); with UDP in none of 9.
 NODE_TRANSPORTS = 'UDPv4'
 
 
