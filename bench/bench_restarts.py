@@ -30,7 +30,7 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-from closed_loop import controller_for, run, Scenario  # noqa: E402
+from closed_loop import burst_gaps, BURSTS, controller_for, run, Scenario  # noqa: E402
 import numpy as np  # noqa: E402
 from vts_control.core.gains import LinkControlGains  # noqa: E402
 
@@ -44,7 +44,6 @@ MOTIONS = {
                                                (math.radians(5.0), 2.4)),
 }
 HELD = 4                         # periods the lost process's last command holds
-BURSTS = ((0.0, 16), (0.093, 6), (0.118, 5), (0.184, 28), (0.280, 6), (0.308, 15))
 EVENTS = {'restart': None, 'gap 20 ms': 20, 'gap 60 ms': 60, 'bursts': BURSTS}
 #: the variants compared: (label, rejoin, bridge_limit s)
 VARIANTS = (('no rejoin, no bridge', False, 1e-4), ('rejoin, no bridge', True, 1e-4),
@@ -57,8 +56,7 @@ def scenario(tones, event, at, rejoin):
     if missed is None:
         return Scenario(tones=tones, seconds=at + 3.0, settle=4.5, restart=(at, 0.0),
                         gaps=((round(at - HELD * 1e-3, 3), HELD),), rejoin=rejoin)
-    gaps = (tuple((round(at + offset, 3), count) for offset, count in missed)
-            if isinstance(missed, tuple) else ((at, missed),))
+    gaps = burst_gaps(at) if missed is BURSTS else ((at, missed),)
     return Scenario(tones=tones, seconds=at + 3.0, settle=4.5, gaps=gaps, rejoin=rejoin)
 
 

@@ -31,6 +31,9 @@ from vts_sim_node.plant_config import PlantConfig
 from vts_sim_node.sensors import EncoderConfig, Encoders
 
 PERIOD, PHYSICS_STEP = 1e-3, 1e-4
+#: states lost in bursts, as a real-time run without SCHED_FIFO lost them to its link
+#: controller (6 gaps in 0.3 s, from a bag of bench_realtime): (offset s, states lost)
+BURSTS = ((0.0, 16), (0.093, 6), (0.118, 5), (0.184, 28), (0.280, 6), (0.308, 15))
 LEDGER = ('mechanical_drive_abs', 'electrical_drive_abs', 'copper_drive')
 
 
@@ -81,6 +84,11 @@ class Result:
     peak_torque: float = 0.0         # max |torque| after settling
     times: list = field(default_factory=list)         # per-call compute time (s)
     series: dict = field(default_factory=dict)
+
+
+def burst_gaps(at):
+    """Return :data:`BURSTS` from ``at`` s on, as ``Scenario.gaps``."""
+    return tuple((round(at + offset, 3), count) for offset, count in BURSTS)
 
 
 def plant_model(mismatch):
@@ -156,7 +164,6 @@ def run(scenario, controller, harmonics=True, probe=None):
         stalled.update(range(k0, k0 + count))
     backlog = []                     # (k, measured) of the states not answered yet
     truth, drive = {}, {}            # the plant's q_l, q_a at each state
-    answered = None                  # stamp of the last state answered
     steps = int(round(scenario.seconds / PERIOD))
     first = int(round(scenario.settle / PERIOD))
     restart_step, resend_at = (int(round(scenario.restart[0] / PERIOD)),
@@ -189,10 +196,9 @@ def run(scenario, controller, harmonics=True, probe=None):
                 resend(controller, scenario, tj)
                 resend_at = math.inf
             motion = None                # the node re-enters from it before the command
-            if answered is not None and tj - answered > getattr(
-                    getattr(controller, 'gains', None), 'gap_limit', math.inf) + 1e-9:
+            last = getattr(controller, 'time', None)     # the last state it answered
+            if last is not None and tj - last > controller.gains.gap_limit + 1e-9:
                 motion = controller.entry_motion(tj, measured)
-            answered = tj
             begin = time.perf_counter()
             command = controller.command(tj, reference, measured)
             result.times.append(time.perf_counter() - begin)

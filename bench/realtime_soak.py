@@ -88,7 +88,7 @@ def soak(minutes, domain):
     from truth_meter import TruthMeter
     run, driver = Soak(domain), Driver(domain)
     meter = TruthMeter(driver.node)
-    steal = host_steal_ms()
+    steal_before = host_steal_ms()
     try:
         run.start(driver)
         driver.spin(60.0)
@@ -98,7 +98,7 @@ def soak(minutes, domain):
         driver.spin(max(0.0, minutes * 60.0 - 60.0))
         last = {pid: rss_kb(pid) for pid in processes}
         values = driver.sim_values()
-        steal = host_steal_ms() - steal
+        stolen = host_steal_ms() - steal_before
         faults = [name for name, v in driver.diagnostics.items() if v.get('faults', '0') != '0']
     finally:
         run.stop()
@@ -110,7 +110,7 @@ def soak(minutes, domain):
               f'({100 * growth:+.1f} %, target <= +10 %)')
     print(f'  watchdog trips {values.get("watchdog_trips")} (target 0), faults {faults or 0}, '
           f'deadline misses {values.get("deadline_misses")} of {values.get("periods")}, host '
-          f'steal {steal:.0f} ms (the VM stopped: see realtime_runs.host_steal_ms)')
+          f'steal {stolen:.0f} ms (the VM stopped: see realtime_runs.host_steal_ms)')
     gapless_and_energy(run.bag, meter)
 
 

@@ -7,7 +7,7 @@ of command latency (``CommandSchedule``), 5 deg at 1.6 Hz at antiresonance (70.8
 
 import math
 
-from closed_loop import controller_for, run, Scenario
+from closed_loop import burst_gaps, controller_for, run, Scenario
 import numpy as np
 import pytest
 from vts_control.core.gains import LinkControlGains
@@ -82,11 +82,6 @@ def test_a_gap_gives_no_torque_above_the_steady_peak(nominal, missing, margin):
     assert np.abs(error).max() < 0.1
 
 
-#: states lost in bursts, as a real-time run without SCHED_FIFO lost them to its link
-#: controller (6 gaps in 0.3 s, from a bag of bench_realtime): (offset s, states lost)
-BURSTS = ((0.0, 16), (0.093, 6), (0.118, 5), (0.184, 28), (0.280, 6), (0.308, 15))
-
-
 @pytest.mark.parametrize('at', [6.31, 6.08])
 def test_states_lost_in_bursts_cost_no_torque_and_no_tracking(nominal, at):
     # each gap beyond gap_limit re-enters; up to bridge_limit the observer keeps its
@@ -94,8 +89,8 @@ def test_states_lost_in_bursts_cost_no_torque_and_no_tracking(nominal, at):
     # observer's velocities. Before, every such gap dropped both: 5.87x / 2.26x the steady
     # peak and 0.18 / 0.30 deg here (and 4.5 deg RMS in that real-time run). Measured
     # 1.19x / 1.06x, 0.067 / 0.088 deg
-    gaps = tuple((round(at + offset, 3), count) for offset, count in BURSTS)
-    result = run(Scenario(seconds=9.0, settle=5.0, gaps=gaps), controller_for(LinkControlGains()))
+    result = run(Scenario(seconds=9.0, settle=5.0, gaps=burst_gaps(at)),
+                 controller_for(LinkControlGains()))
     steady, _ = window(nominal, 5.0)
     after, error = window(result, at)
     assert len(result.series['reentered']) == 3
