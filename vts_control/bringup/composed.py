@@ -29,7 +29,7 @@ from vts_control.nodes import topics
 from vts_control.nodes.fast_path import FastPath
 from vts_control.nodes.runner import (destroy, install_stop_signals, spin_until,
                                       spin_until_stopped)
-from vts_control.nodes.scheduling import normal_scheduling, short_gil_switch
+from vts_control.nodes.scheduling import freeze_heap, normal_scheduling, short_gil_switch
 
 #: nodes on the 1 kHz path (real time: their own executor thread)
 FAST_PATH = ('vts_sim_node', 'link_controller', 'stiffness_controller')
@@ -160,7 +160,8 @@ class ComposedGraph:
         self.side_thread.start()
 
     def start_clock(self):
-        """Let every simulator start stepping (the clock master last)."""
+        """Let every simulator start stepping (the clock master last), the heap frozen first."""
+        freeze_heap()
         for sim in self.sims():
             sim.begin()
 

@@ -21,6 +21,7 @@ from rclpy.experimental import EventsExecutor
 from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 from vts_control.core.errors import VtsError
+from vts_control.nodes.scheduling import freeze_heap
 
 HEARTBEAT_S = 0.1
 SLICE_S = 0.5
@@ -95,6 +96,7 @@ def run_node(node_class, args=None):
         node = node_class()
         executor = EventsExecutor()
         executor.add_node(node)
+        freeze_heap()
         spin_until_stopped(executor, node, stop)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

@@ -5,6 +5,7 @@ ros2_control's controller manager does the same: it asks for SCHED_FIFO and, if 
 no rtprio rights (``ulimit -r``, ``/etc/security/limits.conf``), says so once and carries on.
 """
 
+import gc
 import os
 import sys
 import threading
@@ -22,6 +23,20 @@ def short_gil_switch():
     points, a callback of another node) would then hold the 1 kHz path up to 5 periods.
     """
     sys.setswitchinterval(SWITCH_INTERVAL_S)
+
+
+def freeze_heap():
+    """
+    Keep the cyclic garbage collector's passes short: put what is alive now out of its reach.
+
+    Call it once a node (or a composed graph) is built, before it spins. A full pass of the
+    collector walks every tracked object and holds the GIL meanwhile: 17-106 ms in the node
+    processes (36,000-200,000 objects: modules, functions, a received trajectory), taken on
+    whichever thread allocated last, the 1 kHz one included (measured with ``gc.callbacks``).
+    After :func:`gc.freeze` it walks only the objects made since.
+    """
+    gc.collect()
+    gc.freeze()
 
 
 def check_priority(priority):
