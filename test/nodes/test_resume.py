@@ -2,7 +2,7 @@
 
 from builtin_interfaces.msg import Duration
 import pytest
-from rclpy.serialization import deserialize_message
+from rclpy.serialization import deserialize_message, serialize_message
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from vts_control.nodes import topics
@@ -27,6 +27,13 @@ def test_an_echo_round_trips(tmp_path, topic, echo):
     name, data = read_resume(path)
     assert name == topic
     assert deserialize_message(data, type(echo)) == echo
+
+
+def test_an_echo_kept_as_bytes_round_trips_unchanged(tmp_path):
+    # what vts up keeps of an echo (raw, so that no 10,000-point message lives as objects)
+    path, data = str(tmp_path / 'link_controller.cdr'), serialize_message(sampled_echo())
+    write_resume(path, topics.TRAJECTORY, data)
+    assert read_resume(path) == (topics.TRAJECTORY, data)
 
 
 def test_a_file_that_holds_no_command_is_refused_by_name(tmp_path):

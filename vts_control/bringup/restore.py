@@ -46,7 +46,7 @@ class RestartRestorer:
         """Listen to /parameter_events and to each link controller's ``~/accepted``."""
         self.node, self.log = node, log
         self.parameters = {}          # fully qualified node name -> {parameter: value}
-        self.accepted = {}            # namespace -> (topic, message) of the last accepted
+        self.accepted = {}            # namespace -> (topic, CDR bytes) of the last accepted
         self.publishers = {}          # (namespace, topic) -> publisher
         self.known = {}               # name -> endpoint GIDs of the instance that died
         self.calls = {}               # name -> (pending ~/start call, monotonic time sent)
@@ -59,10 +59,13 @@ class RestartRestorer:
             for echo, kind, topic in (('accepted', String, topics.MULTISINE),
                                       ('accepted_trajectory', JointTrajectory,
                                        topics.TRAJECTORY)):
+                # kept as bytes: a 10,000-point trajectory deserialized is 60,000 objects
+                # that every pass of the garbage collector walks (this process may carry the
+                # 1 kHz path: composed mode)
                 node.create_subscription(
                     kind, f'{controller}/{echo}',
-                    lambda msg, ns=namespace, to=topic: self.accepted.__setitem__(ns, (to, msg)),
-                    LATCHED)
+                    lambda data, ns=namespace, to=topic: self.accepted.__setitem__(
+                        ns, (to, data)), LATCHED, raw=True)
                 self.publishers[namespace, topic] = node.create_publisher(
                     kind, topics.resolve(namespace, topic), 10)
 

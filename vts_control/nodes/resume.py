@@ -23,11 +23,16 @@ class ResumeError(ValueError):
 
 
 def write_resume(path, topic, message):
-    """Write ``message`` (a command on ``topic``) to ``path`` for :func:`read_resume`."""
+    """
+    Write ``message`` (a command on ``topic``) to ``path`` for :func:`read_resume`.
+
+    ``message`` is a message or its serialized (CDR) bytes.
+    """
     if topic not in TOPICS:
         raise ResumeError(f'topic {topic!r} is not a command topic ({", ".join(TOPICS)})')
+    data = message if isinstance(message, bytes) else serialize_message(message)
     with open(path, 'wb') as stream:
-        stream.write(topic.encode() + b'\n' + serialize_message(message))
+        stream.write(topic.encode() + b'\n' + data)
 
 
 def read_resume(path):
