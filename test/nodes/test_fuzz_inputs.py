@@ -65,6 +65,22 @@ TRAJECTORIES = st.builds(trajectory, NAMES, st.lists(st.integers(0, 10 ** 6), ma
                          st.lists(st.lists(FLOATS, max_size=2), max_size=6))
 
 
+def plan(names, times, positions, stamp):
+    msg = trajectory(names, times, positions)
+    msg.header.stamp.sec, msg.header.stamp.nanosec = stamp
+    return msg
+
+
+#: the link controller's preview, ``link_plan``: its points, and a multisine's exact tones
+PLANS = st.builds(plan, st.just(['link']) | NAMES,
+                  st.lists(st.integers(0, 10 ** 6), max_size=8) | st.just(list(range(8))),
+                  st.lists(st.lists(FLOATS, min_size=1, max_size=2), max_size=8), STAMPS)
+PLAN_TONES = st.builds(joint_state, st.lists(st.sampled_from(
+    ['tone_0', 'tone_1', 'ramp', 'duration', 'x']), max_size=5) | st.just(
+    ['tone_0', 'ramp', 'duration']), st.lists(FLOATS, max_size=5), st.lists(FLOATS, max_size=5),
+    st.lists(FLOATS, max_size=5), STAMPS)
+
+
 def raw(messages):
     """Raw bytes: random, or a valid serialized message with a few bytes flipped."""
     def flip(message, data):
@@ -170,7 +186,8 @@ FUZZ = settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=[
 
 def _refused_or_fine(lines):
     return all(line.startswith(('rejected', 'clamped', 'more than one publisher', 'accepted',
-                                'FAULT', 'tone ', 'adapting', 'estimate')) for line in lines)
+                                'FAULT', 'tone ', 'adapting', 'estimate', 'stiffness: '))
+               for line in lines)
 
 
 @FUZZ
@@ -220,6 +237,26 @@ def test_link_reference_to_the_tone_estimator(graph, message):
 def test_dominant_tones_to_the_stiffness_controller(graph, message):
     lines = graph.fuzz('/vts/dominant_tone', JointState, message, 'stiffness_controller')
     assert _refused_or_fine(lines), lines
+
+
+def fuzz_preview(graph, topic, kind, messages):
+    """Fuzz a preview topic; the stiffness controller must have refused some of it."""
+    @FUZZ
+    @given(messages | raw(messages))
+    def fuzz(message):
+        lines = graph.fuzz(topic, kind, message, 'stiffness_controller')
+        assert _refused_or_fine(lines), lines
+    fuzz()
+    stiffness = next(n for n in graph.nodes if n.get_name() == 'stiffness_controller')
+    assert stiffness.guard.rejected.get(topic, 0) > 0, stiffness.guard.rejected
+
+
+def test_planned_points_to_the_stiffness_controller(graph):
+    fuzz_preview(graph, '/vts/link_plan', JointTrajectory, PLANS)
+
+
+def test_planned_tones_to_the_stiffness_controller(graph):
+    fuzz_preview(graph, '/vts/link_plan/tones', JointState, PLAN_TONES)
 
 
 def test_after_the_fuzz_every_node_is_alive_and_nothing_non_finite_went_out(graph):

@@ -41,7 +41,8 @@ class CdrError(ValueError):
     """Bytes that are not a CDR JointState; the message says where it broke."""
 
 
-def _pad(offset, size):
+def padding(offset, size):
+    """Return the bytes that align ``offset`` to ``size``."""
     return (-offset) % size
 
 
@@ -51,10 +52,10 @@ def _sequence_layout(offset, count):
 
     The uint32 length is aligned to 4, the values (if any) to 8.
     """
-    pad = _pad(offset, 4)
+    pad = padding(offset, 4)
     text, offset = f'{pad}xI', offset + pad + 4
     if count:
-        pad = _pad(offset, 8)
+        pad = padding(offset, 8)
         text, offset = text + f'{pad}x{count}d', offset + pad + 8 * count
     return text, offset
 
@@ -77,10 +78,10 @@ class JointStateEncoder:
         self.names = tuple(names)
         prefix = _string(frame_id)
         offset = 8 + len(prefix)
-        prefix += b'\0' * _pad(offset, 4) + struct.pack('<I', len(self.names))
+        prefix += b'\0' * padding(offset, 4) + struct.pack('<I', len(self.names))
         for name in self.names:
             offset = 8 + len(prefix)
-            prefix += b'\0' * _pad(offset, 4) + _string(name)
+            prefix += b'\0' * padding(offset, 4) + _string(name)
         self.prefix = prefix
         self.formats = {}
 
@@ -126,7 +127,7 @@ class JointStateDecoder:
                 _counts(layout.unpack_from(data, end), key[2]) != key[2]):
             counts, text, offset = [], order, end - 4
             for _ in range(3):
-                (count,) = struct.unpack_from(order + 'I', data, offset + 4 + _pad(offset, 4))
+                (count,) = struct.unpack_from(order + 'I', data, offset + 4 + padding(offset, 4))
                 if 8 * count > len(data):
                     raise CdrError(f'a sequence of {count} float64 values does not fit in '
                                    f'the {len(data)}-byte JointState')
@@ -148,7 +149,7 @@ class JointStateDecoder:
             sec, nanosec = struct.unpack_from(order + 'iI', data, 4)
             prefix, fields, end = self.known
             if prefix is None or data[12:end] != prefix or data[1] != fields[2]:
-                frame_id, names, end = _strings(data, order)
+                frame_id, names, end = header_strings(data, order)
                 self.known = prefix, fields, end = (bytes(data[12:end]),
                                                     (frame_id, names, data[1]), end)
             arrays = self._arrays(data, order, end)
@@ -162,13 +163,18 @@ def _counts(values, counts):
     return (values[0], values[1 + counts[0]], values[2 + counts[0] + counts[1]])
 
 
-def _strings(data, order):
-    """Parse header.frame_id and name; return (frame_id, names, end offset in ``data``)."""
+def header_strings(data, order):
+    """
+    Parse header.frame_id and the names after it; return (frame_id, names, end offset).
+
+    The end offset counts from the start of ``data``. The same layout opens a
+    JointTrajectory (header, joint_names).
+    """
     offset = 8                            # counted after the encapsulation header
 
     def string():
         nonlocal offset
-        offset += _pad(offset, 4)
+        offset += padding(offset, 4)
         (length,) = struct.unpack_from(order + 'I', data, offset + 4)
         start = offset + 8
         if length == 0 or start + length > len(data):
@@ -182,7 +188,7 @@ def _strings(data, order):
                            f'character {error.start}') from None
 
     frame_id = string()
-    offset += _pad(offset, 4)
+    offset += padding(offset, 4)
     (count,) = struct.unpack_from(order + 'I', data, offset + 4)
     if 5 * count > len(data):
         raise CdrError(f'{count} names do not fit in the {len(data)}-byte JointState')

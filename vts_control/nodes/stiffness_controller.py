@@ -39,7 +39,7 @@ from vts_control.core.tone_message import check_tone, ToneRejected
 from vts_control.nodes import topics
 from vts_control.nodes.guard import CallbackGuard
 from vts_control.nodes.messages import JointStatePublisher, NANOSECONDS, subscribe_joint_states
-from vts_control.nodes.plan_intake import plan_from_points, plan_from_tones
+from vts_control.nodes.plan_intake import plan_from_point_bytes, plan_from_tones
 from vts_control.nodes.ros_params import build, declare, LiveParameters
 from vts_control.nodes.runner import run_node
 from vts_control.nodes.source import StateSource
@@ -102,7 +102,7 @@ class StiffnessControllerNode(Node):
         self.state_pub = JointStatePublisher(self, topics.STIFFNESS_STATE, STATE_NAMES, QOS)
         self.guard.subscribe_message(JointState, topics.DOMINANT_TONE, self.on_tone, 10)
         self.guard.subscribe_message(JointState, topics.LINK_PLAN_TONES, self.on_plan_tones, 10)
-        self.guard.subscribe_message(JointTrajectory, topics.LINK_PLAN, self.on_plan_points, 10)
+        self.guard.subscribe(JointTrajectory, topics.LINK_PLAN, self.on_plan_points, 10)
         subscribe_joint_states(self, topics.JOINT_STATES, self.on_state, QOS)
         self.create_service(SetBool, '~/enable', self.guard.service(self.on_enable, 'enable'))
         self.create_service(Trigger, '~/reset', self.guard.service(self.on_reset, 'reset'))
@@ -159,9 +159,9 @@ class StiffnessControllerNode(Node):
         """Schedule the move ahead of a multisine, from its exact tones."""
         self.preview(topics.LINK_PLAN_TONES, plan_from_tones, msg)
 
-    def on_plan_points(self, msg):
-        """Schedule the move ahead of a sampled trajectory, from its planned points."""
-        self.preview(topics.LINK_PLAN, plan_from_points, msg)
+    def on_plan_points(self, data):
+        """Schedule the move ahead of a sampled trajectory, from its planned points (bytes)."""
+        self.preview(topics.LINK_PLAN, plan_from_point_bytes, data)
 
     def preview(self, topic, build_plan, msg):
         """Check a preview and give it to the scheduler; a refused one changes nothing."""
