@@ -1,15 +1,15 @@
-"""The stiffness controller's reading of ``link_plan`` bytes against rclpy's (no ROS graph)."""
+"""``link_plan`` bytes, written and read without rclpy, against rclpy's own (no ROS graph)."""
 
 from builtin_interfaces.msg import Duration
 from hypothesis import given, settings, strategies as st
 import pytest
-from rclpy.serialization import serialize_message
+from rclpy.serialization import deserialize_message, serialize_message
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from vts_control.core.errors import PreviewError
 from vts_control.core.reference import Hold
-from vts_control.nodes.plan_intake import (
-    MAX_POINTS, plan_from_point_bytes, plan_from_points, regular_points)
-from vts_control.nodes.plan_publisher import plan_message
+from vts_control.nodes.plan_cdr import MAX_POINTS, regular_points
+from vts_control.nodes.plan_intake import plan_from_point_bytes, plan_from_points
+from vts_control.nodes.plan_publisher import plan_bytes
 
 FLOATS = st.floats(allow_nan=True, allow_infinity=True, width=64)
 
@@ -41,8 +41,14 @@ def outcome(function, argument):
 
 @pytest.mark.parametrize('now', [3.25, 1797571788.377])      # lock-step and wall-clock stamps
 def test_the_link_controllers_plan_is_read_from_bytes_as_rclpy_reads_it(now):
-    msg = plan_message(Hold(0.1), now, 3.0)
-    data = serialize_message(msg)
+    data = plan_bytes(Hold(0.1), now, 3.0)
+    msg = deserialize_message(data, JointTrajectory)
+    assert list(msg.joint_names) == ['link'] and msg.header.frame_id == ''
+    assert msg.header.stamp.sec * 10 ** 9 + msg.header.stamp.nanosec == round((now - 1) * 1e9)
+    assert [(p.time_from_start.sec, p.time_from_start.nanosec) for p in msg.points] == [
+        (k // 50, k % 50 * 20_000_000) for k in range(201)]
+    assert all(list(p.positions) == [0.1] and not (len(p.velocities) or len(p.accelerations)
+                                                   or len(p.effort)) for p in msg.points)
     assert regular_points(data) is not None       # the fast path, not the fallback
     assert plan_from_point_bytes(data) == plan_from_points(msg)
 

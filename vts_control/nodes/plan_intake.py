@@ -7,20 +7,13 @@ that does not have the layout is refused here with what is wrong.
 """
 
 import math
-import struct
 
-import numpy as np
 from rclpy.serialization import deserialize_message
 from trajectory_msgs.msg import JointTrajectory
 from vts_control.core.errors import PreviewError
 from vts_control.core.preview import PlannedReference
-from vts_control.nodes.cdr import CdrError, header_strings, padding
 from vts_control.nodes.messages import NANOSECONDS, stamp_to_ns
-
-MAX_POINTS = 10000
-#: one JointTrajectoryPoint of one position and no other values, at a body offset 4 mod 8
-POINT = np.dtype([('count', '<u4'), ('position', '<f8'), ('empty', '<u4', 3),
-                  ('sec', '<i4'), ('nanosec', '<u4')])
+from vts_control.nodes.plan_cdr import MAX_POINTS, regular_points
 
 
 def plan_from_tones(msg):
@@ -54,10 +47,8 @@ def plan_from_point_bytes(data):
     """
     Return the plan of a serialized ``link_plan`` JointTrajectory (raises PreviewError).
 
-    rclpy takes 1.7 ms to turn the link controller's 201 points into Python objects, with
-    the GIL held (in composed mode the 1 kHz thread waits meanwhile). Its layout (little
-    endian, each point one position and no other values) is read as one numpy record
-    array instead; any other layout goes through rclpy.
+    The link controller's layout is read as one numpy record array (:mod:`.plan_cdr`: rclpy
+    would hold the GIL 1.7 ms); any other layout goes through rclpy.
     """
     regular = regular_points(data)
     if regular is not None:
@@ -69,29 +60,6 @@ def plan_from_point_bytes(data):
                            f'not a trajectory_msgs/JointTrajectory ({type(error).__name__})'
                            ) from None
     return plan_from_points(msg)
-
-
-def regular_points(data):
-    """Return the fields :func:`_plan` takes from bytes of the regular layout, else None."""
-    if len(data) < 12 or data[:2] != b'\x00\x01':
-        return None
-    try:
-        _, names, end = header_strings(data, '<')
-        body = end - 4 + padding(end - 4, 4)            # the points' count, after the header
-        (count,) = struct.unpack_from('<I', data, body + 4)
-    except (CdrError, struct.error):
-        return None
-    first = body + 4                                 # body offset of the first point
-    if first % 8 != 4 or not 2 <= count <= MAX_POINTS or (
-            4 + first + POINT.itemsize * count > len(data)):
-        return None
-    points = np.frombuffer(data, POINT, count, 4 + first)
-    if (points['count'] != 1).any() or points['empty'].any():
-        return None
-    sec, nanosec = struct.unpack_from('<iI', data, 4)
-    offsets = points['sec'].astype(np.int64) * NANOSECONDS + points['nanosec']
-    return (list(names), sec * NANOSECONDS + nanosec, points['count'].tolist(),
-            points['position'].tolist(), offsets.tolist())
 
 
 def _plan(joint_names, start, counts, positions, offsets):

@@ -12,36 +12,31 @@ The link controller's preview: what it is about to execute (issue 13, beyond the
 
 The stiffness controller schedules the counter bearing from them so that it arrives when the
 new motion takes over. Points are evaluated on the reference's present piece (which a later
-command does not change) on the intake's worker in real time, so the 1 kHz path never waits.
+command does not change) on the intake's worker in real time, and published as bytes
+(:mod:`.plan_cdr`), so the 1 kHz path never waits.
 """
 
 import math
 
-from builtin_interfaces.msg import Duration
 import numpy as np
 from sensor_msgs.msg import JointState
-from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+from trajectory_msgs.msg import JointTrajectory
 from vts_control.core.reference import positions
 from vts_control.core.trajectory_commands import MultisineCommand, SplineCommand
 from vts_control.nodes import topics
 from vts_control.nodes.messages import NANOSECONDS, stamp_from_ns
+from vts_control.nodes.plan_cdr import encode_plan
 
 LOOKBACK, RATE = 1.0, 50.0      # s, Hz (the preview takes points up to 20 ms apart)
 
 
-def plan_message(piece, now, horizon):
-    """Return the JointTrajectory of ``piece``'s q_l,d from now - 1 s to now + horizon."""
+def plan_bytes(piece, now, horizon):
+    """Return the serialized plan of ``piece``'s q_l,d from now - 1 s to now + horizon."""
     count = int(round((LOOKBACK + horizon) * RATE)) + 1
     start = now - LOOKBACK
     offsets = np.arange(count) / RATE
-    msg = JointTrajectory(joint_names=['link'])
-    msg.header.stamp = stamp_from_ns(int(round(start * NANOSECONDS)))
-    for offset, position in zip(offsets.tolist(), positions(piece, start + offsets).tolist()):
-        msg.points.append(JointTrajectoryPoint(
-            positions=[position],
-            time_from_start=Duration(sec=int(offset),
-                                     nanosec=int(round((offset % 1.0) * NANOSECONDS)))))
-    return msg
+    return encode_plan(int(round(start * NANOSECONDS)), offsets,
+                       positions(piece, start + offsets))
 
 
 def tones_message(command, begin):
@@ -86,4 +81,4 @@ class PlanPublisher:
     def _points(self, piece, now):
         if self.points_pub.get_subscription_count():
             publish, horizon = self.points_pub.publish, self.horizon
-            self.submit(lambda: publish(plan_message(piece, now, horizon)))
+            self.submit(lambda: publish(plan_bytes(piece, now, horizon)))
