@@ -56,6 +56,7 @@ def sim_diagnostics(node):
               'stiffness': f'{actuator.plant.stiffness():.3f}',
               'end_stop': actuator.plant.state.end_stop,
               'watchdog_trips': sum(w.trips for w in actuator.watchdogs.values()),
+              **{f'watchdog_trips_{axis}': w.trips for axis, w in actuator.watchdogs.items()},
               'saturated_steps': actuator.saturated_steps,
               'end_stop_steps': actuator.end_stop_steps,
               'callback_errors': node.guard.errors,

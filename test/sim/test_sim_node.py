@@ -110,6 +110,9 @@ def test_watchdog_zeroes_the_current_and_recovers(ros):
     assert errors and all(s.level == DiagnosticStatus.ERROR and 'drive' in s.message
                           for s in errors)
     assert any(s.level == DiagnosticStatus.OK for step, s in levels if step > resume + 5)
+    last = {kv.key: kv.value for kv in diagnostics.messages[-1].status[0].values}
+    assert (last['watchdog_trips'], last['watchdog_trips_drive'],
+            last['watchdog_trips_bearing']) == ('1', '1', '0')
 
 
 def test_bad_commands_are_rejected_or_clamped_and_the_sim_keeps_running(ros):
