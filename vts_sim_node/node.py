@@ -41,6 +41,9 @@ from vts_sim_node.realtime import RealtimeClock
 from vts_sim_node.settings import declare_faults, declare_settings, fault_parameter_update
 
 STATE_QOS = QoSProfile(depth=10)
+#: the outputs' writers keep 1 s of states: a reliable reader that stalled (the recorder in
+#: a collector pass or a disk flush) gets resent what its socket dropped meanwhile
+OUTPUT_QOS = QoSProfile(depth=1000)
 
 
 class VtsSimNode(CommandInput, Node):
@@ -74,7 +77,7 @@ class VtsSimNode(CommandInput, Node):
                             'ground_truth in real time (every state in lock-step) [Hz]',
                             floating_point_range=[FloatingPointRange(from_value=1.0,
                                                                      to_value=10000.0)])
-        self.outputs = SimOutputs(self, STATE_QOS, 1 if self.settings.mode == 'lockstep' else
+        self.outputs = SimOutputs(self, OUTPUT_QOS, 1 if self.settings.mode == 'lockstep' else
                                   round(NANOSECONDS / side_rate))
         self.joint_pub = self.outputs.joint_pub
         self.diag_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, 10)
