@@ -95,7 +95,16 @@ def soak(minutes, domain):
         processes = {**children(run.up.pid), run.recorder.pid: 'vts record'}
         first = {pid: rss_kb(pid) for pid in processes}
         meter.reset()
-        driver.spin(max(0.0, minutes * 60.0 - 60.0))
+        timeline = []        # per second: (watchdog trips so far, host steal so far, what)
+        for _ in range(int(round(max(0.0, minutes * 60.0 - 60.0)))):
+            mark = len(driver.history)
+            driver.spin(1.0)
+            sim = driver.sim_values()
+            timeline.append((int(sim.get('watchdog_trips', 0)), host_steal_ms(), (
+                f'trips drive {sim.get("watchdog_trips_drive")} bearing '
+                f'{sim.get("watchdog_trips_bearing")}, link controller answer max '
+                f'{max(maxima(driver.history[mark:], LINK, "compute_max_ms"), default=0):.1f}'
+                f' ms, command latency max {sim.get("command_latency_window_max_ms")} ms')))
         last = {pid: rss_kb(pid) for pid in processes}
         values = driver.sim_values()
         stolen = host_steal_ms() - steal_before
@@ -111,7 +120,21 @@ def soak(minutes, domain):
     print(f'  watchdog trips {values.get("watchdog_trips")} (target 0), faults {faults or 0}, '
           f'deadline misses {values.get("deadline_misses")} of {values.get("periods")}, host '
           f'steal {stolen:.0f} ms (the VM stopped: see realtime_runs.host_steal_ms)')
+    trips_beside_steal(timeline)
     gapless_and_energy(run.bag, meter)
+
+
+def trips_beside_steal(timeline):
+    """Print the host's steal time around each second in which the watchdog tripped."""
+    trips = np.diff([0] + [t for t, _, _ in timeline])
+    steal = np.diff([timeline[0][1]] + [s for _, s, _ in timeline]) if timeline else np.zeros(0)
+    around = [float(steal[max(0, i - 1):i + 2].sum()) for i in np.nonzero(trips)[0]]
+    for i in np.nonzero(trips)[0]:
+        print(f'  second {60 + i + 1} of the run: {timeline[i][2]}')
+    print(f'  seconds with a watchdog trip: {len(around)}; host steal in each (and the '
+          f'seconds beside it): {[round(a) for a in around]} ms; in a median second '
+          f'{float(np.median(steal)) if steal.size else math.nan:.0f} ms, '
+          f'{int(np.count_nonzero(steal >= 20))} seconds with >= 20 ms')
 
 
 def gapless_and_energy(bag, meter):
