@@ -91,12 +91,13 @@ def soak(minutes, domain):
     steal_before = host_steal_ms()
     try:
         run.start(driver)
-        driver.spin(60.0)
-        processes = {**children(run.up.pid), run.recorder.pid: 'vts record'}
-        first = {pid: rss_kb(pid) for pid in processes}
-        meter.reset()
-        timeline = []        # per second: (watchdog trips so far, host steal so far, what)
-        for _ in range(int(round(max(0.0, minutes * 60.0 - 60.0)))):
+        start_trips = int(driver.sim_values().get('watchdog_trips', 0))
+        timeline = [(start_trips, host_steal_ms(), 'start')]   # per second: trips, steal, what
+        for second in range(int(round(minutes * 60.0))):
+            if second == 60:
+                processes = {**children(run.up.pid), run.recorder.pid: 'vts record'}
+                first = {pid: rss_kb(pid) for pid in processes}
+                meter.reset()
             mark = len(driver.history)
             driver.spin(1.0)
             sim = driver.sim_values()
@@ -104,7 +105,8 @@ def soak(minutes, domain):
                 f'trips drive {sim.get("watchdog_trips_drive")} bearing '
                 f'{sim.get("watchdog_trips_bearing")}, link controller answer max '
                 f'{max(maxima(driver.history[mark:], LINK, "compute_max_ms"), default=0):.1f}'
-                f' ms, command latency max {sim.get("command_latency_window_max_ms")} ms')))
+                f' ms, command latency max {sim.get("command_latency_window_max_ms")} ms, '
+                f'deadline misses {sim.get("deadline_misses")}')))
         last = {pid: rss_kb(pid) for pid in processes}
         values = driver.sim_values()
         stolen = host_steal_ms() - steal_before
@@ -117,7 +119,8 @@ def soak(minutes, domain):
         growth = last[pid] / max(first[pid], 1) - 1.0
         print(f'  {name:40s} RSS {first[pid] / 1024:6.1f} -> {last[pid] / 1024:6.1f} MiB '
               f'({100 * growth:+.1f} %, target <= +10 %)')
-    print(f'  watchdog trips {values.get("watchdog_trips")} (target 0), faults {faults or 0}, '
+    print(f'  watchdog trips {values.get("watchdog_trips")} (target 0; {start_trips} of them '
+          f'in the start-up: graph, recorder, sine, adaptation on), faults {faults or 0}, '
           f'deadline misses {values.get("deadline_misses")} of {values.get("periods")}, host '
           f'steal {stolen:.0f} ms (the VM stopped: see realtime_runs.host_steal_ms)')
     trips_beside_steal(timeline)
@@ -126,11 +129,11 @@ def soak(minutes, domain):
 
 def trips_beside_steal(timeline):
     """Print the host's steal time around each second in which the watchdog tripped."""
-    trips = np.diff([0] + [t for t, _, _ in timeline])
-    steal = np.diff([timeline[0][1]] + [s for _, s, _ in timeline]) if timeline else np.zeros(0)
+    trips = np.diff([t for t, _, _ in timeline])
+    steal = np.diff([s for _, s, _ in timeline])
     around = [float(steal[max(0, i - 1):i + 2].sum()) for i in np.nonzero(trips)[0]]
     for i in np.nonzero(trips)[0]:
-        print(f'  second {60 + i + 1} of the run: {timeline[i][2]}')
+        print(f'  second {i + 1} after the start-up: {timeline[i + 1][2]}')
     print(f'  seconds with a watchdog trip: {len(around)}; host steal in each (and the '
           f'seconds beside it): {[round(a) for a in around]} ms; in a median second '
           f'{float(np.median(steal)) if steal.size else math.nan:.0f} ms, '
