@@ -9,7 +9,6 @@ lock-step clock master last). It reports a node that exits and restarts it when 
 SIGINT/SIGTERM to the children (by PID) and waits for them.
 """
 
-import os
 import signal
 import subprocess
 import sys
@@ -19,18 +18,6 @@ from vts_control.bringup.graph import node_parameters, NODES
 from vts_control.nodes import topics
 
 STOP_GRACE_S = 5.0
-#: Fast DDS transports of the node processes unless the user chose them
-#: (``FASTDDS_BUILTIN_TRANSPORTS``): UDP only (on loopback, as the discovery range says).
-#: With the shared-memory transport a writer that opens the port of a newly matched reader
-#: may run the port's health check inside the publish call and wait 333 ms
-#: (eProsima/Fast-DDS#6535): the simulator's 1 kHz tick stalled 0.33 s when ``vts record``
-#: joined, in 3 of 6 runs (4 watchdog trips each); with UDP in none of 9.
-NODE_TRANSPORTS = 'UDPv4'
-
-
-def node_environment(environ):
-    """Return the environment of a node process: ``environ`` with :data:`NODE_TRANSPORTS`."""
-    return {'FASTDDS_BUILTIN_TRANSPORTS': NODE_TRANSPORTS, **environ}
 
 
 def param_args(values):
@@ -91,7 +78,6 @@ class Supervisor:
         extra = {**self.extra.get(name, {}), **(remembered or {})}
         process = subprocess.Popen(node_command(spec, self.lockstep, files, namespace,
                                                 self.namespaces, extra),
-                                   env=node_environment(os.environ),
                                    preexec_fn=self.preexec.get(spec.name))
         self.children[name] = (namespace, spec, process)
         given = ', '.join(f'{k} = {v!r}' for k, v in (remembered or {}).items())
