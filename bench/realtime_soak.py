@@ -93,13 +93,13 @@ def soak(minutes, domain):
         run.start(driver)
         start_trips = int(driver.sim_values().get('watchdog_trips', 0))
         timeline = [(start_trips, host_steal_ms(), 'start')]   # per second: trips, steal, what
-        for second in range(int(round(minutes * 60.0))):
-            if second == 60:
+        for second in range(int(round(max(minutes, 1.0) * 60.0))):   # the first minute at least
+            mark = len(driver.history)
+            driver.spin(1.0)
+            if second == 59:             # memory and energy are measured from the first minute
                 processes = {**children(run.up.pid), run.recorder.pid: 'vts record'}
                 first = {pid: rss_kb(pid) for pid in processes}
                 meter.reset()
-            mark = len(driver.history)
-            driver.spin(1.0)
             sim = driver.sim_values()
             timeline.append((int(sim.get('watchdog_trips', 0)), host_steal_ms(), (
                 f'trips drive {sim.get("watchdog_trips_drive")} bearing '
