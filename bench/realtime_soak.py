@@ -93,7 +93,8 @@ def soak(minutes, domain):
         run.start(driver)
         start_trips = int(driver.sim_values().get('watchdog_trips', 0))
         timeline = [(start_trips, host_steal_ms(), 'start')]   # per second: trips, steal, what
-        for second in range(int(round(max(minutes, 1.0) * 60.0))):   # the first minute at least
+        # the first minute settles; memory, trips and energy are judged over at least one more
+        for second in range(int(round(max(minutes, 2.0) * 60.0))):
             mark = len(driver.history)
             driver.spin(1.0)
             if second == 59:             # memory and energy are measured from the first minute
