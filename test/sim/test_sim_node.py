@@ -1,6 +1,7 @@
 """The simulator node in lock-step, launch-free: topics, determinism, watchdog, bad input."""
 
 import math
+import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import pytest
@@ -154,6 +155,45 @@ def test_invalid_parameters_are_refused_with_name_and_range(ros):
     assert not result.successful and 'watchdog.timeout' in result.reason or 'range' in (
         result.reason)
     assert sim.get_parameter('watchdog.timeout').value == 0.05
+
+
+def test_a_stall_of_the_whole_process_delays_a_step_but_never_times_it_out(ros):
+    # a loaded machine (two test workers on two cores) can starve the one executor of a composed
+    # graph for longer than the wait timeout, here between a state and its answer; the answer
+    # queued behind the stall must still step the clock
+    sim = ros.add(VtsSimNode, **{'lockstep.pause_at': 0.4})
+    stalled = []
+
+    def script(step):
+        if step == 100:
+            stalled.append(step)
+            end = time.monotonic() + 3.0 * sim.settings.wait_timeout
+            while time.monotonic() < end:    # hold the executor, as a descheduled process
+                pass
+        return {'drive': command('drive', [0.0]), 'bearing': command('bearing', [0.0])}
+
+    ros.add(lambda **kw: ScriptedCommander(script, **kw))
+    ros.probe_node.create_timer(0.02, ros.check_waits)
+    assert ros.wait_until(lambda: sim.paused and sim.answered(), timeout=30.0)
+    assert stalled and sim.step == 400
+    assert sim.clock.timeouts == 0 and sim.clock.stalls >= 1
+    assert sim.counts['drive_commands'] == sim.counts['bearing_commands'] == sim.step + 1
+
+
+def test_a_command_that_never_comes_times_out_names_itself_and_the_clock_runs_on(ros, capfd):
+    sim = ros.add(VtsSimNode, **{'lockstep.pause_at': 0.2})
+
+    def script(step):        # the bearing's answer to step 50 never comes
+        answer = {'drive': command('drive', [0.0]), 'bearing': command('bearing', [0.0])}
+        return {'drive': answer['drive']} if step == 50 else answer
+
+    ros.add(lambda **kw: ScriptedCommander(script, **kw))
+    ros.probe_node.create_timer(0.02, ros.check_waits)
+    assert ros.wait_until(lambda: sim.paused and sim.answered(), timeout=30.0)
+    assert sim.step == 200 and sim.clock.timeouts == 1
+    assert sim.counts['bearing_commands'] == sim.step and sim.counts['drive_commands'] == 201
+    err = capfd.readouterr().err
+    assert 'lock-step: step 50 waited' in err and 'for bearing (lockstep.wait_timeout = 0.5 s)' in err
 
 
 def test_pause_at_holds_the_lockstep_clock_at_that_step_and_resumes(ros):
