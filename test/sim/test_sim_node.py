@@ -193,7 +193,8 @@ def test_a_command_that_never_comes_times_out_names_itself_and_the_clock_runs_on
     assert sim.step == 200 and sim.clock.timeouts == 1
     assert sim.counts['bearing_commands'] == sim.step and sim.counts['drive_commands'] == 201
     err = capfd.readouterr().err
-    assert 'lock-step: step 50 waited' in err and 'for bearing (lockstep.wait_timeout = 0.5 s)' in err
+    assert 'lock-step: step 50 waited' in err
+    assert 'for bearing (lockstep.wait_timeout = 0.5 s)' in err
 
 
 def test_pause_at_holds_the_lockstep_clock_at_that_step_and_resumes(ros):
