@@ -72,6 +72,14 @@ def parse_trajectory_bytes(data, limits):
     return command, f'trajectory of {len(command.times)} points'
 
 
+def _start_worker():
+    """Create the parsing pool and spawn its process (on the thread that calls this)."""
+    pool = ProcessPoolExecutor(1, multiprocessing.get_context('spawn'),
+                               initializer=normal_scheduling)
+    pool.submit(int)                   # the process is spawned at the first task
+    return pool
+
+
 def echo_document(command, start):
     """Return the JSON document that restores ``command`` (a multisine started at ``start``)."""
     document = {'components': [{'amplitude_rad': c.amplitude, 'frequency': c.frequency,
@@ -130,18 +138,21 @@ class TrajectoryIntake:
         """Parse on arrival (lock-step) or in the worker process (real time)."""
         self.inline = inline
         if inline and self.worker is not None:
-            self.worker.shutdown(wait=True, cancel_futures=True)
+            self.worker.result().shutdown(wait=True, cancel_futures=True)
             self.worker = None
 
     def warm(self):
-        """Start the worker process now (real time), not at the first command."""
+        """
+        Start the worker process now (real time), not at the first command.
+
+        The chores thread (normal scheduling) creates the pool: its resource tracker and its
+        worker are processes that inherit the scheduling of the thread that starts them, and
+        a Python start-up on SCHED_FIFO keeps a core from every normal thread until it is
+        done. Created on the 1 kHz thread, the tracker ran at SCHED_FIFO 49 (seen with chrt).
+        """
         if not self.inline and self.worker is None:
             short_gil_switch()             # the chores thread must not hold the 1 kHz path
-            self.worker = ProcessPoolExecutor(1, multiprocessing.get_context('spawn'),
-                                              initializer=normal_scheduling)
-            # the process is spawned at its first task, by the thread that submits it: the
-            # chores thread (normal scheduling, which the worker then inherits)
-            self.chores.submit(self.worker.submit, int)
+            self.worker = self.chores.submit(_start_worker)
 
     def submit(self, parse, data):
         """Parse now (lock-step) or in the worker process (real time)."""
@@ -150,7 +161,7 @@ class TrajectoryIntake:
             return
         began = time.perf_counter()
         self.warm()
-        future = self.worker.submit(parse, bytes(data), self.limits)
+        future = self.worker.result().submit(parse, bytes(data), self.limits)
         future.add_done_callback(self.done.append)     # list.append is atomic
         self.path_max = max(self.path_max, time.perf_counter() - began)
 
@@ -218,5 +229,5 @@ class TrajectoryIntake:
     def close(self):
         """Stop the workers."""
         if self.worker is not None:
-            self.worker.shutdown(wait=True, cancel_futures=True)
+            self.worker.result().shutdown(wait=True, cancel_futures=True)
         self.chores.shutdown(wait=True, cancel_futures=True)

@@ -1,0 +1,95 @@
+"""``vts up --rt-priority``: SCHED_FIFO where granted, one line and normal scheduling where not."""
+
+import os
+import signal
+import subprocess
+import sys
+
+import pytest
+from ros_harness import next_domain_id
+
+from vts_control.nodes.scheduling import probe_priority
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+HEALTH = 'states/s'
+
+
+def _up(*args):
+    env = {**os.environ, 'ROS_DOMAIN_ID': str(next_domain_id()), 'PYTHONPATH': ROOT}
+    return subprocess.Popen([sys.executable, '-m', 'vts_control.cli.main', 'up', '--processes',
+                             '--health-every', '0.5', *args], env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+
+
+def _lines_until(stream, needle, lines, most=200):
+    for _, line in zip(range(most), stream):
+        lines.append(line)
+        if needle in line:
+            return line
+    return None
+
+
+def _stop(up, lines):
+    up.send_signal(signal.SIGINT)
+    output, _ = up.communicate(timeout=30.0)
+    lines.append(output)
+    assert up.returncode == 0, ''.join(lines)
+
+
+def _children(pid):
+    children = []
+    for tid in os.listdir(f'/proc/{pid}/task'):     # each thread's own children
+        with open(f'/proc/{pid}/task/{tid}/children') as f:
+            children += [int(c) for c in f.read().split()]
+    return children
+
+
+def _policy(pid):
+    try:
+        return os.sched_getscheduler(pid)
+    except ProcessLookupError:
+        return None
+
+
+def _command(pid):
+    with open(f'/proc/{pid}/cmdline', 'rb') as f:
+        return f.read().replace(b'\0', b' ').decode()
+
+
+@pytest.mark.exclusive          # real time on SCHED_FIFO: alone, after the parallel part
+def test_a_priority_out_of_range_is_one_line_and_the_graph_runs_on_normal_scheduling():
+    up, lines = _up('--rt-priority', '200'), []
+    try:
+        assert _lines_until(up.stdout, HEALTH, lines), ''.join(lines)
+    finally:
+        _stop(up, lines)
+    refusals = [line for line in lines if 'real-time priority 200' in line]
+    assert len(refusals) == 1, ''.join(lines)
+    assert 'outside the allowed range [0, 99]' in refusals[0]
+    assert 'the graph runs with normal scheduling' in refusals[0]
+
+
+@pytest.mark.exclusive
+def test_on_fifo_the_nodes_are_real_time_and_the_parsing_worker_and_its_tracker_are_not():
+    refusal = probe_priority(50)
+    up, lines = _up('--rt-priority', '50'), []
+    try:
+        started = _lines_until(up.stdout, 'started /vts/link_controller', lines)
+        link = int(started.split('pid ')[1].split(')')[0])
+        helpers = {}
+        for _ in range(40):         # health lines, 0.5 s apart
+            if len(helpers) == 2 or not _lines_until(up.stdout, HEALTH, lines, most=20):
+                break
+            # the controller starts its parsing pool at its first state, off the 1 kHz thread
+            helpers = {pid: _policy(pid) for pid in _children(link)
+                       if 'multiprocessing' in _command(pid)}
+        link_policy = _policy(link)
+    finally:
+        _stop(up, lines)
+    if refusal:     # no rtprio rights here: said once, and everything on normal scheduling
+        assert sum(refusal in line for line in lines) == 1, ''.join(lines)
+        assert link_policy == os.SCHED_OTHER
+    else:
+        assert link_policy == os.SCHED_FIFO
+    # the resource tracker and the worker: a Python start-up on SCHED_FIFO stalls the graph
+    assert len(helpers) == 2 and set(helpers.values()) == {os.SCHED_OTHER}, helpers
