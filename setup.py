@@ -24,6 +24,7 @@ setup(
     name=PACKAGE,
     version='0.1.0',
     packages=find_packages(exclude=['test', 'test.*', 'bench']),
+    package_data={PACKAGE: ['nodes/fastdds_udp_user_data.xml']},
     data_files=_data_files(),
     install_requires=['setuptools', 'numpy', 'scipy', 'pyyaml', 'matplotlib', 'rosbags', 'mcap'],
     zip_safe=True,

@@ -10,6 +10,7 @@ from rclpy.task import Future
 from std_msgs.msg import String
 from std_srvs.srv import SetBool
 from vts_control.nodes.runner import spin_until
+from vts_control.nodes.transport import use_udp_user_data
 
 NAMESPACE = '/vts'
 
@@ -21,6 +22,7 @@ class Driver:
         """Join ``domain`` in a context of its own."""
         from diagnostic_msgs.msg import DiagnosticArray
         self.context = rclpy.Context()
+        use_udp_user_data()
         rclpy.init(context=self.context, domain_id=domain)
         self.node = rclpy.create_node(f'bench_driver_{os.getpid()}', context=self.context)
         self.executor = EventsExecutor(context=self.context)

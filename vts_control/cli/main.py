@@ -8,6 +8,7 @@ from vts_control.cli import (
     bag_tool, calibrate_tool, demo_tool, energy_tool, gains_tool, map_tool, play_tool,
     record_tool, rod_tool, send_tool, sweep_tool, up_tool)
 from vts_control.core.errors import VtsError
+from vts_control.nodes.transport import use_udp_user_data
 
 TOOLS = (map_tool, sweep_tool, rod_tool, up_tool, send_tool, record_tool, energy_tool,
          calibrate_tool, bag_tool, play_tool, demo_tool, gains_tool)
@@ -42,6 +43,7 @@ def ensure_localhost_discovery(environ=os.environ):
 def main(argv=None):
     """Run one ``vts`` subcommand; bad input exits with status 2 and one line."""
     ensure_localhost_discovery()
+    use_udp_user_data()
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

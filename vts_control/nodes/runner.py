@@ -22,6 +22,7 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 from vts_control.core.errors import VtsError
 from vts_control.nodes.scheduling import freeze_heap
+from vts_control.nodes.transport import use_udp_user_data
 
 HEARTBEAT_S = 0.1
 SLICE_S = 0.5
@@ -90,6 +91,7 @@ def run_node(node_class, args=None):
     """
     stop = Future()
     install_stop_signals(stop)
+    use_udp_user_data()
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     try:
