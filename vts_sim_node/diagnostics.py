@@ -63,7 +63,6 @@ def sim_diagnostics(node):
               'rejected_messages': sum(node.guard.rejected.values()), **node.counts}
     if node.lockstep:
         values.update({'paused': node.clock.paused, 'lockstep_timeouts': node.clock.timeouts,
-                       'lockstep_stalls': node.clock.stalls,
                        'command_delay_ms': _ms(node.settings.command_delay)})
     elif node.started:
         values.update(realtime_values(node.clock, elapsed))

@@ -6,10 +6,9 @@ command stamped with step k's time has arrived and every follower has reported t
 commands of step k are in (``<follower>/lockstep/ready``), then advances. A follower (another
 simulated actuator, ``lockstep.clock_master: false``) steps when ``/clock`` moves on, so one
 ``/clock`` steps every actuator together. Each wait is bounded by ``lockstep.wait_timeout``
-of wall time, then counted as a timeout and the clock runs on; a wait only times out at a check
-that came on time, so a stall of the whole process (the executor starved) delays the step but
-never steps it without the commands that were queued behind the stall. ``lockstep.pause_at`` holds
-the master at an exact step until the parameter moves on. No sim-time timer is used.
+of wall time, then counted (and logged) as a timeout and the clock runs on.
+``lockstep.pause_at`` holds the master at an exact step until the parameter moves on. No
+sim-time timer is used.
 """
 
 import time
@@ -41,9 +40,8 @@ class LockstepClock:
         self.expected = set(settings.required_commands)
         self.reported = False
         self.pause_step = None
-        self.timeouts = self.stalls = 0
-        self.wait_started = self.last_check = time.monotonic()
-        self.check_period = max(settings.wait_timeout / 5.0, 1e-3)
+        self.timeouts = 0
+        self.wait_started = time.monotonic()
         if self.master:
             self.clock_pub = node.create_publisher(ClockMsg, topics.CLOCK, CLOCK_QOS)
             self.ready_subs = [node.guard.subscribe(
@@ -54,7 +52,7 @@ class LockstepClock:
             self.ready_pub = node.create_publisher(ClockMsg, topics.LOCKSTEP_READY, CLOCK_QOS)
             self.clock_sub = node.guard.subscribe(ClockMsg, topics.CLOCK, self.on_clock,
                                                   CLOCK_QOS)
-        node.create_timer(self.check_period,
+        node.create_timer(max(settings.wait_timeout / 5.0, 1e-3),
                           node.guard.wrap(self.check_wait, 'lock-step wait check'),
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
 
@@ -110,22 +108,11 @@ class LockstepClock:
             node.step_once()
 
     def check_wait(self):
-        """
-        If the commands of this step did not come within the wait timeout, go on anyway.
-
-        A check that comes more than two check periods after the previous one follows a stall
-        of this process: what the stall held back is still queued, so it only restarts the
-        count.
-        """
-        now = time.monotonic()
-        starved = now - self.last_check > 2.0 * self.check_period
-        self.last_check = now
+        """If the commands of this step did not come within the wait timeout, go on anyway."""
         if not self.node.started or self.paused or self.answered():
             return
-        if starved:
-            self.stalls += 1
-            self.wait_started = max(self.wait_started, now - self.check_period)
-        elif now - self.wait_started > self.settings.wait_timeout:
+        now = time.monotonic()
+        if now - self.wait_started > self.settings.wait_timeout:
             self.timeouts += 1
             missing = sorted((self.expected - self.received)
                              | (set(self.settings.followers) - self.ready))

@@ -160,7 +160,7 @@ def test_invalid_parameters_are_refused_with_name_and_range(ros):
 def test_a_stall_of_the_whole_process_delays_a_step_but_never_times_it_out(ros):
     # a loaded machine (two test workers on two cores) can starve the one executor of a composed
     # graph for longer than the wait timeout, here between a state and its answer; the answer
-    # queued behind the stall must still step the clock
+    # must still step the clock (the executor runs it before the overdue wait check)
     sim = ros.add(VtsSimNode, **{'lockstep.pause_at': 0.4})
     stalled = []
 
@@ -176,7 +176,7 @@ def test_a_stall_of_the_whole_process_delays_a_step_but_never_times_it_out(ros):
     ros.probe_node.create_timer(0.02, ros.check_waits)
     assert ros.wait_until(lambda: sim.paused and sim.answered(), timeout=30.0)
     assert stalled and sim.step == 400
-    assert sim.clock.timeouts == 0 and sim.clock.stalls >= 1
+    assert sim.clock.timeouts == 0
     assert sim.counts['drive_commands'] == sim.counts['bearing_commands'] == sim.step + 1
 
 
