@@ -135,6 +135,22 @@ class RosHarness:
         self.context.try_shutdown()
 
 
+def read_until(stream, needle, lines, most=None):
+    """
+    Read lines of ``stream`` (a child's output) into ``lines`` until one holds ``needle``.
+
+    Returns that line, or None at the end of the stream or after ``most`` lines (None: no
+    limit).
+    """
+    for count, line in enumerate(stream, 1):
+        lines.append(line)
+        if needle in line:
+            return line
+        if most is not None and count >= most:
+            return None
+    return None
+
+
 def stamp_ms(msg):
     """Return a message's header stamp in whole milliseconds (lock-step steps)."""
     return round(msg.header.stamp.sec * 1000 + msg.header.stamp.nanosec / 1e6)

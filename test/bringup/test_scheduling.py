@@ -6,7 +6,7 @@ import subprocess
 import sys
 
 import pytest
-from ros_harness import next_domain_id
+from ros_harness import next_domain_id, read_until
 
 from vts_control.nodes.scheduling import probe_priority
 
@@ -19,14 +19,6 @@ def _up(*args):
     return subprocess.Popen([sys.executable, '-m', 'vts_control.cli.main', 'up', '--processes',
                              '--health-every', '0.5', *args], env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
-
-
-def _lines_until(stream, needle, lines, most=200):
-    for _, line in zip(range(most), stream):
-        lines.append(line)
-        if needle in line:
-            return line
-    return None
 
 
 def _stop(up, lines):
@@ -60,7 +52,7 @@ def _command(pid):
 def test_a_priority_out_of_range_is_one_line_and_the_graph_runs_on_normal_scheduling():
     up, lines = _up('--rt-priority', '200'), []
     try:
-        assert _lines_until(up.stdout, HEALTH, lines), ''.join(lines)
+        assert read_until(up.stdout, HEALTH, lines, most=200), ''.join(lines)
     finally:
         _stop(up, lines)
     refusals = [line for line in lines if 'real-time priority 200' in line]
@@ -74,11 +66,11 @@ def test_on_fifo_the_nodes_are_real_time_and_the_parsing_worker_and_its_tracker_
     refusal = probe_priority(50)
     up, lines = _up('--rt-priority', '50'), []
     try:
-        started = _lines_until(up.stdout, 'started /vts/link_controller', lines)
+        started = read_until(up.stdout, 'started /vts/link_controller', lines, most=200)
         link = int(started.split('pid ')[1].split(')')[0])
         helpers = {}
         for _ in range(40):         # health lines, 0.5 s apart
-            if len(helpers) == 2 or not _lines_until(up.stdout, HEALTH, lines, most=20):
+            if len(helpers) == 2 or not read_until(up.stdout, HEALTH, lines, most=20):
                 break
             # the controller starts its parsing pool at its first state, off the 1 kHz thread
             helpers = {pid: _policy(pid) for pid in _children(link)

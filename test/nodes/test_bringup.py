@@ -8,7 +8,7 @@ import sys
 from diagnostic_msgs.msg import DiagnosticArray
 import pytest
 from rclpy.task import Future
-from ros_harness import next_domain_id
+from ros_harness import next_domain_id, read_until
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
@@ -58,14 +58,6 @@ def test_composed_mode_waits_for_the_graph_then_runs_lockstep(ros):
         graph.close()
 
 
-def _read_until(stream, needle, lines):
-    for line in stream:
-        lines.append(line)
-        if needle in line:
-            return line
-    return None
-
-
 def _shm_files():
     return {name for name in os.listdir('/dev/shm') if name.startswith('fastrtps')}
 
@@ -85,14 +77,14 @@ def test_processes_mode_reports_a_dead_node_and_restarts_it():
                           stderr=subprocess.STDOUT, text=True)
     lines = []
     try:
-        started = _read_until(up.stdout, 'started /vts/stiffness_controller', lines)
+        started = read_until(up.stdout, 'started /vts/stiffness_controller', lines)
         pid = int(started.split('pid ')[1].rstrip(')\n'))
-        assert _read_until(up.stdout, 'clock started', lines)
+        assert read_until(up.stdout, 'clock started', lines)
         os.kill(pid, signal.SIGKILL)        # a process this test started (through vts up)
-        assert _read_until(
+        assert read_until(
             up.stdout, f'/vts/stiffness_controller (pid {pid}) exited with status -9', lines)
-        assert _read_until(up.stdout, 'restarting /vts/stiffness_controller (1/1)', lines)
-        assert _read_until(up.stdout, 'started /vts/stiffness_controller', lines)
+        assert read_until(up.stdout, 'restarting /vts/stiffness_controller (1/1)', lines)
+        assert read_until(up.stdout, 'started /vts/stiffness_controller', lines)
     finally:
         up.send_signal(signal.SIGINT)
         output, _ = up.communicate(timeout=30.0)
