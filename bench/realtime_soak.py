@@ -189,12 +189,22 @@ def window_maxima(driver, seconds):
     return driver.history[mark:]
 
 
-def big_documents(domain, repeats=3, modes=(False, True)):
+def udp_receive_drops():
+    """Return the machine's count of UDP datagrams dropped at a full receive buffer."""
+    with open('/proc/net/snmp') as f:
+        rows = [line.split() for line in f if line.startswith('Udp:')]
+    return int(rows[1][rows[0].index('RcvbufErrors')])
+
+
+def big_documents(domain, repeats=5, modes=(False, True)):
     """
     Send a 10,000-point trajectory and a 1 MB document while tracking; print the latencies.
 
-    The per-second maximum of the command latency in the seconds of the sends is set beside
-    the same maximum over as many quiet seconds just before each send.
+    Each send's seconds (until both answers, and the diagnostics second after) are set
+    beside the 3 quiet seconds just before it: the maximum of the command latency per second
+    in each, per send, and the median over the sends (this machine's quiet seconds alone
+    reach several milliseconds now and then). The UDP datagrams the kernel dropped at a full
+    receive buffer meanwhile (machine-wide) are counted too.
     """
     from driver import Driver
     from std_msgs.msg import String
@@ -205,7 +215,7 @@ def big_documents(domain, repeats=3, modes=(False, True)):
                                   '--rt-priority', '50'), env=env(domain),
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         driver = Driver(domain)
-        quiet, busy, answers = [], [], []
+        pairs, answers, drops = [], [], 0
         try:
             driver.wait_for_graph()
             driver.send([{'amplitude_deg': 5, 'frequency': 1.6}])
@@ -213,13 +223,15 @@ def big_documents(domain, repeats=3, modes=(False, True)):
             driver.wait(lambda: publisher.get_subscription_count() > 0, 10.0, 'no listener')
             driver.spin(3.0)
             for _ in range(repeats):
-                quiet += window_maxima(driver, 3.0)
-                mark, count = len(driver.history), len(driver.answers)
+                quiet = window_maxima(driver, 3.0)
+                mark, count, dropped = len(driver.history), len(driver.answers), \
+                    udp_receive_drops()
                 publisher.publish(trajectory)
                 driver.publisher.publish(String(data=document))
                 driver.wait(lambda: len(driver.answers) >= count + 2, 60.0, 'no answers')
                 driver.spin(2.2)        # the diagnostics second of the answers is complete
-                busy += driver.history[mark:]
+                drops += udp_receive_drops() - dropped
+                pairs.append((quiet, driver.history[mark:]))
                 answers = driver.answers[count:count + 2]
         finally:
             driver.close()
@@ -231,10 +243,14 @@ def big_documents(domain, repeats=3, modes=(False, True)):
                                   'command_intake_max_ms'),
                                  ('link controller answer time', LINK, 'compute_max_ms'),
                                  ('command latency', SIM, 'command_latency_window_max_ms')):
-            print(f'    {label}, max per second: with the sends '
-                  f'{max(maxima(busy, name, key), default=math.nan):.3f} ms, in as many quiet '
-                  f'seconds before them {max(maxima(quiet, name, key), default=math.nan):.3f}'
-                  f' ms', flush=True)
+            busy = [max(maxima(b, name, key), default=math.nan) for _, b in pairs]
+            quiet = [max(maxima(q, name, key), default=math.nan) for q, _ in pairs]
+            print(f'    {label}, max per second, per send: with the sends '
+                  f'{" ".join(f"{x:.2f}" for x in busy)} ms (median {np.median(busy):.3f}), '
+                  f'in the 3 quiet seconds before {" ".join(f"{x:.2f}" for x in quiet)} ms '
+                  f'(median {np.median(quiet):.3f})', flush=True)
+        print(f'    UDP datagrams dropped at a full receive buffer during the sends: {drops}',
+              flush=True)
         print('    (target: the sends delay no command by more than 1 ms)', flush=True)
 
 

@@ -1,14 +1,19 @@
 """The Fast DDS profile every vts_control process uses: user data on UDP loopback."""
 
 import os
+import re
+import shutil
 import signal
+import socket
 import subprocess
 import sys
 import xml.etree.ElementTree as ElementTree
 
+import rclpy
 from ros_harness import next_domain_id
 
-from vts_control.nodes.transport import PROFILE, use_udp_user_data
+from vts_control.nodes.transport import (
+    enlarge_receive_buffers, PROFILE, RECEIVE_BUFFER, use_udp_user_data)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 NS = '{http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles}'
@@ -41,6 +46,19 @@ def _dds_threads(pid):
     return sorted(name for name in names if name.startswith('dds.'))
 
 
+def _rmem_max():
+    with open('/proc/sys/net/core/rmem_max') as f:
+        return int(f.read())
+
+
+def _udp_receive_buffers(pid):
+    """Return the receive buffers (bytes, as SO_RCVBUF counts) of ``pid``'s UDP sockets."""
+    lines = subprocess.run([shutil.which('ss') or 'ss', '-uampn'], capture_output=True,
+                           text=True, check=True).stdout.splitlines()
+    return [int(re.search(r'rb(\d+)', after).group(1)) // 2
+            for line, after in zip(lines, lines[1:]) if f'pid={pid},' in line]
+
+
 def test_a_node_process_listens_for_user_data_on_udp_and_not_on_shared_memory():
     # as `ros2 run vts_control vts_sim_node` starts it, without any profile of the user's
     env = {k: v for k, v in os.environ.items() if not k.endswith('_DEFAULT_PROFILES_FILE')}
@@ -51,11 +69,43 @@ def test_a_node_process_listens_for_user_data_on_udp_and_not_on_shared_memory():
     try:
         assert 'vts_sim_node' in node.stdout.readline()     # the node is up, and says so
         threads = _dds_threads(node.pid)
+        buffers = _udp_receive_buffers(node.pid)
     finally:
         node.send_signal(signal.SIGINT)
         node.communicate(timeout=30.0)
+    # a burst of big messages fits its sockets (the kernel's default, 208 kB, dropped some)
+    assert len(buffers) >= 3, buffers
+    assert min(buffers) >= min(RECEIVE_BUFFER, _rmem_max()), buffers
     # the shared-memory transport is there (rmw_fastrtps adds it), but no port listens on it
     assert 'dds.shm.wdog' in threads, threads
     assert [name for name in threads if name.startswith('dds.shm.') and name != 'dds.shm.wdog'] \
         == [], threads
     assert any(name.startswith('dds.udp.') for name in threads), threads
+
+
+def test_receive_buffers_are_asked_on_every_udp_socket_of_the_participant():
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=next_domain_id())
+    try:
+        node = rclpy.create_node('buffers', context=context)
+        before = _udp_receive_buffers(os.getpid())
+        warnings = []
+        granted = enlarge_receive_buffers(warnings.append)
+        after = _udp_receive_buffers(os.getpid())
+        node.destroy_node()
+    finally:
+        rclpy.shutdown(context=context)
+    expected = min(RECEIVE_BUFFER, _rmem_max())
+    # every socket ss shows for this process (the participant's, and any other UDP one)
+    assert len(before) >= 3 and len(after) == len(before) and len(granted) >= len(after)
+    assert min(after) >= expected and granted == [expected] * len(granted), (after, granted)
+    assert warnings == ([] if expected == RECEIVE_BUFFER else warnings[:1]), warnings
+
+
+def test_a_capped_buffer_is_said_once_with_the_limit():
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM), \
+            socket.socket(socket.AF_INET, socket.SOCK_DGRAM):
+        warnings = []
+        enlarge_receive_buffers(warnings.append, size=2 * _rmem_max())
+    assert len(warnings) == 1 and 'net.core.rmem_max' in warnings[0], warnings
+    assert f'{_rmem_max() // 1024} kB granted of {2 * _rmem_max() // 1024} kB' in warnings[0]

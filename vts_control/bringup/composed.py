@@ -30,6 +30,7 @@ from vts_control.nodes.fast_path import FastPath
 from vts_control.nodes.runner import (destroy, install_stop_signals, spin_until,
                                       spin_until_stopped)
 from vts_control.nodes.scheduling import freeze_heap, normal_scheduling, short_gil_switch
+from vts_control.nodes.transport import enlarge_receive_buffers
 
 #: nodes on the 1 kHz path (real time: their own executor thread)
 FAST_PATH = ('vts_sim_node', 'link_controller', 'stiffness_controller')
@@ -91,6 +92,7 @@ class ComposedGraph:
             self.actuators[namespace] = nodes
         self.nodes = self.actuators[self.namespaces[0]]
         self.side_thread = None
+        enlarge_receive_buffers(next(iter(self.nodes.values())).get_logger().warning)
 
     def _spawn(self, spec, namespace, params_files):
         from vts_control.bringup.processes import node_command

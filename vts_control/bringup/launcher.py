@@ -27,6 +27,7 @@ from vts_control.bringup.restore import RestartRestorer
 from vts_control.nodes import topics
 from vts_control.nodes.runner import install_stop_signals, spin_until
 from vts_control.nodes.scheduling import probe_priority
+from vts_control.nodes.transport import enlarge_receive_buffers
 
 FAST_NODES = {'vts_sim_node': 0, 'link_controller': 1, 'stiffness_controller': 1}
 
@@ -61,6 +62,7 @@ def _monitor(log):
     context = rclpy.Context()
     rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
     node = rclpy.create_node('vts_up_monitor', context=context)
+    enlarge_receive_buffers(log)             # the restore echoes come in bursts
     executor = EventsExecutor(context=context)
     executor.add_node(node)
     return context, node, executor

@@ -22,7 +22,7 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 from vts_control.core.errors import VtsError
 from vts_control.nodes.scheduling import freeze_heap
-from vts_control.nodes.transport import use_udp_user_data
+from vts_control.nodes.transport import enlarge_receive_buffers, use_udp_user_data
 
 HEARTBEAT_S = 0.1
 SLICE_S = 0.5
@@ -96,6 +96,7 @@ def run_node(node_class, args=None):
     node = None
     try:
         node = node_class()
+        enlarge_receive_buffers(node.get_logger().warning)
         executor = EventsExecutor()
         executor.add_node(node)
         freeze_heap()

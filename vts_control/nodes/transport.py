@@ -10,13 +10,25 @@ publish, each a watchdog trip, when ``vts record``, a bench probe or the tone es
 (eProsima/Fast-DDS#6535). The profile :data:`PROFILE` makes a participant announce only a UDP
 locator on 127.0.0.1 for its user data, so no writer opens a shared-memory port of it.
 Discovery is left as the discovery range sets it.
+
+On UDP a big message comes as a burst of 64 kB datagrams: a 10,000-point trajectory and a
+1 MB document sent together dropped 8-10 datagrams at the kernel's default receive buffer
+(208 kB; counted as ``RcvbufErrors`` in ``/proc/net/snmp``), and a reliable reader that loses
+a state's datagram gets it only once the writer repairs it, its command late. Fast DDS takes
+no buffer size for the transports rmw_fastrtps makes under ``LOCALHOST``, so
+:func:`enlarge_receive_buffers` asks the kernel for :data:`RECEIVE_BUFFER` on each UDP socket
+of the process once its participant exists (``net.core.rmem_max`` caps it).
 """
 
 import os
+import socket
+import stat
 
 PROFILE = os.path.join(os.path.dirname(os.path.abspath(__file__)), 'fastdds_udp_user_data.xml')
 #: the variables Fast DDS 2 and 3 read a default profile file from
 PROFILE_VARIABLES = ('FASTRTPS_DEFAULT_PROFILES_FILE', 'FASTDDS_DEFAULT_PROFILES_FILE')
+#: bytes of receive buffer asked for each UDP socket (a 1 MB document and more fit)
+RECEIVE_BUFFER = 4 << 20
 
 
 def use_udp_user_data(environ=os.environ):
@@ -31,3 +43,40 @@ def use_udp_user_data(environ=os.environ):
             return environ[variable]
     environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = PROFILE
     return PROFILE
+
+
+def enlarge_receive_buffers(warn, size=RECEIVE_BUFFER):
+    """
+    Ask for ``size`` bytes of receive buffer on every UDP socket of this process.
+
+    Call it once the process's DDS participant exists (after its first node is created).
+    Returns the sizes the kernel granted (bytes, as ``SO_RCVBUF`` counts them: ``size`` or
+    ``net.core.rmem_max``, whichever is smaller); an empty list where there is no ``/proc``.
+    ``warn(line)`` hears once if a socket got less.
+    """
+    granted = []
+    try:
+        descriptors = os.listdir('/proc/self/fd')
+    except OSError:
+        return granted
+    for name in descriptors:
+        try:
+            if not stat.S_ISSOCK(os.fstat(int(name)).st_mode):
+                continue
+            sock = socket.socket(fileno=os.dup(int(name)))   # shares the socket; closed below
+        except OSError:
+            continue                                    # closed meanwhile, or not ours to see
+        with sock:
+            if sock.type != socket.SOCK_DGRAM or sock.family not in (socket.AF_INET,
+                                                                     socket.AF_INET6):
+                continue
+            try:
+                sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, size)
+                granted.append(sock.getsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF) // 2)
+            except OSError:
+                continue
+    if granted and min(granted) < size:
+        warn(f'UDP receive buffers: {min(granted) // 1024} kB granted of {size // 1024} kB '
+             f'asked (net.core.rmem_max caps it): a burst of big messages may delay a state '
+             f'(docs/realtime.md#transports)')
+    return granted
