@@ -12,9 +12,10 @@ locator on 127.0.0.1 for its user data, so no writer opens a shared-memory port 
 Discovery is left as the discovery range sets it.
 
 On UDP a big message comes as a burst of 64 kB datagrams: a 10,000-point trajectory and a
-1 MB document sent together dropped 8-10 datagrams at the kernel's default receive buffer
-(208 kB; counted as ``RcvbufErrors`` in ``/proc/net/snmp``), and a reliable reader that loses
-a state's datagram gets it only once the writer repairs it, its command late. Fast DDS takes
+1 MB document sent together dropped 4 datagrams at the link controller's socket and 9 at
+``vts up``'s, at the kernel's default receive buffer (208 kB; ``/proc/net/udp`` counts them
+per socket), and a reliable reader that loses a state's datagram gets it only once the
+writer repairs it, its command late. Fast DDS takes
 no buffer size for the transports rmw_fastrtps makes under ``LOCALHOST``, so
 :func:`enlarge_receive_buffers` asks the kernel for :data:`RECEIVE_BUFFER` on each UDP socket
 of the process once its participant exists (``net.core.rmem_max`` caps it).
@@ -63,9 +64,14 @@ def enlarge_receive_buffers(warn, size=RECEIVE_BUFFER):
         try:
             if not stat.S_ISSOCK(os.fstat(int(name)).st_mode):
                 continue
-            sock = socket.socket(fileno=os.dup(int(name)))   # shares the socket; closed below
+            duplicate = os.dup(int(name))                # shares the socket; closed below
         except OSError:
             continue                                    # closed meanwhile, or not ours to see
+        try:
+            sock = socket.socket(fileno=duplicate)
+        except OSError:
+            os.close(duplicate)
+            continue
         with sock:
             if sock.type != socket.SOCK_DGRAM or sock.family not in (socket.AF_INET,
                                                                      socket.AF_INET6):
