@@ -67,12 +67,23 @@ class Driver:
         self.wait(ready, timeout, 'the recorder did not subscribe')
         self.spin(0.3)
 
-    def send(self, components):
-        """Send a multisine of ``components``; wait for the answer."""
+    def send(self, components, tries=5):
+        """
+        Send a multisine of ``components`` until it is answered (``tries`` times, 2 s apart).
+
+        Sent as soon as the graph runs, the first one may find the link controller's reader
+        or its ``~/status`` writer not matched yet, and go unanswered.
+        """
         count = len(self.answers)
-        self.publisher.publish(String(data=json.dumps({'components': components})))
-        self.wait(lambda: any(a.startswith(('accepted', 'rejected')) for a in
-                              self.answers[count:]), 10.0, 'no answer to the command')
+        for attempt in range(tries):
+            self.publisher.publish(String(data=json.dumps({'components': components})))
+            try:
+                self.wait(lambda: any(a.startswith(('accepted', 'rejected')) for a in
+                                      self.answers[count:]), 2.0, 'no answer to the command')
+                return
+            except RuntimeError:
+                if attempt == tries - 1:
+                    raise
 
     def enable(self):
         """Switch the stiffness adaptation on; return the ROS time (s) it was asked at."""
