@@ -26,6 +26,14 @@ def test_the_profile_announces_user_data_on_loopback_udp_only():
     locators = participant.findall(f'{NS}rtps/{NS}defaultUnicastLocatorList/{NS}locator')
     assert [[(kind.tag, kind.find(f'{NS}address').text) for kind in locator]
             for locator in locators] == [[(f'{NS}udpv4', '127.0.0.1')]]
+    # one transport, UDP listening on the loopback interface only
+    assert participant.find(f'{NS}rtps/{NS}useBuiltinTransports').text == 'false'
+    used = [t.text for t in participant.findall(f'{NS}rtps/{NS}userTransports/{NS}transport_id')]
+    descriptors = {d.find(f'{NS}transport_id').text: d
+                   for d in root.findall(f'{NS}transport_descriptors/{NS}transport_descriptor')}
+    assert [descriptors[t].find(f'{NS}type').text for t in used] == ['UDPv4']
+    assert [a.text for a in descriptors[used[0]].findall(
+        f'{NS}interfaceWhiteList/{NS}address')] == ['127.0.0.1']
 
 
 def test_a_profile_of_the_users_own_takes_precedence():
@@ -51,12 +59,21 @@ def _rmem_max():
         return int(f.read())
 
 
-def _udp_receive_buffers(pid):
-    """Return the receive buffers (bytes, as SO_RCVBUF counts) of ``pid``'s UDP sockets."""
+def _udp_sockets(pid):
+    """Return (local address, port, receive buffer in bytes) of ``pid``'s UDP sockets."""
     lines = subprocess.run([shutil.which('ss') or 'ss', '-uampn'], capture_output=True,
                            text=True, check=True).stdout.splitlines()
-    return [int(re.search(r'rb(\d+)', after).group(1)) // 2
-            for line, after in zip(lines, lines[1:]) if f'pid={pid},' in line]
+    sockets = []
+    for line, after in zip(lines, lines[1:]):
+        if f'pid={pid},' in line:
+            address, port = line.split()[3].rsplit(':', 1)
+            sockets.append((address, int(port), int(re.search(r'rb(\d+)', after).group(1)) // 2))
+    return sockets
+
+
+def _udp_receive_buffers(pid):
+    """Return the receive buffers (bytes, as SO_RCVBUF counts) of ``pid``'s UDP sockets."""
+    return [size for _, _, size in _udp_sockets(pid)]
 
 
 def test_a_node_process_listens_for_user_data_on_udp_and_not_on_shared_memory():
@@ -69,11 +86,17 @@ def test_a_node_process_listens_for_user_data_on_udp_and_not_on_shared_memory():
     try:
         assert 'vts_sim_node' in node.stdout.readline()     # the node is up, and says so
         threads = _dds_threads(node.pid)
-        buffers = _udp_receive_buffers(node.pid)
+        sockets = _udp_sockets(node.pid)
     finally:
         node.send_signal(signal.SIGINT)
         node.communicate(timeout=30.0)
+    # every port Fast DDS listens on (a dds.udp.<port> thread each) is bound to loopback
+    listening = {int(name.split('.')[-1]) for name in threads if name.startswith('dds.udp.')}
+    assert len(listening) >= 2, threads
+    assert {port: address for address, port, _ in sockets if port in listening} == \
+        dict.fromkeys(listening, '127.0.0.1'), sockets
     # a burst of big messages fits its sockets (the kernel's default, 208 kB, dropped some)
+    buffers = [size for _, _, size in sockets]
     assert len(buffers) >= 3, buffers
     assert min(buffers) >= min(RECEIVE_BUFFER, _rmem_max()), buffers
     # the shared-memory transport is there (rmw_fastrtps adds it), but no port listens on it

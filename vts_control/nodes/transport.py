@@ -8,8 +8,9 @@ the port's health check inside that send, and waits for the reader's listener to
 third of the check's 1 s timeout. Measured: 134-334 ms stalls of the states' or the commands'
 publish, each a watchdog trip, when ``vts record``, a bench probe or the tone estimator joined
 (eProsima/Fast-DDS#6535). The profile :data:`PROFILE` makes a participant announce only a UDP
-locator on 127.0.0.1 for its user data, so no writer opens a shared-memory port of it.
-Discovery is left as the discovery range sets it.
+locator on 127.0.0.1 for its user data, so no writer opens a shared-memory port of it, and
+gives it one transport, UDP on the loopback interface: its sockets listen on 127.0.0.1, not
+on every address of the machine. Discovery is left as the discovery range sets it.
 
 On UDP a big message comes as a burst of 64 kB datagrams: a 10,000-point trajectory and a
 1 MB document sent together dropped 4 datagrams at the link controller's socket and 9 at
