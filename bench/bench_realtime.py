@@ -91,7 +91,8 @@ def main():
                     continue
                 print(f'  {label}: {figures(result)}\n      {realtime_row(values)}\n'
                       f'      {compare(result, reference, variant)}', flush=True)
-    from realtime_soak import big_documents, soak, stall
+    from realtime_documents import big_documents
+    from realtime_soak import soak, stall
     print('== big documents while tracking (real time, SCHED_FIFO 50) ==', flush=True)
     big_documents(DOMAIN)
     print('== a stalled link controller (real time, processes) ==', flush=True)

@@ -9,7 +9,7 @@ thread), the result's unpickling alone (1.4 MB), and the latched restore echo's 
 (480 kB, one reader in another process). Each step runs REPEATS times, 0.3 s apart; printed:
 its wall time and the loop's largest lateness while it ran (and 50 ms after), beside the
 largest in the 0.25 s before it. In the graph the same steps meet the DDS traffic and the
-other nodes; `realtime_soak.big_documents` measures that whole.
+other nodes; `realtime_documents.big_documents` measures that whole.
 
 Run: ``python bench/intake_costs.py`` (about 30 s; nothing else running).
 """
@@ -95,7 +95,7 @@ def main():
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     import rclpy
     from rclpy.serialization import serialize_message
-    from realtime_soak import big_trajectory
+    from realtime_documents import big_trajectory
     from trajectory_msgs.msg import JointTrajectory
     from vts_control.core.trajectory_commands import CommandLimits
     from vts_control.nodes.scheduling import short_gil_switch

@@ -1,18 +1,16 @@
 """
-The long real-time runs of bench_realtime: the soak, big documents, a stalled controller.
+The long real-time runs of bench_realtime: the soak and a stalled controller.
 
 - soak: ``vts up --processes`` in real time with ``vts record`` for MINUTES, 5 deg at 1.6 Hz
   with adaptation on: watchdog trips and faults (none allowed), the memory (RSS) of every
   process after the first minute and at the end (growth <= 10 %), the bag gapless, and
   ``vts energy`` on it against the live figure this process integrated from the ground truth;
-- documents: while tracking, a 10,000-point trajectory and a 1 MB document are sent; the
-  command latency around them (the parse runs off the 1 kHz path);
 - stall: the link controller is stopped (SIGSTOP) for 0.5 s and continued: peak torque, link
   excursion, and whether the sine is tracked again.
-Every process started here is ended by its PID.
+Big documents while tracking are in ``realtime_documents.py``. Every process started here is
+ended by its PID.
 """
 
-import json
 import math
 import os
 import signal
@@ -161,97 +159,12 @@ def gapless_and_energy(bag, meter):
           f'{span.size} oscillations (the rest have no ground truth in the bag)')
 
 
-def big_trajectory(points=10000):
-    """Return a JointTrajectory of ``points`` samples of 5 deg at 1.6 Hz, 10 ms apart."""
-    from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
-    trajectory = JointTrajectory(joint_names=['link'])
-    for k in range(points):
-        t = 0.01 * k
-        trajectory.points.append(JointTrajectoryPoint(
-            positions=[math.radians(5) * math.sin(2 * math.pi * 1.6 * t)]))
-        trajectory.points[-1].time_from_start.sec = int(t)
-        trajectory.points[-1].time_from_start.nanosec = int(round((t % 1) * 1e9))
-    return trajectory
-
-
 SIM, LINK = '/vts/vts_sim_node', '/vts/link_controller'
 
 
 def maxima(history, name, key):
     """Return the float values of ``key`` in the diagnostics of ``name`` in ``history``."""
     return [float(values.get(key, 'nan')) for source, values in history if source == name]
-
-
-def window_maxima(driver, seconds):
-    """Spin ``seconds``; return the diagnostics received meanwhile, as (name, values)."""
-    mark = len(driver.history)
-    driver.spin(seconds)
-    return driver.history[mark:]
-
-
-def udp_receive_drops():
-    """Return the machine's count of UDP datagrams dropped at a full receive buffer."""
-    with open('/proc/net/snmp') as f:
-        rows = [line.split() for line in f if line.startswith('Udp:')]
-    return int(rows[1][rows[0].index('RcvbufErrors')])
-
-
-def big_documents(domain, repeats=5, modes=(False, True)):
-    """
-    Send a 10,000-point trajectory and a 1 MB document while tracking; print the latencies.
-
-    Each send's seconds (until both answers, and the diagnostics second after) are set
-    beside the 3 quiet seconds just before it: the maximum of the command latency per second
-    in each, per send, and the median over the sends (this machine's quiet seconds alone
-    reach several milliseconds now and then). The UDP datagrams the kernel dropped at a full
-    receive buffer meanwhile (machine-wide) are counted too.
-    """
-    from driver import Driver
-    from std_msgs.msg import String
-    from trajectory_msgs.msg import JointTrajectory
-    trajectory, document = big_trajectory(), json.dumps({'x': 'y' * (1 << 20)})
-    for processes in modes:
-        up = subprocess.Popen(vts('up', '--processes' if processes else '--composed',
-                                  '--rt-priority', '50'), env=env(domain),
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        driver = Driver(domain)
-        pairs, answers, drops = [], [], 0
-        try:
-            driver.wait_for_graph()
-            driver.send([{'amplitude_deg': 5, 'frequency': 1.6}])
-            publisher = driver.node.create_publisher(JointTrajectory, '/vts/trajectory', 10)
-            driver.wait(lambda: publisher.get_subscription_count() > 0, 10.0, 'no listener')
-            driver.spin(3.0)
-            for _ in range(repeats):
-                quiet = window_maxima(driver, 3.0)
-                mark, count, dropped = len(driver.history), len(driver.answers), \
-                    udp_receive_drops()
-                publisher.publish(trajectory)
-                driver.publisher.publish(String(data=document))
-                driver.wait(lambda: len(driver.answers) >= count + 2, 60.0, 'no answers')
-                driver.spin(2.2)        # the diagnostics second of the answers is complete
-                drops += udp_receive_drops() - dropped
-                pairs.append((quiet, driver.history[mark:]))
-                answers = driver.answers[count:count + 2]
-        finally:
-            driver.close()
-            up.send_signal(signal.SIGINT)
-            up.wait(timeout=60)
-        print(f'  {"processes" if processes else "composed"}: answers '
-              f'{[a[:48] for a in answers]}', flush=True)
-        for label, name, key in (('time the commands kept the 1 kHz thread', LINK,
-                                  'command_intake_max_ms'),
-                                 ('link controller answer time', LINK, 'compute_max_ms'),
-                                 ('command latency', SIM, 'command_latency_window_max_ms')):
-            busy = [max(maxima(b, name, key), default=math.nan) for _, b in pairs]
-            quiet = [max(maxima(q, name, key), default=math.nan) for q, _ in pairs]
-            print(f'    {label}, max per second, per send: with the sends '
-                  f'{" ".join(f"{x:.2f}" for x in busy)} ms (median {np.median(busy):.3f}), '
-                  f'in the 3 quiet seconds before {" ".join(f"{x:.2f}" for x in quiet)} ms '
-                  f'(median {np.median(quiet):.3f})', flush=True)
-        print(f'    UDP datagrams dropped at a full receive buffer during the sends: {drops}',
-              flush=True)
-        print('    (target: the sends delay no command by more than 1 ms)', flush=True)
 
 
 def stall(domain, seconds=0.5):
