@@ -1,25 +1,26 @@
 """
 Fast DDS with the user data on UDP loopback: a 1 kHz publish never waits for a port check.
 
-Under ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` rmw_fastrtps (Jazzy) gives every participant
-the shared-memory transport beside UDP on loopback, whatever an XML profile says about
-transports. A writer that first sends to the shared-memory port of a newly joined reader runs
-the port's health check inside that send, and waits for the reader's listener to wake: up to a
-third of the check's 1 s timeout. Measured: 134-334 ms stalls of the states' or the commands'
-publish, each a watchdog trip, when ``vts record``, a bench probe or the tone estimator joined
-(eProsima/Fast-DDS#6535). The profile :data:`PROFILE` makes a participant announce only a UDP
-locator on 127.0.0.1 for its user data, so no writer opens a shared-memory port of it, and
-gives it one transport, UDP on the loopback interface: its sockets listen on 127.0.0.1, not
-on every address of the machine. Discovery is left as the discovery range sets it.
+Under ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` a participant of rmw_fastrtps (Jazzy) has
+shared memory beside UDP on loopback by default. A writer that first sends to the
+shared-memory port of a newly joined reader runs the port's health check inside that send,
+and waits for the reader's listener to wake: up to a third of the check's 1 s timeout.
+Measured: 134-334 ms stalls of the states' or the commands' publish, each a watchdog trip,
+when ``vts record``, a bench probe or the tone estimator joined (eProsima/Fast-DDS#6535).
+The profile :data:`PROFILE` makes a participant announce only a UDP locator on 127.0.0.1
+for its user data, so no writer opens a shared-memory port of it, and gives it one
+transport, UDP on the loopback interface: its sockets listen on 127.0.0.1, not on every
+address of the machine. Discovery is left as the discovery range sets it.
 
 On UDP a big message comes as a burst of 64 kB datagrams: a 10,000-point trajectory and a
 1 MB document sent together dropped 4 datagrams at the link controller's socket and 9 at
 ``vts up``'s, at the kernel's default receive buffer (208 kB; ``/proc/net/udp`` counts them
 per socket), and a reliable reader that loses a state's datagram gets it only once the
-writer repairs it, its command late. Fast DDS takes
-no buffer size for the transports rmw_fastrtps makes under ``LOCALHOST``, so
-:func:`enlarge_receive_buffers` asks the kernel for :data:`RECEIVE_BUFFER` on each UDP socket
-of the process once its participant exists (``net.core.rmem_max`` caps it).
+writer repairs it, its command late. A participant's ``listenSocketBufferSize`` in the
+profile left every socket at the kernel's default (a transport descriptor's own
+``receiveBufferSize`` was not tried), so :func:`enlarge_receive_buffers` asks the kernel for
+:data:`RECEIVE_BUFFER` on each UDP socket of the process once its participant exists
+(``net.core.rmem_max`` caps it); a profile of the user's own gets the same.
 """
 
 import os
