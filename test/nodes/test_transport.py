@@ -1,4 +1,4 @@
-"""The Fast DDS profile every vts_control process uses: user data on UDP loopback."""
+"""The Fast DDS profile every vts_control process uses, and its UDP receive buffers."""
 
 import os
 import re
@@ -99,7 +99,7 @@ def test_a_node_process_listens_for_user_data_on_udp_and_not_on_shared_memory():
     buffers = [size for _, _, size in sockets]
     assert len(buffers) >= 3, buffers
     assert min(buffers) >= min(RECEIVE_BUFFER, _rmem_max()), buffers
-    # the shared-memory transport is there (rmw_fastrtps adds it), but no port listens on it
+    # Fast DDS's shared-memory watchdog runs, but no port listens on shared memory
     assert 'dds.shm.wdog' in threads, threads
     assert [name for name in threads if name.startswith('dds.shm.') and name != 'dds.shm.wdog'] \
         == [], threads
