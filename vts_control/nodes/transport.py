@@ -17,10 +17,11 @@ On UDP a big message comes as a burst of 64 kB datagrams: a 10,000-point traject
 ``vts up``'s, at the kernel's default receive buffer (208 kB; ``/proc/net/udp`` counts them
 per socket), and a reliable reader that loses a state's datagram gets it only once the
 writer repairs it, its command late. A participant's ``listenSocketBufferSize`` in the
-profile left every socket at the kernel's default (a transport descriptor's own
-``receiveBufferSize`` was not tried), so :func:`enlarge_receive_buffers` asks the kernel for
-:data:`RECEIVE_BUFFER` on each UDP socket of the process once its participant exists
-(``net.core.rmem_max`` caps it); a profile of the user's own gets the same.
+profile left every socket at the kernel's default, so :func:`enlarge_receive_buffers` asks
+the kernel for :data:`RECEIVE_BUFFER` on each UDP socket of the process once its participant
+exists (``net.core.rmem_max`` caps it); a profile of the user's own gets the same. (Found
+later: the transport descriptor's own ``receiveBufferSize`` in :data:`PROFILE` does give the
+listening sockets the size, capped silently at ``rmem_max``; see docs/STATUS.md.)
 """
 
 import os
