@@ -189,3 +189,29 @@ def test_a_state_within_bridge_limit_after_the_observer_was_cleared_starts_it_af
     assert not controller.observer.started
     out = controller.command(0.03, still, rest)
     assert out.reentered and controller.observer.started and out.torque == 0.0
+
+
+FROM_REST = {'one tone': ((math.radians(5.0), 1.6),),
+             'dual sine': ((math.radians(5.0), 1.6), (math.radians(2.5), 0.8))}
+
+
+@pytest.fixture(scope='module')
+def from_rest():
+    """Return the undisturbed blends from rest at K_s 56.3, by name."""
+    return {name: run(Scenario(tones=tones, stiffness=56.3, seconds=2.0, settle=0.0),
+                      controller_for(LinkControlGains())) for name, tones in FROM_REST.items()}
+
+
+@pytest.mark.parametrize('name', sorted(FROM_REST))
+@pytest.mark.parametrize('at, missing', [(0.076, 15), (0.2, 30)])
+def test_a_gap_early_in_a_blend_from_rest_keeps_the_link_on_it(from_rest, name, at, missing):
+    # traced in real time beside a CPU hog: the re-entry stopped the measured motion with a
+    # polynomial that ran the link to the 62 deg limit (offline before the fix: 45-201 deg,
+    # 1.2-3.4x the torque peak)
+    tones = FROM_REST[name]
+    result = run(Scenario(tones=tones, stiffness=56.3, seconds=2.0, settle=0.0,
+                          gaps=((at, missing),)), controller_for(LinkControlGains()))
+    assert result.series['reentered'], 'the gap was not long enough to re-enter'
+    amplitude = sum(a for a, _ in tones)
+    assert np.max(np.abs(result.series['angle'])) <= amplitude + math.radians(0.1)
+    assert result.peak_torque <= 1.05 * from_rest[name].peak_torque

@@ -187,3 +187,39 @@ def test_after_a_gap_only_a_motion_of_one_tone_needs_its_jerk_to_match(document,
     reference = generator.derivatives(2.05)
     assert reference[:3] == pytest.approx((q, v, a), abs=1e-12)
     assert (reference[3] == pytest.approx(motion(2.05)[3], abs=1e-9)) == rejoins
+
+
+#: one state of a drive pushing a link still at rest (q..q4 from eq. (1); traced 76 ms into
+#: a blend from rest in a real-time run): no tone fits it
+PUSHED = (0.0, 5.6e-4, 0.0608, 4.19, 167.0)
+DUAL_FROM_REST = '{"components": [{"amplitude_deg": 5, "frequency": 1.6}, ' \
+                 '{"amplitude_deg": 2.5, "frequency": 0.8}]}'
+
+
+def test_a_stop_out_of_a_motion_no_tone_fits_stays_where_it_began():
+    # the polynomial that matched this snap over the 4 s fade swung out 1,600 deg
+    generator = ReferenceGenerator()
+    generator.start(PUSHED, 0.0)
+    assert generator.derivatives(0.0) == pytest.approx(PUSHED, abs=1e-9)     # bumpless
+    times = [0.01 * i for i in range(501)]
+    assert max(abs(generator.derivatives(t)[0]) for t in times) < math.radians(1.0)
+    assert generator.derivatives(5.0)[1:] == (0.0, 0.0, 0.0, 0.0)
+
+
+@pytest.mark.parametrize('document', [
+    '{"components": [{"amplitude_deg": 5, "frequency": 1.6}]}', DUAL_FROM_REST],
+    ids=['one tone', 'dual sine'])
+def test_a_gap_early_in_a_blend_from_rest_rejoins_the_blend(document):
+    # 15 lost states 76 ms into the blend (real time beside a CPU hog): the link had barely
+    # moved, so it was not on the multisine and no tone fitted; the stop out of the measured
+    # motion then ran the link to the 62 deg limit. It was on the blend, and rejoins it
+    generator = ReferenceGenerator()
+    generator.start((0.0,) * 5, 0.0)
+    generator.apply(parse_multisine(document), 0.0)
+    blend = copy.deepcopy(generator)
+    at = 0.076
+    q, v, a, _, _ = generator.derivatives(at)
+    generator.reenter((q, v, a, PUSHED[3], PUSHED[4]), at)
+    for t in [at + 0.01 * i for i in range(301)]:
+        assert generator.derivatives(t) == pytest.approx(blend.derivatives(t), abs=1e-9)
+        assert generator.commanded(t) == pytest.approx(blend.commanded(t), abs=1e-9)

@@ -13,7 +13,7 @@ import math
 import numpy as np
 import pytest
 from rclpy.parameter import Parameter
-from ros_harness import GraphDriver, stamp_ms
+from ros_harness import GraphDriver, RosHarness, stamp_ms
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
@@ -23,6 +23,8 @@ from vts_control.nodes.tone_estimator import ToneEstimatorNode
 from vts_sim_node.node import VtsSimNode
 
 SINE = {'components': [{'amplitude_deg': 5, 'frequency': 1.6}]}
+FROM_REST = {'components': [{'amplitude_deg': 5, 'frequency': 1.6},
+                            {'amplitude_deg': 2.5, 'frequency': 0.8}]}
 COULOMB = 2.4          # N*m: the drive's Coulomb friction, paid again whenever it must move
 
 
@@ -78,6 +80,43 @@ def judge(rig, peak, ratio, resumed_by, end=9.0):
     assert rig.link.supervisor.mode == 'run', rig.link.supervisor.reason
     assert rig.tracking_error_deg(resumed_by, end) <= 0.05
     return float(np.max(np.abs(torque)) / peak)
+
+
+def blend_from_rest(harness, **faults):
+    """Blend FROM_REST in at 1 s from rest (K_s 56.3), run to 4.5 s; return the nodes and truth."""
+    sim = harness.add(VtsSimNode, **{'initial.bearing_position': 15.0 / 56.3,
+                                     'lockstep.pause_at': 1.0},
+                      **{f'faults.{name}': value for name, value in faults.items()})
+    link = harness.add(LinkControllerNode)
+    harness.add(StiffnessControllerNode)             # adaptation off: holds the bearing
+    driver = GraphDriver()
+    driver.attach(harness)
+    driver.until(1.0)
+    assert harness.wait_until(lambda: sim.step == 1000)
+    assert driver.send(FROM_REST).startswith('accepted')
+    sim.set_parameters([Parameter('lockstep.pause_at', value=-1.0)])
+    driver.until(4.5)
+    return sim, link, FaultRig.series(driver, 1.0, 4.5)
+
+
+@pytest.fixture(scope='module')
+def undisturbed_blend():
+    harness = RosHarness()
+    try:
+        yield blend_from_rest(harness)[2]
+    finally:
+        harness.close()
+
+
+def test_states_lost_early_in_a_blend_from_rest_leave_the_link_on_it(ros, undisturbed_blend):
+    # traced in real time beside a CPU hog: 15 states lost 76 ms into the blend from rest,
+    # and the re-entry's stop of the measured motion ran the link to the 62 deg limit
+    sim, link, (_, angle, torque) = blend_from_rest(ros, drop_windows=[1.076, 1.091])
+    assert sim.counts['dropped_states'] == 15 and link.counts['reentries'] >= 2
+    assert link.supervisor.mode == 'run', link.supervisor.reason
+    _, base_angle, base_torque = undisturbed_blend
+    assert np.max(np.abs(angle)) <= np.max(np.abs(base_angle)) + math.radians(0.1)
+    assert np.max(np.abs(torque)) <= 1.05 * np.max(np.abs(base_torque))
 
 
 def test_a_burst_of_50_lost_states_is_bridged(rig):

@@ -14,7 +14,25 @@ import math
 import numpy as np
 
 from vts_control.core.reference import Blend, derivative_coefficients, evaluate, falling, Hold
+from vts_control.core.rod import stiffness_range
 from vts_control.core.trajectory import MAX_DERIVATIVE, sine_derivatives
+
+
+#: a stop out of a measured motion takes the longest time, or up to this many halvings of it
+BRAKING_HALVINGS = 6
+#: points over a stop at which its torque is judged
+BRAKING_CHECKS = 41
+
+
+def snap_weight(model, rod):
+    """
+    Return I_l I_a / ((I_l + I_a) K_s) (s^2): eq. (6) linearised, q4's share of the torque.
+
+    K_s is the middle (geometric) of the rod's range, eq. (11) between its end stops.
+    """
+    stiffness = math.sqrt(math.prod(stiffness_range(rod)))
+    inertias = model.link_inertia + model.actuator_inertia
+    return model.link_inertia * model.actuator_inertia / (inertias * stiffness)
 
 
 class Braking:
@@ -38,6 +56,29 @@ class Braking:
                              for i in range(k, n)) for k in range(1, MAX_DERIVATIVE + 1)])
         self.coefficients = np.concatenate([given, np.linalg.solve(matrix, rhs)])
         self.stack = derivative_coefficients(self.coefficients)
+
+    @classmethod
+    def gentlest(cls, start, t0, longest, snap_weight):
+        """
+        Return the Braking of ``start`` at ``t0`` with the least peak torque, in ``longest`` s.
+
+        A polynomial that matches the measured jerk and snap and stops over T swings out
+        as snap * T^4: over 4 s a snap of 1 rad/s^4 travels 13 deg, and a drive pushing
+        7 N*m at a link still at rest (snap 167 rad/s^4) 1,600 deg (traced in a real-time
+        run: a gap at the start of a blend, the link whirled to the 62 deg limit). So T is
+        ``longest`` halved up to :data:`BRAKING_HALVINGS` times, the one with the least peak
+        of |qdd| + ``snap_weight`` |q4| over the stop: eq. (6) linearised, the drive torque
+        over I_l + I_a (:func:`snap_weight`).
+        """
+        best, best_cost = None, math.inf
+        for halving in range(BRAKING_HALVINGS + 1):
+            piece = cls(start, t0, longest / 2.0 ** halving)
+            u = np.linspace(0.0, piece.duration, BRAKING_CHECKS)
+            cost = np.max(np.abs(np.polyval(piece.stack[2][::-1], u))
+                          + snap_weight * np.abs(np.polyval(piece.stack[4][::-1], u)))
+            if cost < best_cost:
+                best, best_cost = piece, cost
+        return best
 
     def derivatives(self, t):
         """Return the polynomial's q..q^(4) at ``t`` (at rest after the end)."""

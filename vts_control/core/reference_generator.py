@@ -8,7 +8,8 @@ being tracked, so q_l,d and its derivatives up to the 4th stay continuous.
 
 import math
 
-from vts_control.core.entry_pieces import Braking, Oscillation, rejoin
+from vts_control.core.entry_pieces import Braking, Oscillation, rejoin, snap_weight
+from vts_control.core.parameters import ModelParameters, RodParameters
 from vts_control.core.reference import Blend, Hold, Shifted
 from vts_control.core.trajectory_commands import MultisineCommand, SplineCommand, StopCommand
 
@@ -28,16 +29,21 @@ REJOIN_ACCELERATION = 1.0
 #: measured jerk is not checked: it carries the lost process's harmonic feed-forward, not a
 #: motion off the trajectory (Figure 10 restarts: 1.01x the steady peak unchecked)
 REJOIN_JERK = 2.5
+#: the snap's weight in a stop's torque (:meth:`Braking.gentlest`) for Table 1; the node
+#: passes its own model's and rod's
+SNAP_WEIGHT = snap_weight(ModelParameters(), RodParameters())
 
 
 class ReferenceGenerator:
     """Holds the tracked piece; ``start`` it from the measured state, then feed commands."""
 
-    def __init__(self, default_ramp=1.0, rejoin_acceleration=REJOIN_ACCELERATION):
+    def __init__(self, default_ramp=1.0, rejoin_acceleration=REJOIN_ACCELERATION,
+                 snap_weight=SNAP_WEIGHT):
         """Nothing is tracked until :meth:`start` (``rejoin_acceleration`` 0: never rejoin)."""
+        self.snap_weight = float(snap_weight)
         self.piece = None
         self.target = None           # the motion of the last command, once blended in
-        self.reentry_end = None      # end of a re-entry blend (s), while one runs
+        self.reentry = None          # (end s, the commanded piece) while a re-entry runs
         self.fade = None             # (start, end) s of the fade out of a start's oscillation
         self.start_piece = None      # the fade a start built, until :meth:`restart`
         self.rejoined = None         # the piece a rejoin out of a start built, until restart
@@ -51,11 +57,16 @@ class ReferenceGenerator:
         return self.piece is not None
 
     def _from_measured(self, motion, now):
-        """Return (piece, ramp): the measured motion continued, and the blend time out of it."""
+        """
+        Return (piece, ramp): the measured motion continued, and the blend time out of it.
+
+        A motion that is no tone is stopped as gently as it can be within the ramp
+        (:meth:`Braking.gentlest`).
+        """
         ramp = max(FADE_RAMPS * self.default_ramp, 1.0)
         oscillation = Oscillation.fit(motion, now)
         if oscillation is None:
-            return Braking(motion, now, ramp), ramp
+            return Braking.gentlest(motion, now, ramp, self.snap_weight), ramp
         return oscillation, ramp
 
     def start(self, motion, now):
@@ -76,14 +87,18 @@ class ReferenceGenerator:
             piece, Hold(piece.centre), now, ramp)
         self.fade = None if isinstance(piece, Braking) else (now, now + ramp)
         self.start_piece = None if isinstance(piece, Braking) else self.piece
-        self.target = self.reentry_end = self.rejoined = None
+        self.target = self.reentry = self.rejoined = None
         self.description = 'hold'
 
-    def _rejoin(self, motion, target, now, jerk_limit=math.inf):
-        """Track ``target`` corrected from ``motion`` (see :func:`rejoin`); return whether."""
+    def _rejoin(self, motion, target, now, jerk_limit=math.inf, tracked=None):
+        """
+        Track ``tracked`` (default ``target``) corrected from ``motion``; return whether.
+
+        See :func:`rejoin`; ``target`` stays the motion of the last command.
+        """
         if self.rejoin_acceleration <= 0.0:
             return False
-        piece = rejoin(motion, target, now, max(self.default_ramp, 0.1),
+        piece = rejoin(motion, tracked or target, now, max(self.default_ramp, 0.1),
                        self.rejoin_acceleration, jerk_limit)
         if piece is None:
             return False
@@ -95,8 +110,11 @@ class ReferenceGenerator:
         Re-enter bumplessly after a gap: from the measured motion back into the trajectory.
 
         Like :meth:`start`, but the measured motion blends (over the default ramp) into the
-        motion of the last command, which runs on in time as if nothing had happened; a
-        link still on that motion rejoins it (:func:`rejoin`). In a motion of one tone only
+        motion of the last command, which runs on in time as if nothing had happened. A link
+        still on what it tracked (a command's blend, a re-entry's) or on that motion rejoins
+        it (:func:`rejoin`): out of a gap 76 ms into a blend from rest, where the link had
+        barely moved and no tone fits, the stop out of the measured motion whirled the link
+        to the 62 deg limit in real time (:meth:`Braking.gentlest`). In a motion of one tone only
         if its jerk matches too (:data:`REJOIN_JERK`: the drive ran on the held torque
         through the gap, and the harmonic motion fitted to the state continues it well);
         in any other motion one fitted tone does not: blending out of it after a 20 ms gap
@@ -108,14 +126,19 @@ class ReferenceGenerator:
             return
         self.rejoined = None
         one_tone = isinstance(self.target, Shifted) and len(self.target.piece.components) == 1
-        if self._rejoin(motion, self.target, now, REJOIN_JERK if one_tone else math.inf):
-            self.reentry_end = now + self.piece.duration
-            return
+        jerk_limit = REJOIN_JERK if one_tone else math.inf
+        self.derivatives(now)                      # drops the blends that have finished
+        tracked = self.piece
+        # what the link was on, then the command (once where they are the same piece)
+        for piece in dict.fromkeys((tracked, self.target)):
+            if self._rejoin(motion, self.target, now, jerk_limit, piece):
+                self.reentry = (now + self.piece.duration, piece)
+                return
         piece, _ = self._from_measured(motion, now)
         self.start_piece = None
         ramp = max(2.0 * self.default_ramp, 1.0)
         self.piece = Blend(piece, self.target, now, ramp)
-        self.reentry_end, self.fade = now + ramp, None
+        self.reentry, self.fade = (now + ramp, self.target), None
 
     def restart(self, motion, now):
         """
@@ -182,7 +205,7 @@ class ReferenceGenerator:
             self.description = 'trajectory'
         else:
             raise TypeError(f'unknown command {command!r}')
-        self.reentry_end = self.rejoined = None
+        self.reentry = self.rejoined = None
         if fade is not None and t0 < now:
             # at the start's own state, from the motion measured (a fitted tone of a motion
             # of several tones has another jerk); later, from the reference tracked since
@@ -205,14 +228,14 @@ class ReferenceGenerator:
         estimator and the preview see the trajectory itself).
         """
         tracked = self.derivatives(t)
-        if self.reentry_end is None or t >= self.reentry_end:
-            self.reentry_end = None
+        if self.reentry is None or t >= self.reentry[0]:
+            self.reentry = None
             return tracked
-        return self.target.derivatives(t)
+        return self.reentry[1].derivatives(t)
 
     def commanded_piece(self):
         """Return the piece whose future is the commanded motion (see :meth:`commanded`)."""
-        return self.target if self.reentry_end is not None else self.piece
+        return self.reentry[1] if self.reentry is not None else self.piece
 
     def derivatives(self, t):
         """Return q_l,d..q_l,d^(4) at ``t``, dropping finished blends."""
