@@ -206,6 +206,13 @@ def test_a_stop_out_of_a_motion_no_tone_fits_stays_where_it_began():
     assert generator.derivatives(5.0)[1:] == (0.0, 0.0, 0.0, 0.0)
 
 
+def test_a_start_plans_no_tone_beyond_the_position_a_command_may_ask_for():
+    # a link starting to move fits a tone of 0.1 Hz about 74 deg: its fade went to 77 deg
+    generator = ReferenceGenerator()
+    generator.start((0.0, 0.1, 0.5, 0.0, -0.2), 0.0)
+    assert max(abs(generator.derivatives(0.01 * i)[0]) for i in range(801)) < math.radians(5.0)
+
+
 @pytest.mark.parametrize('document', [
     '{"components": [{"amplitude_deg": 5, "frequency": 1.6}]}', DUAL_FROM_REST],
     ids=['one tone', 'dual sine'])

@@ -24,15 +24,17 @@ BRAKING_HALVINGS = 6
 BRAKING_CHECKS = 41
 
 
-def snap_weight(model, rod):
+def stop_weights(model, rod):
     """
-    Return I_l I_a / ((I_l + I_a) K_s) (s^2): eq. (6) linearised, q4's share of the torque.
+    Return the weights (s^2, s^-2) of q4 and q in a stop's torque over I_l + I_a.
 
-    K_s is the middle (geometric) of the rod's range, eq. (11) between its end stops.
+    Eq. (6) linearised: tau = (I_l + I_a) qdd + I_l I_a / K_s q4 + m_l g l_l q (+ friction),
+    K_s the middle (geometric) of the rod's range, eq. (11) between its end stops.
     """
     stiffness = math.sqrt(math.prod(stiffness_range(rod)))
     inertias = model.link_inertia + model.actuator_inertia
-    return model.link_inertia * model.actuator_inertia / (inertias * stiffness)
+    return (model.link_inertia * model.actuator_inertia / (inertias * stiffness),
+            model.gravity_stiffness / inertias)
 
 
 class Braking:
@@ -58,7 +60,7 @@ class Braking:
         self.stack = derivative_coefficients(self.coefficients)
 
     @classmethod
-    def gentlest(cls, start, t0, longest, snap_weight):
+    def gentlest(cls, start, t0, longest, weights):
         """
         Return the Braking of ``start`` at ``t0`` with the least peak torque, in ``longest`` s.
 
@@ -67,15 +69,17 @@ class Braking:
         7 N*m at a link still at rest (snap 167 rad/s^4) 1,600 deg (traced in a real-time
         run: a gap at the start of a blend, the link whirled to the 62 deg limit). So T is
         ``longest`` halved up to :data:`BRAKING_HALVINGS` times, the one with the least peak
-        of |qdd| + ``snap_weight`` |q4| over the stop: eq. (6) linearised, the drive torque
-        over I_l + I_a (:func:`snap_weight`).
+        of |qdd| + w4 |q4| + wq |q - q(t0)| over the stop (``weights`` = (w4, wq),
+        :func:`stop_weights`): a bound of the drive torque it asks for, over I_l + I_a.
         """
+        snap, position = weights
         best, best_cost = None, math.inf
         for halving in range(BRAKING_HALVINGS + 1):
             piece = cls(start, t0, longest / 2.0 ** halving)
             u = np.linspace(0.0, piece.duration, BRAKING_CHECKS)
-            cost = np.max(np.abs(np.polyval(piece.stack[2][::-1], u))
-                          + snap_weight * np.abs(np.polyval(piece.stack[4][::-1], u)))
+            stack = [np.polyval(piece.stack[k][::-1], u) for k in (0, 2, 4)]
+            cost = np.max(np.abs(stack[1]) + snap * np.abs(stack[2])
+                          + position * np.abs(stack[0] - piece.coefficients[0]))
             if cost < best_cost:
                 best, best_cost = piece, cost
         return best

@@ -8,10 +8,11 @@ being tracked, so q_l,d and its derivatives up to the 4th stay continuous.
 
 import math
 
-from vts_control.core.entry_pieces import Braking, Oscillation, rejoin, snap_weight
+from vts_control.core.entry_pieces import Braking, Oscillation, rejoin, stop_weights
 from vts_control.core.parameters import ModelParameters, RodParameters
 from vts_control.core.reference import Blend, Hold, Shifted
-from vts_control.core.trajectory_commands import MultisineCommand, SplineCommand, StopCommand
+from vts_control.core.trajectory_commands import (
+    CommandLimits, MultisineCommand, SplineCommand, StopCommand)
 
 
 #: default ramps over which a start out of a measured oscillation fades to a hold
@@ -29,18 +30,18 @@ REJOIN_ACCELERATION = 1.0
 #: measured jerk is not checked: it carries the lost process's harmonic feed-forward, not a
 #: motion off the trajectory (Figure 10 restarts: 1.01x the steady peak unchecked)
 REJOIN_JERK = 2.5
-#: the snap's weight in a stop's torque (:meth:`Braking.gentlest`) for Table 1; the node
-#: passes its own model's and rod's
-SNAP_WEIGHT = snap_weight(ModelParameters(), RodParameters())
+#: the weights of a stop's torque (:meth:`Braking.gentlest`) for Table 1; the node passes
+#: its own model's and rod's
+STOP_WEIGHTS = stop_weights(ModelParameters(), RodParameters())
 
 
 class ReferenceGenerator:
     """Holds the tracked piece; ``start`` it from the measured state, then feed commands."""
 
     def __init__(self, default_ramp=1.0, rejoin_acceleration=REJOIN_ACCELERATION,
-                 snap_weight=SNAP_WEIGHT):
+                 stop_weights=STOP_WEIGHTS):
         """Nothing is tracked until :meth:`start` (``rejoin_acceleration`` 0: never rejoin)."""
-        self.snap_weight = float(snap_weight)
+        self.stop_weights = stop_weights
         self.piece = None
         self.target = None           # the motion of the last command, once blended in
         self.reentry = None          # (end s, the commanded piece) while a re-entry runs
@@ -60,13 +61,16 @@ class ReferenceGenerator:
         """
         Return (piece, ramp): the measured motion continued, and the blend time out of it.
 
-        A motion that is no tone is stopped as gently as it can be within the ramp
+        A motion that is no tone, or a tone that would swing beyond the position a command
+        may ask for (a link starting to move at 0.1 rad/s and 0.5 rad/s^2 fits a tone of
+        0.1 Hz about 74 deg), is stopped as gently as it can be within the ramp
         (:meth:`Braking.gentlest`).
         """
         ramp = max(FADE_RAMPS * self.default_ramp, 1.0)
         oscillation = Oscillation.fit(motion, now)
-        if oscillation is None:
-            return Braking.gentlest(motion, now, ramp, self.snap_weight), ramp
+        if oscillation is None or (abs(oscillation.centre) + oscillation.amplitude
+                                   > CommandLimits.position):
+            return Braking.gentlest(motion, now, ramp, self.stop_weights), ramp
         return oscillation, ramp
 
     def start(self, motion, now):

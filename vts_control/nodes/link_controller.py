@@ -25,7 +25,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from std_srvs.srv import Trigger
-from vts_control.core.entry_pieces import snap_weight
+from vts_control.core.entry_pieces import stop_weights
 from vts_control.core.entry_window import EntryWindow
 from vts_control.core.gain_check import validate_gains
 from vts_control.core.gains import GAIN_SPEC, LinkControlGains, MODES
@@ -73,7 +73,7 @@ class LinkControllerNode(LinkHealth, Node):
         self.reference = ReferenceGenerator(live.value(
             'ramp', 1.0, 'default blend-in time of commands [s]', self._set_ramp,
             floating_point_range=[FloatingPointRange(from_value=0.0, to_value=60.0)]),
-            snap_weight=snap_weight(self.model, self.rod))
+            stop_weights=stop_weights(self.model, self.rod))
         self.limits = CommandLimits(default_ramp=self.reference.default_ramp)
         self.state_timeout = live.value(
             'state_timeout', 0.1, 'joint states older than this stop the torque [s, wall, '
