@@ -72,14 +72,13 @@ class Braking:
         of |qdd| + w4 |q4| + wq |q - q(t0)| over the stop (``weights`` = (w4, wq),
         :func:`stop_weights`): a bound of the drive torque it asks for, over I_l + I_a.
         """
-        snap, position = weights
+        w4, wq = weights
         best, best_cost = None, math.inf
         for halving in range(BRAKING_HALVINGS + 1):
             piece = cls(start, t0, longest / 2.0 ** halving)
             u = np.linspace(0.0, piece.duration, BRAKING_CHECKS)
-            stack = [np.polyval(piece.stack[k][::-1], u) for k in (0, 2, 4)]
-            cost = np.max(np.abs(stack[1]) + snap * np.abs(stack[2])
-                          + position * np.abs(stack[0] - piece.coefficients[0]))
+            q, qdd, q4 = (np.polyval(piece.stack[k][::-1], u) for k in (0, 2, 4))
+            cost = np.max(np.abs(qdd) + w4 * np.abs(q4) + wq * np.abs(q - q[0]))
             if cost < best_cost:
                 best, best_cost = piece, cost
         return best
