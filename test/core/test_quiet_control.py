@@ -192,7 +192,8 @@ def test_a_state_within_bridge_limit_after_the_observer_was_cleared_starts_it_af
 
 
 FROM_REST = {'one tone': ((math.radians(5.0), 1.6),),
-             'dual sine': ((math.radians(5.0), 1.6), (math.radians(2.5), 0.8))}
+             'dual sine': ((math.radians(5.0), 1.6), (math.radians(2.5), 0.8)),
+             '10 deg at 2 Hz': ((math.radians(10.0), 2.0),)}
 
 
 @pytest.fixture(scope='module')
@@ -202,12 +203,14 @@ def from_rest():
                       controller_for(LinkControlGains())) for name, tones in FROM_REST.items()}
 
 
-@pytest.mark.parametrize('name', sorted(FROM_REST))
-@pytest.mark.parametrize('at, missing', [(0.076, 15), (0.2, 30)])
-def test_a_gap_early_in_a_blend_from_rest_keeps_the_link_on_it(from_rest, name, at, missing):
+@pytest.mark.parametrize('name, at, missing', [
+    ('one tone', 0.076, 15), ('dual sine', 0.076, 15), ('one tone', 0.2, 30),
+    ('dual sine', 0.2, 30), ('one tone', 0.5, 30), ('10 deg at 2 Hz', 0.7, 30)])
+def test_a_gap_in_a_blend_from_rest_keeps_the_link_on_it(from_rest, name, at, missing):
     # traced in real time beside a CPU hog: the re-entry stopped the measured motion with a
     # polynomial that ran the link to the 62 deg limit (offline before the fix: 45-201 deg,
-    # 1.2-3.4x the torque peak)
+    # 1.2-3.4x the torque peak). Later in a blend of one tone the tone fitted to the state
+    # does not continue it either (1.74x; 10 deg at 2 Hz: the link swung to 35 deg)
     tones = FROM_REST[name]
     result = run(Scenario(tones=tones, stiffness=56.3, seconds=2.0, settle=0.0,
                           gaps=((at, missing),)), controller_for(LinkControlGains()))

@@ -133,9 +133,13 @@ class ReferenceGenerator:
         jerk_limit = REJOIN_JERK if one_tone else math.inf
         self.derivatives(now)                      # drops the blends that have finished
         tracked = self.piece
-        # what the link was on, then the command (once where they are the same piece)
+        # what the link was on, then the command (once where they are the same piece); the
+        # jerk is checked only on the command itself: a blend is no tone, and the tone fitted
+        # to the state does not continue it (10 deg at 2 Hz from rest, 30 ms lost 0.7 s into
+        # the blend: the link swung to 35 deg offline)
         for piece in dict.fromkeys((tracked, self.target)):
-            if self._rejoin(motion, self.target, now, jerk_limit, piece):
+            limit = jerk_limit if piece is self.target else math.inf
+            if self._rejoin(motion, self.target, now, limit, piece):
                 self.reentry = (now + self.piece.duration, piece)
                 return
         piece, _ = self._from_measured(motion, now)
