@@ -230,3 +230,26 @@ def test_a_gap_early_in_a_blend_from_rest_rejoins_the_blend(document):
     for t in [at + 0.01 * i for i in range(301)]:
         assert generator.derivatives(t) == pytest.approx(blend.derivatives(t), abs=1e-9)
         assert generator.commanded(t) == pytest.approx(blend.commanded(t), abs=1e-9)
+
+
+def depth(piece):
+    """Return how many pieces are nested in ``piece`` (1 for a plain one)."""
+    inner = [getattr(piece, name) for name in ('old', 'new', 'piece') if hasattr(piece, name)]
+    return 1 + max((depth(p) for p in inner), default=0)
+
+
+def test_a_re_entry_at_every_state_keeps_the_reference_flat():
+    # gains.gap_limit below the period: every state re-enters. Each rejoin of the tracked
+    # piece nested it once more, and a blend evaluates both of its pieces, so the cost of a
+    # step doubled with each state (a lock-step run stalled within a simulated second)
+    generator = ReferenceGenerator()
+    generator.start((0.0,) * 5, 0.0)
+    generator.apply(parse_multisine(DUAL_FROM_REST), 0.0)
+    blend = copy.deepcopy(generator)
+    first = None
+    for step in range(1, 301):
+        t = 1e-3 * step
+        generator.reenter(generator.derivatives(t), t)
+        first = first or depth(generator.piece)
+        assert depth(generator.piece) == first, f'nested deeper at state {step}'
+    assert generator.derivatives(0.3) == pytest.approx(blend.derivatives(0.3), abs=1e-9)

@@ -142,6 +142,14 @@ class Offset:
         return (q + self.position + self.velocity * (t - self.t0), v + self.velocity, a, j, s)
 
 
+def uncorrected(piece):
+    """Return the piece a :func:`rejoin` corrects (``piece`` itself if it is no rejoin)."""
+    while (isinstance(piece, Blend) and isinstance(piece.old, Offset)
+           and piece.old.piece is piece.new):
+        piece = piece.new
+    return piece
+
+
 #: the rejoin grid: points over its span at which the correction's acceleration is checked
 REJOIN_CHECKS = 40
 

@@ -8,7 +8,8 @@ being tracked, so q_l,d and its derivatives up to the 4th stay continuous.
 
 import math
 
-from vts_control.core.entry_pieces import Braking, Oscillation, rejoin, stop_weights
+from vts_control.core.entry_pieces import (
+    Braking, Oscillation, rejoin, stop_weights, uncorrected)
 from vts_control.core.parameters import ModelParameters, RodParameters
 from vts_control.core.reference import Blend, Hold, Shifted
 from vts_control.core.trajectory_commands import (
@@ -132,7 +133,9 @@ class ReferenceGenerator:
         one_tone = isinstance(self.target, Shifted) and len(self.target.piece.components) == 1
         jerk_limit = REJOIN_JERK if one_tone else math.inf
         self.derivatives(now)                      # drops the blends that have finished
-        tracked = self.piece
+        # a rejoin's correction is made afresh from this motion, not stacked on the last one
+        # (a re-entry at every state nested one piece per state)
+        tracked = uncorrected(self.piece)
         # what the link was on, then the command (once where they are the same piece); the
         # jerk is checked only on the command itself: a blend is no tone, and the tone fitted
         # to the state does not continue it (10 deg at 2 Hz from rest, 30 ms lost 0.7 s into
