@@ -253,3 +253,16 @@ def test_a_re_entry_at_every_state_keeps_the_reference_flat():
         first = first or depth(generator.piece)
         assert depth(generator.piece) == first, f'nested deeper at state {step}'
     assert generator.derivatives(0.3) == pytest.approx(blend.derivatives(0.3), abs=1e-9)
+
+
+def test_a_second_gap_in_a_re_entry_leaves_the_commanded_motion_alone():
+    # the tone estimator and the preview see the command, not the controller's transient
+    # out of the measured motion: rejoining that transient made it the commanded motion
+    generator = ReferenceGenerator()
+    generator.start((0.0,) * 5, 0.0)
+    generator.apply(parse_multisine(DUAL_FROM_REST), 0.0)
+    generator.derivatives(1.5)
+    generator.reenter((0.05, 0.0, 0.0, 0.0, 0.0), 1.5)          # off everything: blends back
+    generator.reenter(generator.derivatives(1.6), 1.6)          # on that blend: rejoins it
+    assert generator.commanded(1.7) == pytest.approx(generator.target.derivatives(1.7),
+                                                     abs=1e-12)

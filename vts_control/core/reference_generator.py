@@ -133,6 +133,7 @@ class ReferenceGenerator:
         one_tone = isinstance(self.target, Shifted) and len(self.target.piece.components) == 1
         jerk_limit = REJOIN_JERK if one_tone else math.inf
         self.derivatives(now)                      # drops the blends that have finished
+        commanded = self.commanded_piece()         # a re-entry does not change what was asked
         # a rejoin's correction is made afresh from this motion, not stacked on the last one
         # (a re-entry at every state nested one piece per state)
         tracked = uncorrected(self.piece)
@@ -143,7 +144,8 @@ class ReferenceGenerator:
         for piece in dict.fromkeys((tracked, self.target)):
             limit = jerk_limit if piece is self.target else math.inf
             if self._rejoin(motion, self.target, now, limit, piece):
-                self.reentry = (now + self.piece.duration, piece)
+                self.reentry = (now + self.piece.duration,
+                                self.target if piece is self.target else commanded)
                 return
         piece, _ = self._from_measured(motion, now)
         self.start_piece = None
