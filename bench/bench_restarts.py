@@ -40,7 +40,7 @@ MOTIONS = {
     '5 deg 1.6 Hz': ((math.radians(5.0), 1.6),),
     'Figure 7: 10 deg 1.6 Hz + 5 deg 0.8 Hz': ((math.radians(10.0), 1.6),
                                                (math.radians(5.0), 0.8)),
-    'Figure 10: 5 deg 1.6 Hz + 5 deg 2.4 Hz': ((math.radians(5.0), 1.6),
+    'dual sine: 5 deg 1.6 Hz + 5 deg 2.4 Hz': ((math.radians(5.0), 1.6),
                                                (math.radians(5.0), 2.4)),
 }
 HELD = 4                         # periods the lost process's last command holds

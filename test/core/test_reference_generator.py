@@ -103,12 +103,12 @@ def test_a_multisine_with_a_duration_and_no_ramp_runs_until_its_end():
     assert generator.derivatives(20.0)[1:] == (0.0, 0.0, 0.0, 0.0)
 
 
-FIGURE_10 = '{"components": [{"amplitude_deg": 5, "frequency": 1.6}, ' \
+DUAL_2_4 = '{"components": [{"amplitude_deg": 5, "frequency": 1.6}, ' \
             '{"amplitude_deg": 5, "frequency": 2.4}], "start": 0.0}'
 
 
-def figure_10(t):
-    """Return q..q4 of 5 deg at 1.6 Hz plus 5 deg at 2.4 Hz (Figure 10) at t."""
+def dual_2_4(t):
+    """Return q..q4 of 5 deg at 1.6 Hz plus 5 deg at 2.4 Hz (not a paper figure) at t."""
     return tuple(a + b for a, b in zip(tone(t), tone(t, omega=OMEGA * 1.5)))
 
 
@@ -124,24 +124,24 @@ def test_a_link_still_on_its_trajectory_rejoins_it(at):
     # it; one state's snap is off by the drive's friction (8 % in a real restart). A fitted
     # tone continued that state and blended into the dual sine: 1.5-2.2x the steady torque
     generator = ReferenceGenerator()
-    measured = estimated(figure_10(at), velocity=1.01, snap=0.92)
+    measured = estimated(dual_2_4(at), velocity=1.01, snap=0.92)
     generator.start(measured, at)
-    generator.apply(parse_multisine(FIGURE_10), at)
+    generator.apply(parse_multisine(DUAL_2_4), at)
     assert generator.derivatives(at)[:2] == pytest.approx(measured[:2], abs=1e-12)
     for t in (at + 0.01, at + 0.2, at + 0.5, at + 0.9):
-        error = [r - f for r, f in zip(generator.derivatives(t), figure_10(t))]
+        error = [r - f for r, f in zip(generator.derivatives(t), dual_2_4(t))]
         assert abs(error[0]) <= abs(0.01 * measured[1]) * 1.0 + 1e-9   # the velocity's offset
         assert abs(error[2]) <= 1.0                                    # REJOIN_ACCELERATION
-    assert generator.derivatives(at + 1.5) == pytest.approx(figure_10(at + 1.5), abs=1e-9)
+    assert generator.derivatives(at + 1.5) == pytest.approx(dual_2_4(at + 1.5), abs=1e-9)
 
 
 def test_the_refit_rejoins_again_from_the_better_velocity():
     generator = ReferenceGenerator()
-    generator.start(estimated(figure_10(0.5), velocity=1.06), 0.5)
-    generator.apply(parse_multisine(FIGURE_10), 0.5)
-    assert generator.restart(figure_10(0.52), 0.52)
-    assert generator.derivatives(0.52) == pytest.approx(figure_10(0.52), abs=1e-9)
-    assert not generator.restart(figure_10(0.54), 0.54)          # once per start
+    generator.start(estimated(dual_2_4(0.5), velocity=1.06), 0.5)
+    generator.apply(parse_multisine(DUAL_2_4), 0.5)
+    assert generator.restart(dual_2_4(0.52), 0.52)
+    assert generator.derivatives(0.52) == pytest.approx(dual_2_4(0.52), abs=1e-9)
+    assert not generator.restart(dual_2_4(0.54), 0.54)          # once per start
 
 
 def test_a_link_off_its_trajectory_blends_into_it():
@@ -172,7 +172,7 @@ def test_a_reentry_near_the_trajectory_rejoins_it():
 
 @pytest.mark.parametrize('document, motion, rejoins', [
     ('{"components": [{"amplitude_deg": 5, "frequency": 1.6}], "start": 0.0}', tone, False),
-    (FIGURE_10, figure_10, True)], ids=['one tone', 'Figure 10'])
+    (DUAL_2_4, dual_2_4, True)], ids=['one tone', 'dual sine 1.6 + 2.4 Hz'])
 def test_after_a_gap_only_a_motion_of_one_tone_needs_its_jerk_to_match(document, motion,
                                                                        rejoins):
     # the drive ran on the held torque: its velocity, the link's jerk, is 5 rad/s^3 off.

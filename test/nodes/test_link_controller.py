@@ -47,8 +47,8 @@ class Rig(GraphDriver):
 SINE = {'components': [{'amplitude_deg': 10, 'frequency': 1.6}], 'ramp': 1.0}
 DUAL = {'components': [{'amplitude_deg': 10, 'frequency': 1.6},
                        {'amplitude_deg': 5, 'frequency': 0.8}], 'ramp': 1.0}
-FIGURE_10 = {'components': [{'amplitude_deg': 5, 'frequency': 1.6},
-                            {'amplitude_deg': 5, 'frequency': 2.4}], 'ramp': 1.0}
+DUAL_2_4 = {'components': [{'amplitude_deg': 5, 'frequency': 1.6},
+                           {'amplitude_deg': 5, 'frequency': 2.4}], 'ramp': 1.0}
 MISMATCH = ({'plant.link_inertia': 0.94 * 1.1, 'plant.link_mass': 6.81 * 1.1,
              'plant.link_coulomb_friction': 0.033 * 1.1,
              'plant.drive_coulomb_friction': 2.4 * 1.1},
@@ -127,14 +127,14 @@ def test_trajectory_switch_and_restart_have_no_torque_spike(ros):
 def test_a_controller_restarted_with_its_command_rejoins_it(ros, tmp_path):
     # as vts up restarts one: the new process is handed the echo of the last accepted
     # command (resume_file), so it has it at its first state and rejoins it (1.005x the
-    # steady peak, 0.017 deg). Continuing one fitted tone of this dual sine (Figure 10), as
+    # steady peak, 0.017 deg). Continuing one fitted tone of this dual sine (1.6 + 2.4 Hz), as
     # a restart did, went 0.74 deg off the trajectory here and to 1.5-2.2x the peak offline
     from rclpy.qos import DurabilityPolicy, QoSProfile
     from vts_control.nodes.resume import write_resume
     rig = Rig(ros)
     echoes = ros.probe(String, '/vts/link_controller/accepted',
                        QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
-    assert rig.send(FIGURE_10).startswith('accepted')
+    assert rig.send(DUAL_2_4).startswith('accepted')
     rig.until(4.3)
     steady = np.max(np.abs(rig.torques(2.5, 4.3)))
     ros.remove(rig.link)
