@@ -142,11 +142,19 @@ class Offset:
         return (q + self.position + self.velocity * (t - self.t0), v + self.velocity, a, j, s)
 
 
+class Rejoined(Blend):
+    """A :func:`rejoin`: ``target`` offset at ``t0`` by the line, the offset fading out."""
+
+    def __init__(self, target, position, velocity, t0, duration):
+        """Start ``position`` (rad), ``velocity`` (rad/s) off ``target``; the offset fades."""
+        super().__init__(Offset(target, position, velocity, t0), target, t0, duration)
+        self.target = target
+
+
 def uncorrected(piece):
     """Return the piece a :func:`rejoin` corrects (``piece`` itself if it is no rejoin)."""
-    while (isinstance(piece, Blend) and isinstance(piece.old, Offset)
-           and piece.old.piece is piece.new):
-        piece = piece.new
+    while isinstance(piece, Rejoined):
+        piece = piece.target
     return piece
 
 
@@ -181,4 +189,4 @@ def rejoin(motion, target, t0, duration, limit, jerk_limit=math.inf):
     for t in np.linspace(t0, t0 + duration, REJOIN_CHECKS):
         if not abs(correction.derivatives(t)[2]) <= limit:
             return None
-    return Blend(Offset(target, position, velocity, t0), target, t0, duration)
+    return Rejoined(target, position, velocity, t0, duration)
