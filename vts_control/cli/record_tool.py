@@ -31,7 +31,7 @@ def run(args):
     """Record until a signal arrives."""
     if os.path.exists(args.bag):
         raise UsageError(f'{args.bag} already exists: the recorder never overwrites a bag')
-    from vts_control.nodes.recorder import RecorderNode
+    from vts_control.nodes.recorder import CLOSE_GRACE_S, RecorderNode
     from vts_control.nodes.runner import run_node
     namespaces = namespaces_from(args)
     ros_args = ['--ros-args', '-r', f'__ns:={namespaces[0]}', '-p', f'output:={args.bag}',
@@ -42,5 +42,5 @@ def run(args):
                 '-p', f'max_bag_duration:={float(args.max_bag_duration)}']
     if args.topics:
         ros_args += ['-p', 'topics:=[' + ','.join(f"'{t}'" for t in args.topics) + ']']
-    run_node(RecorderNode, ['vts_record'] + ros_args)
+    run_node(RecorderNode, ['vts_record'] + ros_args, exit_grace=CLOSE_GRACE_S)
     return 0

@@ -22,6 +22,9 @@ from vts_control.nodes.ros_params import declare
 from vts_control.nodes.runner import run_node
 from vts_control.nodes.topics import normalize_namespace
 
+#: s a stopping recorder has to write the end of its bag before its process is ended
+CLOSE_GRACE_S = 60.0
+
 IGNORED = ('/rosout', '/parameter_events')
 
 
@@ -119,7 +122,7 @@ class RecorderNode(Node):
 
 def main(args=None):
     """Run the recorder (``ros2 run vts_control vts_recorder --ros-args -p output:=BAG``)."""
-    run_node(RecorderNode, args)
+    run_node(RecorderNode, args, exit_grace=CLOSE_GRACE_S)
 
 
 if __name__ == '__main__':

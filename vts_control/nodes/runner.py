@@ -7,8 +7,17 @@ does not return on SIGINT/SIGTERM. So the runner handles both signals itself (th
 handler completes a stop future; a 10 Hz steady heartbeat timer makes sure the handler gets
 to run) and spins in slices of :data:`SLICE_S` until that future is done. The node is then
 destroyed and rclpy shut down (the Jazzy idiom).
+
+A node asked to stop stops: :func:`exit_deadline` ends the process (status 1, one line on
+stderr) if it is still there ``EXIT_GRACE_S`` after the first SIGINT/SIGTERM. It watches
+the signals from a thread of its own through :func:`signal.set_wakeup_fd`, so it works
+while the main thread is stuck in a C call, where no Python signal handler runs (a
+``hold_controller`` once spun at a full core for two hours after SIGTERM). A second signal
+does not cut the grace short: a terminal's Ctrl-C and ``vts up``'s own SIGINT arrive
+together.
 """
 
+import os
 import signal
 import sys
 import threading
@@ -26,6 +35,9 @@ from vts_control.nodes.transport import enlarge_receive_buffers, use_udp_user_da
 
 HEARTBEAT_S = 0.1
 SLICE_S = 0.5
+#: s from the first stop signal to a forced exit (a node's clean stop takes well under 1 s)
+EXIT_GRACE_S = 10.0
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
 def install_stop_signals(stop):
@@ -33,7 +45,28 @@ def install_stop_signals(stop):
     def handler(signum, _frame):
         if not stop.done():
             stop.set_result(signal.Signals(signum).name)
-    return {sig: signal.signal(sig, handler) for sig in (signal.SIGINT, signal.SIGTERM)}
+    return {sig: signal.signal(sig, handler) for sig in STOP_SIGNALS}
+
+
+def exit_deadline(name, grace=EXIT_GRACE_S):
+    """
+    End this process ``grace`` s after its first stop signal (call from the main thread).
+
+    Needs Python handlers for the signals (:func:`install_stop_signals`): the interpreter's
+    C handler writes each signal's number to the wake-up pipe, which the watcher reads.
+    """
+    read_fd, write_fd = os.pipe()
+    os.set_blocking(write_fd, False)
+    signal.set_wakeup_fd(write_fd, warn_on_full_buffer=False)
+
+    def watch():
+        while os.read(read_fd, 1)[0] not in STOP_SIGNALS:
+            pass
+        threading.Event().wait(grace)       # the process is normally gone long before
+        os.write(2, f'{name}: still running {grace:g} s after the stop signal: exiting '
+                    f'now\n'.encode())
+        os._exit(1)
+    threading.Thread(target=watch, daemon=True, name='vts_exit_deadline').start()
 
 
 def spin_until(executor, future, timeout=None):
@@ -83,14 +116,16 @@ def destroy(node):
     node.destroy_node()
 
 
-def run_node(node_class, args=None):
+def run_node(node_class, args=None, exit_grace=EXIT_GRACE_S):
     """
     Create ``node_class()`` and spin it until SIGINT/SIGTERM or shutdown.
 
-    A node whose parameters are refused at start exits with status 2 and one line.
+    A node whose parameters are refused at start exits with status 2 and one line. One that
+    has not stopped ``exit_grace`` s after the signal is ended (:func:`exit_deadline`).
     """
     stop = Future()
     install_stop_signals(stop)
+    exit_deadline(node_class.__name__, exit_grace)
     use_udp_user_data()
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
