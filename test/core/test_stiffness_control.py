@@ -5,7 +5,8 @@ import math
 import pytest
 
 from vts_control.core.parameters import ModelParameters, RodParameters
-from vts_control.core.stiffness_control import BearingPid, PidGains, stiffness_target
+from vts_control.core.stiffness_control import (BearingPid, PidGains, profile_time,
+                                                stiffness_target)
 from vts_control.core.tone_estimation import Tone
 
 MODEL, ROD = ModelParameters(), RodParameters()
@@ -45,6 +46,20 @@ def test_pid_rate_limit_antiwindup_and_output_limit():
     for _ in range(1000):
         pid.update(0.3, 0.2)
     assert pid.integral == integral                    # no wind-up while saturated
+
+
+@pytest.mark.parametrize('acceleration', [0.0, 6.0, 10.0])
+@pytest.mark.parametrize('distance', [0.002, 0.0546, -0.12])
+def test_profile_time_is_when_the_setpoint_arrives(distance, acceleration):
+    # the preview starts a move this long before it must arrive
+    pid, dt = BearingPid(PidGains(acceleration_limit=acceleration)), 1e-4
+    pid.reset(0.0)
+    steps = 0
+    while pid.setpoint != distance:
+        pid.advance(distance, dt)
+        steps += 1
+    # within 3 ms: the sampled profile turns to braking a little before the continuous one
+    assert steps * dt == pytest.approx(profile_time(distance, 0.4, acceleration), abs=3e-3)
 
 
 def test_invalid_calibration_tables_are_refused(tmp_path):

@@ -117,5 +117,5 @@ def test_the_move_cost_matches_the_plants_bearing_energy():
             force = scheduler.pid.update(end, plant.state.q_s)[0]
             plant.step(0.0, plant.current_for_force(force), 10)
         spent = plant.state.energy.electrical_bearing
-        model = move_energy(end - start, axis, 0.4, 40.0)
+        model = move_energy(end - start, axis, 0.4, 40.0, scheduler.pid.gains.acceleration_limit)
         assert model == pytest.approx(spent, rel=0.3), (start, end)

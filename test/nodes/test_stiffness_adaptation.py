@@ -22,10 +22,11 @@ stamp = stamp_ms
 class FullGraph(GraphDriver):
     """Sim, link controller, tone estimator and stiffness controller, all in lock-step."""
 
-    def __init__(self, harness, stiffness=56.3):
+    def __init__(self, harness, stiffness=56.3, **sim_parameters):
         """Start detuned at ``stiffness`` (bearing at G I_t / K_s)."""
         self.harness = harness
-        self.sim = harness.add(VtsSimNode, **{'initial.bearing_position': 15.0 / stiffness})
+        self.sim = harness.add(VtsSimNode, **{'initial.bearing_position': 15.0 / stiffness,
+                                              **sim_parameters})
         harness.add(LinkControllerNode)
         harness.add(ToneEstimatorNode)
         self.stiffness = harness.add(StiffnessControllerNode)
@@ -79,6 +80,23 @@ def test_figure_6_9_adaptation_from_detuned_start(ros):
     assert settle <= 0.625
     assert after <= 0.08
     assert after <= 0.2 * before
+
+
+def test_adaptation_with_commands_ten_periods_late_keeps_the_bearing_within_its_limits(ros):
+    # a controller answering late (real time beside a CPU hog: up to 13 ms) must not make
+    # the bearing overshoot its setpoint profile's 0.4 m/s into the supervisor's 0.6 m/s:
+    # with the profile's former 10 m/s^2 this move peaked at 0.61 m/s and the bearing faulted
+    graph = FullGraph(ros, **{'lockstep.command_delay': 0.010})
+    graph.send({'components': [{'amplitude_deg': 5, 'frequency': 1.6}], 'ramp': 1.0})
+    graph.until(6.0)
+    enabled_at = graph.enable()
+    graph.until(enabled_at + 3.0)
+    names = graph.state.messages[-1].name
+    assert max(m.position[names.index('fault')] for m in graph.state.messages) == 0.0
+    speed = max(abs(m.velocity[2]) for m in graph.truth.messages)
+    print(f'bearing peak speed {speed:.3f} m/s with commands acting 10 ms late')
+    assert speed <= 0.5
+    assert 15.0 / graph.truth.messages[-1].position[2] == pytest.approx(K_TARGET, rel=0.02)
 
 
 def _amplitude_at(signal, frequency, rate=1000.0):

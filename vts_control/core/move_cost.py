@@ -15,9 +15,14 @@ simulator's ``AXIS_SPEC``): over a distance d at speed v (the PID's setpoint rat
 or the loop's own speed ``d w_loop`` for a short move),
 ``E = (F_c + c v) d + R (F / k_F)^2 d / v + m v^2 / 2`` with ``F = F_c + c v`` (friction
 work, copper loss while moving, the kinetic energy given to the equivalent mass and not
-recovered). A change is made only if ``benefit > cost`` and the change is larger than twice
-the stiffness uncertainty of the tone estimate (a change within the estimate's noise is no
-benefit in expectation).
+recovered), for a setpoint that jumps to its speed. A profile that speeds up and stops at
+an acceleration a (a trapezoid, or a triangle of peak speed sqrt(a d)) gets the kinetic
+energy back as it stops, less the copper loss of the force m a over the two ramps of v / a:
+``E = F_c d + c (v d_c + 2 v^3 / (3 a)) + R / k_F^2 (2 (m a)^2 v / a + F^2 d_c / v)``, d_c
+the distance at full speed (the electrical energy U I with its sign, as the simulator's
+bearing ledger counts it). A change is made only if ``benefit > cost`` and the change is
+larger than twice the stiffness uncertainty of the tone estimate (a change within the
+estimate's noise is no benefit in expectation).
 """
 
 from dataclasses import dataclass
@@ -64,15 +69,28 @@ class NominalBearingAxis:
         validate_fields(self, BEARING_SPEC)
 
 
-def move_energy(distance, axis, speed, loop_omega):
-    """Electrical energy (J) to move the bearing by ``distance`` (m); see the module docstring."""
+def move_energy(distance, axis, speed, loop_omega, acceleration=0.0):
+    """
+    Electrical energy (J) to move the bearing by ``distance`` (m); see the module docstring.
+
+    ``acceleration`` (m/s^2): the setpoint profile's limit (0: the setpoint jumps to speed).
+    """
     distance = abs(distance)
     if distance == 0.0:
         return 0.0
     v = min(speed, distance * loop_omega)
+    if acceleration > 0.0:
+        v = min(v, math.sqrt(acceleration * distance))
     force = axis.coulomb_friction + axis.viscous_friction * v
-    copper = axis.resistance * (force / axis.force_constant) ** 2 * distance / v
-    return force * distance + copper + 0.5 * axis.equivalent_mass * v ** 2
+    if acceleration <= 0.0:
+        copper = axis.resistance * (force / axis.force_constant) ** 2 * distance / v
+        return force * distance + copper + 0.5 * axis.equivalent_mass * v ** 2
+    ramp, cruise = v / acceleration, max(0.0, distance - v * v / acceleration)
+    friction = axis.coulomb_friction * distance + axis.viscous_friction * (
+        v * cruise + 2.0 * v ** 3 / (3.0 * acceleration))
+    copper = axis.resistance / axis.force_constant ** 2 * (
+        2.0 * (axis.equivalent_mass * acceleration) ** 2 * ramp + force ** 2 * cruise / v)
+    return friction + copper
 
 
 @dataclass(frozen=True)
@@ -100,12 +118,14 @@ class MovePolicy:
     """The rule of the module docstring for one model, rod and axis."""
 
     def __init__(self, model, rod, axis=NominalBearingAxis(), settings=MoveSettings(),
-                 mode='antiresonance', rate_limit=0.4, loop_omega=40.0):
-        """``rate_limit`` (m/s) and ``loop_omega`` (rad/s) describe the bearing PID."""
+                 mode='antiresonance', rate_limit=0.4, loop_omega=40.0,
+                 acceleration_limit=0.0):
+        """``rate_limit`` (m/s), ``loop_omega`` (rad/s), ``acceleration_limit`` (m/s^2): PID."""
         self.model, self.rod, self.axis = model, rod, axis
         self.horizon, self.significance = settings.horizon, settings.significance
         self.case = 'all' if mode == 'loss_aware' else 'friction'
         self.rate_limit, self.loop_omega = rate_limit, loop_omega
+        self.acceleration_limit = acceleration_limit
 
     def saving(self, frequency, amplitude, stiffness_from, stiffness_to):
         """
@@ -125,7 +145,7 @@ class MovePolicy:
         """Return the :class:`Decision` for changing K_s,d (N*m/rad) for ``tone``."""
         length = self.rod.torsional_rigidity
         cost = move_energy(length / stiffness_to - length / stiffness_from, self.axis,
-                           self.rate_limit, self.loop_omega)
+                           self.rate_limit, self.loop_omega, self.acceleration_limit)
         change = abs(stiffness_to - stiffness_from)
         if change == 0.0:
             return Decision(False, 0.0, 0.0, 'no change')

@@ -101,6 +101,21 @@ class PidGains:
         validate_fields(self, PID_SPEC, skip=('velocity_feed_forward',))
 
 
+def profile_time(distance, rate, acceleration):
+    """
+    Return the time (s) the setpoint takes over ``distance`` (m): :meth:`BearingPid.advance`.
+
+    At most ``rate`` (m/s); with an ``acceleration`` limit (m/s^2, 0: none) it speeds up and
+    stops at that rate, v/a longer than a pure rate limit, or a triangle over a short move.
+    """
+    distance = abs(distance)
+    if acceleration <= 0.0:
+        return distance / rate
+    if distance >= rate ** 2 / acceleration:
+        return distance / rate + rate / acceleration
+    return 2.0 * math.sqrt(distance / acceleration)
+
+
 class BearingPid:
     """
     PID with derivative on measurement, clamping anti-windup and a setpoint rate limit.

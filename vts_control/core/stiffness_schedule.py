@@ -6,7 +6,8 @@ eq. (2) (or the loss-aware one) via :func:`~vts_control.core.stiffness_control.
 stiffness_target`; the :class:`~vts_control.core.move_cost.MovePolicy` lets it replace the
 committed target only if the move pays (no wander). A preview
 (:class:`~vts_control.core.preview.PlannedReference`) schedules each coming tone's target
-to start early by the bearing's travel time, ``|dq_s| / rate_limit + settle_time``, so that
+to start early by the bearing's travel time (its setpoint profile, :func:`~vts_control.core.
+stiffness_control.profile_time`, + ``settle_time``), so that
 the bearing arrives when the tone takes over (``advance`` s earlier if asked); while a plan
 covers the present (its blend and two periods after, or its points), estimates are not
 used. A refused preview changes nothing (the last good target holds). Every state:
@@ -20,7 +21,8 @@ from typing import NamedTuple, Optional
 from vts_control.core.move_cost import Decision, MovePolicy, NominalBearingAxis
 from vts_control.core.parameters import ParameterSpec, validate_fields
 from vts_control.core.preview import PreviewLimits, Takeover, takeovers
-from vts_control.core.stiffness_control import BearingPid, PidGains, stiffness_target
+from vts_control.core.stiffness_control import (BearingPid, PidGains, profile_time,
+                                                stiffness_target)
 
 SCHEDULE_SPEC = {
     'settle_time': ParameterSpec(
@@ -32,9 +34,14 @@ SCHEDULE_SPEC = {
 }
 
 
-#: The bearing PID of the scheduler: a time-optimal setpoint profile (10 m/s^2, 0.4 m/s)
+#: The bearing PID of the scheduler: a time-optimal setpoint profile (6 m/s^2, 0.4 m/s)
 #: with the axis' inertia and friction fed forward (no lag behind the ramp, no overshoot).
-BEARING_GAINS = PidGains(acceleration_limit=10.0, velocity_feed_forward=True,
+#: Its force acts late in real time (a 5 ms command period, the command's latency): at the
+#: end of the speed-up the bearing gains about a * delay over the profile's speed. With
+#: 10 m/s^2 a 55 mm move peaked at 0.63 m/s beside a CPU hog and the supervisor's 0.6 m/s
+#: limit faulted the bearing (0.51-0.53 m/s in calm real time, 0.43 in lock-step); with 6,
+#: offline with the same delays, 0.48 m/s, the move 0.02-0.05 s longer.
+BEARING_GAINS = PidGains(acceleration_limit=6.0, velocity_feed_forward=True,
                          mass=NominalBearingAxis().equivalent_mass,
                          viscous=NominalBearingAxis().viscous_friction,
                          coulomb=NominalBearingAxis().coulomb_friction)
@@ -70,7 +77,8 @@ class StiffnessScheduler:
                  limits=PreviewLimits()):
         """Nothing committed: the bearing holds where it is until a target pays."""
         self.model, self.rod, self.mode, self.calibration = model, rod, mode, calibration
-        self.policy = policy or MovePolicy(model, rod, mode=mode, rate_limit=gains.rate_limit)
+        self.policy = policy or MovePolicy(model, rod, mode=mode, rate_limit=gains.rate_limit,
+                                           acceleration_limit=gains.acceleration_limit)
         self.pid = BearingPid(gains, period)
         self.settings, self.limits = settings, limits
         self.target = None          # the committed StiffnessTarget
@@ -139,7 +147,7 @@ class StiffnessScheduler:
     def schedule(self, found, now):
         """Replace the pending moves by those of ``found`` (Takeover list); return them."""
         pending, stiffness = [], self.current_stiffness()
-        rate = self.pid.gains.rate_limit
+        rate, acceleration = self.pid.gains.rate_limit, self.pid.gains.acceleration_limit
         for takeover in found:
             if takeover.tone is None:
                 continue
@@ -149,7 +157,8 @@ class StiffnessScheduler:
             self.decision = self.policy.decide(takeover.tone, stiffness, target.stiffness)
             if not self.decision.move:
                 continue
-            travel = abs(self.rod.torsional_rigidity / stiffness - target.bearing_position) / rate
+            travel = profile_time(self.rod.torsional_rigidity / stiffness
+                                  - target.bearing_position, rate, acceleration)
             arrival = takeover.time - self.settings.advance
             start = arrival - travel - self.settings.settle_time
             pending.append(Scheduled(max(start, now), arrival, target, takeover.tone))
