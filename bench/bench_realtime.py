@@ -47,7 +47,8 @@ def realtime_row(values):
 def figures(result):
     return (f'mech {result["mechanical"]:.4f} J (true {result["true_mechanical"]:.4f}), elec '
             f'{result["electrical"]:.3f} J, tracking {result["tracking_deg"]:.4f} deg, '
-            f'missing states {result["missing_states"]}')
+            f'missing states {result["missing_states"]}'
+            + (', THE BEARING FAULTED' if result['bearing_fault'] else ''))
 
 
 def compare(result, reference, variant):

@@ -164,4 +164,6 @@ def analyse_bag(bag, enabled_at=None):
     states_t = data['joint_states'][0]
     steps = np.round(np.diff(states_t) * 1000).astype(int)
     mean['missing_states'] = int(np.sum(steps[steps > 1] - 1))
+    _, names, values, _, _ = data['stiffness/state']
+    mean['bearing_fault'] = bool(np.any(values[:, names.index('fault')] > 0.0))
     return mean
