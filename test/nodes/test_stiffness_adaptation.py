@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from ros_harness import GraphDriver, stamp_ms
 from sensor_msgs.msg import JointState
+from std_msgs.msg import String
 from std_srvs.srv import SetBool
 
 from vts_control.nodes.link_controller import LinkControllerNode
@@ -32,6 +33,7 @@ class FullGraph(GraphDriver):
         self.stiffness = harness.add(StiffnessControllerNode)
         self.state = harness.probe(JointState, '/vts/stiffness/state')
         self.tone = harness.probe(JointState, '/vts/dominant_tone')
+        self.said = harness.probe(String, '/vts/stiffness_controller/status')
         self.enable_client = harness.probe_node.create_client(
             SetBool, '/vts/stiffness_controller/enable')
         self.attach(harness)
@@ -123,6 +125,11 @@ def test_figure_10_dual_sine_selects_1_6_hz_and_the_drive_moves_at_0_8_hz(ros):
     # the 1.6 Hz component is removed from the drive motion, the 0.8 Hz one passes
     assert _amplitude_at(drive, 1.6) <= 0.1 * _amplitude_at(link, 1.6)
     assert _amplitude_at(drive, 0.8) >= 0.5 * _amplitude_at(link, 0.8)
+    # each kind of decision is said once per move, not once per estimate (20 a second; the
+    # dual sine's estimates differ in the 13th digit, and each line was logged)
+    estimates = sum(stamp(m) >= enabled_at * 1000 for m in graph.tone.messages)
+    decisions = [m.data for m in graph.said.messages if m.data.startswith('stiffness: ')]
+    assert estimates >= 80 and 1 <= len(decisions) <= 4, (estimates, decisions)
 
 
 def test_frequency_step_1_6_to_2_0_hz_latency_and_settling(ros):

@@ -9,7 +9,11 @@ state straight to the controllers' callbacks and each command straight back to t
 simulator (no serialization, no wake-up): the whole loop runs on that thread in about
 0.2 ms. The other topics, and every listener outside the process (the recorder, a probe),
 still go through DDS. Each node's callbacks hold its guard's lock, so a state delivered
-here never runs beside that node's own timers or services.
+here never runs beside that node's own timers or services. A subscriber that may skip a
+state (``skip_when_busy``: the stiffness controller, which answers one state per 5 ms)
+does not make the tick wait for its lock: a state that finds the node busy (its first move
+decision, 0.7-1.4 ms, runs under that lock) goes to the next subscriber, and the node takes
+the next one. The tick's own work had then reached 1.7-3 ms, and the next tick was late.
 
 Lock-step does not use it: there the clock answers messages, and a direct call would recurse.
 """
@@ -30,6 +34,7 @@ class FastPath:
         self.names = set(names)
         self.subscribers = {name: [] for name in self.names}
         self.publishers = dict.fromkeys(self.names, 0)
+        self.skipped = dict.fromkeys(self.names, 0)       # states a busy subscriber skipped
 
     @classmethod
     def enable(cls, context, names):
@@ -50,9 +55,9 @@ class FastPath:
         path = cls._routes.get(id(node.context))
         return path if path is not None and topic in path.names else None
 
-    def subscribe(self, topic, node, callback):
+    def subscribe(self, topic, node, callback, skip_when_busy=False):
         """Deliver ``topic`` to ``callback(JointStateData)`` under ``node``'s guard lock."""
-        self.subscribers[topic].append((node.guard.lock, callback))
+        self.subscribers[topic].append((node.guard.lock, callback, skip_when_busy))
         return _Route(self, topic)
 
     def advertise(self, topic):
@@ -65,9 +70,14 @@ class FastPath:
         if not subscribers:
             return
         data = JointStateData(stamp_ns, names, tuple(position), tuple(velocity), tuple(effort))
-        for lock, callback in subscribers:
-            with lock:
+        for lock, callback, skip_when_busy in subscribers:
+            if not lock.acquire(blocking=not skip_when_busy):
+                self.skipped[topic] += 1
+                continue
+            try:
                 callback(data)
+            finally:
+                lock.release()
 
 
 class _Route:

@@ -84,19 +84,22 @@ class JointStatePublisher:
         return self.publisher.get_subscription_count() + local
 
 
-def subscribe_joint_states(node, topic, callback, qos):
+def subscribe_joint_states(node, topic, callback, qos, skip_when_busy=False):
     """
     Subscribe ``callback(JointStateData)`` to ``topic``, decoding the CDR bytes (:mod:`.cdr`).
 
     The callback runs under the node's :class:`~vts_control.nodes.guard.CallbackGuard`
     (``node.guard``); a message that does not decode is counted and reported, then dropped.
+    ``skip_when_busy``: on a composed graph's fast path, a message that finds the node's
+    lock held is not delivered rather than wait (:mod:`.fast_path`).
     """
     decoder = JointStateDecoder()
     guard = node.guard
     name = node.resolve_topic_name(topic)
     fast = FastPath.of(node, name)
     if fast is not None:
-        return fast.subscribe(name, node, guard.wrap(callback, name, locked=False))
+        return fast.subscribe(name, node, guard.wrap(callback, name, locked=False),
+                              skip_when_busy)
 
     def on_bytes(data):
         try:

@@ -17,6 +17,7 @@ it holds where it is until ``~/reset``.
 """
 
 import math
+import re
 
 from rcl_interfaces.msg import FloatingPointRange
 from rclpy.node import Node
@@ -46,6 +47,8 @@ from vts_control.nodes.source import StateSource
 from vts_control.nodes.tone_gate import ToneGate
 
 QOS = QoSProfile(depth=10)
+#: a number in a decision's reason
+NUMBER = re.compile(r'[-+]?\d+(?:\.\d*)?(?:e[-+]?\d+)?')
 STATE_NAMES = ['desired_stiffness', 'stiffness', 'desired_bearing_position', 'bearing_position',
                'tone_frequency',
                'saturated', 'enabled', 'fault']
@@ -98,13 +101,14 @@ class StiffnessControllerNode(Node):
         self.command_bin = None
         self.source = StateSource(gap_limit=2.0 * self.command_period / NANOSECONDS)
         self.hold = self.last_stamp = self.tones = None
-        self.fault, self.said, self.count = '', None, 0
+        self.fault, self.said, self.count = '', set(), 0
         self.command_pub = JointStatePublisher(self, topics.BEARING_COMMAND, ['bearing'], QOS)
         self.state_pub = JointStatePublisher(self, topics.STIFFNESS_STATE, STATE_NAMES, QOS)
         self.guard.subscribe_message(JointState, topics.DOMINANT_TONE, self.on_tone, 10)
         self.guard.subscribe_message(JointState, topics.LINK_PLAN_TONES, self.on_plan_tones, 10)
         self.guard.subscribe(JointTrajectory, topics.LINK_PLAN, self.on_plan_points, 10)
-        subscribe_joint_states(self, topics.JOINT_STATES, self.on_state, QOS)
+        subscribe_joint_states(self, topics.JOINT_STATES, self.on_state, QOS,  # a tick does
+                               skip_when_busy=True)            # not wait (fast_path)
         self.create_service(SetBool, '~/enable', self.guard.service(self.on_enable, 'enable'))
         self.create_service(Trigger, '~/reset', self.guard.service(self.on_reset, 'reset'))
 
@@ -178,10 +182,11 @@ class StiffnessControllerNode(Node):
         self.say_decision()
 
     def say_decision(self):
-        """Say the scheduler's last decision once."""
-        text = self.scheduler.describe()
-        if text and text != self.said:
-            self.said = text
+        """Say every move, and each kind of other decision once after it (not 20 a second)."""
+        text, decision = self.scheduler.describe(), self.scheduler.decision
+        kind = NUMBER.sub('#', text or '')          # the reason without its figures
+        if text and (decision.move or kind not in self.said):
+            self.said = {kind} | (set() if decision.move else self.said)
             self.guard.say(f'stiffness: {text}')
 
     # --- states -----------------------------------------------------------------------
