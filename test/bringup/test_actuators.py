@@ -110,7 +110,12 @@ def test_a_node_started_under_a_namespace_talks_only_there():
         for child in children:
             child.terminate()       # processes this test started, by PID
         for child in children:
-            child.wait(timeout=30.0)
+            try:
+                child.wait(timeout=30.0)
+            except subprocess.TimeoutExpired:   # (each node ends itself 10 s after SIGTERM)
+                child.kill()
+                child.wait()
+                raise
         executor.shutdown(timeout_sec=2.0)
         node.destroy_node()
         context.try_shutdown()
