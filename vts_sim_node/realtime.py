@@ -9,6 +9,10 @@ a whole period late or more (its state goes out after the next period began) is 
 miss; the states of missed periods are still integrated and published (stamps stay on the
 period grid). The lateness of every tick goes into a histogram (p50, p99). The thread may
 run on SCHED_FIFO (``realtime.priority``); the node's executor only takes the commands.
+The period grid starts when state 0 is out: on a composed graph's fast path its publication
+runs the controllers' first answer, whose code runs for the first time (up to 4.4 ms,
+measured), and the first dozen ticks were late by a period or more, catching up. The stamps
+stay on their grid from state 0's; they trail the steady clock by that first answer.
 
 The clock also measures the loop as the driver sees it (:class:`LoopStats`): command
 latency from the publication of a state to the arrival of its answer, and whether that
@@ -123,7 +127,7 @@ class RealtimeClock:
         apply_priority(self.priority, self.node.get_logger().warn, 'the sim tick thread')
         node, period = self.node, self.period_ns
         node.publish_state()
-        self.published_at[0] = time.monotonic_ns()
+        self.published_at[0] = self.start_mono = time.monotonic_ns()
         while not self.stop_event.is_set():
             step = node.actuator.step + 1
             deadline = self.start_mono + step * period
