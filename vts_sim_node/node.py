@@ -95,16 +95,18 @@ class VtsSimNode(CommandInput, Node):
                                 'value [s]; negative: never')).value, self.period))
         else:
             self.clock = RealtimeClock(self, self.period_ns, self.settings.priority)
+            # read-only timers do not take the node's lock: a composed graph's tick delivers
+            # the commands under it, and waited ~0.5 ms each second for these diagnostics
             self.create_timer(self.settings.diagnostics_period,
-                              self.guard.wrap(self.publish_diagnostics, 'diagnostics'),
-                              clock=steady)
+                              self.guard.wrap(self.publish_diagnostics, 'diagnostics',
+                                              locked=False), clock=steady)
         self.create_service(Trigger, '~/start', self.guard.service(self.on_start, Trigger))
         self.add_on_set_parameters_callback(self.guard.parameters(self.on_parameters))
         self.gate_timer = self.create_timer(0.02, self.guard.wrap(self.check_start, 'start'),
                                             clock=steady)
         self.intruders = {}
-        self.create_timer(0.5, self.guard.wrap(self.check_publishers, 'publisher check'),
-                          clock=steady)
+        self.create_timer(0.5, self.guard.wrap(self.check_publishers, 'publisher check',
+                                               locked=False), clock=steady)
         self.get_logger().info(
             f'{self.settings.mode} at {self.settings.control_rate:g} Hz, physics step '
             f'{plant_config.physics_step:g} s x {self.actuator.substeps}, K_s = '
