@@ -91,6 +91,9 @@ class Driver:
         asked = self.node.get_clock().now().nanoseconds * 1e-9
         reply = self.enable_client.call_async(SetBool.Request(data=True))
         spin_until(self.executor, reply, 10.0)
+        if not (reply.done() and reply.result().success):   # else a run would look unsettled
+            raise RuntimeError(f'~/enable was not answered with success within 10 s: '
+                               f'{reply.result() if reply.done() else "no answer"}')
         return asked
 
     def spin(self, seconds):
