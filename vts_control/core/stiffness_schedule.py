@@ -77,9 +77,9 @@ class StiffnessScheduler:
                  limits=PreviewLimits()):
         """Nothing committed: the bearing holds where it is until a target pays."""
         self.model, self.rod, self.mode, self.calibration = model, rod, mode, calibration
-        self.policy = policy or MovePolicy(model, rod, mode=mode, rate_limit=gains.rate_limit,
-                                           acceleration_limit=gains.acceleration_limit)
+        self.policy = policy or MovePolicy(model, rod, mode=mode)
         self.pid = BearingPid(gains, period)
+        self.set_gains(gains)
         self.settings, self.limits = settings, limits
         self.target = None          # the committed StiffnessTarget
         self.tone = None            # the tone it was chosen for
@@ -96,6 +96,12 @@ class StiffnessScheduler:
         if self.hold is None:
             return math.nan
         return self.rod.torsional_rigidity / self.hold
+
+    def set_gains(self, gains):
+        """Use new PID gains (:class:`PidGains`); the move cost follows their setpoint profile."""
+        self.pid.gains = gains
+        self.policy.rate_limit = gains.rate_limit
+        self.policy.acceleration_limit = gains.acceleration_limit
 
     def target_for(self, tone):
         """Return the :class:`StiffnessTarget` of a tone in this scheduler's mode."""

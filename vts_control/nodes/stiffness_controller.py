@@ -82,8 +82,7 @@ class StiffnessControllerNode(Node):
         moves = live.group('move', MoveSettings, MOVE_SPEC, self._set_moves)
         self.scheduler = StiffnessScheduler(
             self.model, self.rod, mode, calibration, MovePolicy(
-                self.model, self.rod, settings=moves, mode=mode, rate_limit=gains.rate_limit,
-                acceleration_limit=gains.acceleration_limit),
+                self.model, self.rod, settings=moves, mode=mode),
             gains, settings=live.group('schedule', ScheduleSettings, SCHEDULE_SPEC,
                                        self._set_schedule),
             limits=build(PreviewLimits, self, 'preview', PREVIEW_SPEC))
@@ -114,10 +113,7 @@ class StiffnessControllerNode(Node):
 
     # --- parameters and services ------------------------------------------------------
     def _set_gains(self, gains):
-        self.scheduler.pid.gains = gains
-        policy = self.scheduler.policy        # the move cost follows the setpoint profile
-        policy.rate_limit, policy.acceleration_limit = gains.rate_limit, gains.acceleration_limit
-        self.scheduler.policy.rate_limit = gains.rate_limit
+        self.scheduler.set_gains(gains)
 
     def _set_moves(self, moves):
         self.scheduler.policy.horizon = moves.horizon
