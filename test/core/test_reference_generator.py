@@ -104,7 +104,7 @@ def test_a_multisine_with_a_duration_and_no_ramp_runs_until_its_end():
 
 
 DUAL_2_4 = '{"components": [{"amplitude_deg": 5, "frequency": 1.6}, ' \
-            '{"amplitude_deg": 5, "frequency": 2.4}], "start": 0.0}'
+           '{"amplitude_deg": 5, "frequency": 2.4}], "start": 0.0}'
 
 
 def dual_2_4(t):
