@@ -99,8 +99,10 @@ def main():
     from trajectory_msgs.msg import JointTrajectory
     from vts_control.core.trajectory_commands import CommandLimits
     from vts_control.nodes.scheduling import short_gil_switch
-    from vts_control.nodes.trajectory_intake import (
-        _start_worker, LATCHED, parse_trajectory_bytes)
+    from dataclasses import replace
+    from vts_control.nodes.command_bytes import parse_trajectory_bytes
+    from vts_control.nodes.intake_worker import (
+        LATCHED, parse_trajectory_keeping_echo, publish_echo, start_worker)
     from vts_control.nodes.transport import use_udp_user_data
     use_udp_user_data()
     reader = subprocess.Popen([sys.executable, '-c', READER], env={
@@ -114,9 +116,13 @@ def main():
         publisher = node.create_publisher(JointTrajectory, 'echo', LATCHED)
         data, limits = serialize_message(big_trajectory()), CommandLimits(default_ramp=1.0)
         command = parse_trajectory_bytes(data, limits)[0]
-        result = pickle.dumps((command, 'trajectory'))
-        pool = _start_worker()
+        result = pickle.dumps((replace(command, echo=1), 'trajectory'))
+        before = pickle.dumps((command, 'trajectory'))
+        pool = start_worker('/echo', DOMAIN, '/', 'intake_costs')
         pool.submit(int).result()
+        echo_in_worker = (lambda: pool.submit(publish_echo, pool.submit(
+            parse_trajectory_keeping_echo, data, limits).result()[0].echo, 1.0).result())
+        echo_in_worker()                  # its node and publisher are made at the first echo
         deadline = time.monotonic() + 10.0
         while publisher.get_subscription_count() == 0 and time.monotonic() < deadline:
             time.sleep(0.05)
@@ -124,12 +130,15 @@ def main():
         time.sleep(1.0)
         print(f'SCHED_FIFO 50 for the loop: {"granted" if loop.granted else "refused"}; '
               f'{len(data)} bytes of trajectory, a {len(command.echo)}-byte echo, a '
-              f'{len(result)}-byte parse result', flush=True)
+              f'{len(result)}-byte parse result ({len(before)} with the echo)', flush=True)
         measure(loop, 'nothing (the loop alone)', lambda: None)
-        measure(loop, 'parse in the worker process (submit to result)',
-                lambda: pool.submit(parse_trajectory_bytes, data, limits).result())
+        measure(loop, 'parse and echo in the worker process (submit to results)',
+                echo_in_worker)
         measure(loop, 'the parse result unpickled', lambda: pickle.loads(result))
-        measure(loop, 'the restore echo published', lambda: publisher.publish(command.echo))
+        measure(loop, 'before: the parse result with the echo unpickled',
+                lambda: pickle.loads(before))
+        measure(loop, 'before: the restore echo published in this process',
+                lambda: publisher.publish(command.echo))
         loop.stop = True
     finally:
         if pool is not None:

@@ -2,107 +2,35 @@
 Trajectory commands off the 1 kHz path: size-limited, parsed and spline-built elsewhere.
 
 Both command topics arrive as bytes (``raw=True``), size-checked by the guard. In real time
-a worker *process* deserializes and validates each one (:mod:`vts_control.core.
-trajectory_commands`) and builds its spline and its restore echo: a thread would not do,
+a worker *process* (:mod:`.intake_worker`) deserializes and validates each one
+(:mod:`.command_bytes`) and builds its spline and its restore echo: a thread would not do,
 since deserializing 10,000 points and building their spline are long C calls that hold the
-GIL (tens of milliseconds, measured) and would stop the 1 kHz path with them. The result
+GIL (tens of milliseconds, measured) and would stop the 1 kHz path with them. The spline
 comes back as a few buffers, and the link controller applies it at the next state it
-answers. In lock-step the clock waits for the controller anyway, and parsing inline keeps
+answers; the echo of a sampled trajectory stays in the worker, which publishes it. In
+lock-step the clock waits for the controller anyway, and parsing inline keeps
 runs repeatable, so commands are parsed on arrival there.
 """
 
-from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
-from dataclasses import replace
+from concurrent.futures import ThreadPoolExecutor
 import json
-import multiprocessing
-import struct
 import time
 
-from builtin_interfaces.msg import Duration
-from rclpy.qos import DurabilityPolicy, QoSProfile
-from rclpy.serialization import deserialize_message, serialize_message
 from std_msgs.msg import String
-from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
-from vts_control.core.sampled_trajectory import parse_sampled
+from trajectory_msgs.msg import JointTrajectory
 from vts_control.core.trajectory_commands import (
-    CommandRejected, MultisineCommand, parse_multisine, SplineCommand, StopCommand)
+    CommandRejected, MultisineCommand, SplineCommand, StopCommand)
 from vts_control.nodes import topics
-from vts_control.nodes.messages import NANOSECONDS, stamp_to_ns
+from vts_control.nodes.command_bytes import (
+    echo_document, parse_multisine_bytes, parse_trajectory_bytes, stamped)
+from vts_control.nodes.intake_worker import (
+    LATCHED, parse_trajectory_keeping_echo, publish_echo, start_worker)
 from vts_control.nodes.resume import read_resume, ResumeError
 from vts_control.nodes.scheduling import normal_scheduling, short_gil_switch
 
-LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 MAX_TRAJECTORY_BYTES = 4 << 20
-
-
-def parse_multisine_bytes(data, limits):
-    """Deserialize a std_msgs/String and parse its multisine document."""
-    try:
-        text = deserialize_message(data, String).data
-    except Exception as error:   # noqa: B902 - rclpy raises RMWError and others
-        raise CommandRejected(f'{len(data)} bytes are not a std_msgs/String '
-                              f'({type(error).__name__})') from None
-    command = parse_multisine(text, limits)
-    return command, type(command).__name__.replace('Command', '').lower()
-
-
-def parse_trajectory_bytes(data, limits):
-    """Deserialize a JointTrajectory, validate it, build its spline and its echo."""
-    try:
-        msg = deserialize_message(data, JointTrajectory)
-    except Exception as error:   # noqa: B902
-        raise CommandRejected(f'{len(data)} bytes are not a trajectory_msgs/JointTrajectory '
-                              f'({type(error).__name__})') from None
-    if len(msg.points) > limits.max_points:
-        raise CommandRejected(f'points: {len(msg.points)} given, at most {limits.max_points} '
-                              f'allowed')
-    for i, point in enumerate(msg.points):
-        if len(point.positions) != 1:
-            raise CommandRejected(f'points[{i}].positions has {len(point.positions)} values '
-                                  f'for 1 joint')
-    stamp = stamp_to_ns(msg.header.stamp)
-    command = parse_sampled(
-        msg.joint_names,
-        [p.time_from_start.sec + p.time_from_start.nanosec * 1e-9 for p in msg.points],
-        [p.positions[0] for p in msg.points],
-        [p.velocities[0] for p in msg.points if len(p.velocities)],
-        [p.accelerations[0] for p in msg.points if len(p.accelerations)],
-        limits, start=stamp / NANOSECONDS if stamp else None)
-    command = replace(command, echo=serialize_message(echo_trajectory(command)))
-    return command, f'trajectory of {len(command.times)} points'
-
-
-def _start_worker():
-    """Create the parsing pool and spawn its process (on the thread that calls this)."""
-    pool = ProcessPoolExecutor(1, multiprocessing.get_context('spawn'),
-                               initializer=normal_scheduling)
-    pool.submit(int)                   # the process is spawned at the first task
-    return pool
-
-
-def echo_document(command, start):
-    """Return the JSON document that restores ``command`` (a multisine started at ``start``)."""
-    document = {'components': [{'amplitude_rad': c.amplitude, 'frequency': c.frequency,
-                                'phase_rad': c.phase} for c in command.multisine.components],
-                'offset_rad': command.multisine.offset, 'start': start,
-                'ramp': command.ramp, 'duration': command.duration}
-    return json.dumps(document)
-
-
-def echo_trajectory(command):
-    """Return the JointTrajectory of a sampled ``command`` (its stamp, the start, set later)."""
-    msg = JointTrajectory(joint_names=['link'])
-    msg.points = [JointTrajectoryPoint(positions=[float(p)], time_from_start=Duration(
-        sec=int(t), nanosec=int(round((t - int(t)) * NANOSECONDS)) % NANOSECONDS))
-        for t, p in zip(command.times.tolist(), command.positions.tolist())]
-    return msg
-
-
-def stamped(serialized, start):
-    """Return a serialized message with its header stamp (the first field) set to ``start``."""
-    order = '<' if serialized[1] == 1 else '>'
-    sec, nanosec = divmod(int(round(start * NANOSECONDS)), NANOSECONDS)
-    return serialized[:4] + struct.pack(order + 'iI', sec, nanosec) + serialized[12:]
+WORKER_PARSERS = {topics.MULTISINE: parse_multisine_bytes,
+                  topics.TRAJECTORY: parse_trajectory_keeping_echo}
 
 
 class TrajectoryIntake:
@@ -126,13 +54,12 @@ class TrajectoryIntake:
         self.parsers = {topics.MULTISINE: parse_multisine_bytes,     # also for resume files
                         topics.TRAJECTORY: parse_trajectory_bytes}
         guard.subscribe(String, topics.MULTISINE,
-                        lambda data: self.submit(self.parsers[topics.MULTISINE], data), 10)
+                        lambda data: self.submit(topics.MULTISINE, data), 10)
         guard.subscribe(JointTrajectory, topics.TRAJECTORY,
-                        lambda data: self.submit(self.parsers[topics.TRAJECTORY], data), 10,
+                        lambda data: self.submit(topics.TRAJECTORY, data), 10,
                         max_bytes=MAX_TRAJECTORY_BYTES)
         self.accepted_pub = node.create_publisher(String, '~/accepted', LATCHED)
-        self.accepted_trajectory_pub = node.create_publisher(
-            JointTrajectory, '~/accepted_trajectory', LATCHED)
+        self.echo_pub = None     # lock-step's ~/accepted_trajectory (real time: the worker's)
 
     def set_inline(self, inline):
         """Parse on arrival (lock-step) or in the worker process (real time)."""
@@ -152,15 +79,19 @@ class TrajectoryIntake:
         """
         if not self.inline and self.worker is None:
             short_gil_switch()             # the chores thread must not hold the 1 kHz path
-            self.worker = self.chores.submit(_start_worker)
+            node = self.node
+            self.worker = self.chores.submit(
+                start_worker, node.resolve_topic_name('~/accepted_trajectory'),
+                node.context.get_domain_id(), node.get_namespace(), node.get_name())
 
-    def submit(self, parse, data):
+    def submit(self, topic, data):
         """Parse now (lock-step) or in the worker process (real time)."""
         if self.inline or self.lockstep():
-            self._finish(parse, data)
+            self._finish(self.parsers[topic], data)
             return
         began = time.perf_counter()
         self.warm()
+        parse = WORKER_PARSERS[topic]
         future = self.worker.result().submit(parse, bytes(data), self.limits)
         future.add_done_callback(self.done.append)     # list.append is atomic
         self.path_max = max(self.path_max, time.perf_counter() - began)
@@ -212,7 +143,7 @@ class TrajectoryIntake:
             if isinstance(error, CommandRejected):
                 self.respond(False, str(error))
             elif error is not None:
-                self.node.guard.failed('trajectory parsing', error)
+                self.node.guard.failed('trajectory intake', error)
             elif future.result() is not None:
                 self.apply(*future.result())
 
@@ -222,9 +153,20 @@ class TrajectoryIntake:
             self.accepted_pub.publish(String(data=echo_document(command, start)))
         elif isinstance(command, StopCommand):
             self.accepted_pub.publish(String(data=json.dumps({'stop': True, 'ramp': 0.0})))
-        elif isinstance(command, SplineCommand) and command.echo:
-            publish = self.accepted_trajectory_pub.publish      # up to 480 kB: off the path
-            self.run_off_path(lambda: publish(stamped(command.echo, start)))
+        elif isinstance(command, SplineCommand) and command.echo is not None:
+            self._echo_trajectory(command.echo, start)
+
+    def _echo_trajectory(self, echo, start):
+        """Lock-step: publish the echo here; real time: in the worker (it may hold it)."""
+        if isinstance(echo, bytes) and (self.inline or self.lockstep()):
+            if self.echo_pub is None:
+                self.echo_pub = self.node.create_publisher(
+                    JointTrajectory, '~/accepted_trajectory', LATCHED)
+            self.echo_pub.publish(stamped(echo, start))
+            return
+        self.warm()
+        future = self.worker.result().submit(publish_echo, echo, start)
+        future.add_done_callback(lambda f: f.exception() is not None and self.done.append(f))
 
     def close(self):
         """Stop the workers."""
