@@ -14,6 +14,7 @@ other nodes; `realtime_documents.big_documents` measures that whole.
 Run: ``python bench/intake_costs.py`` (about 30 s; nothing else running).
 """
 
+import multiprocessing
 import os
 import pickle
 import subprocess
@@ -102,7 +103,7 @@ def main():
     from dataclasses import replace
     from vts_control.nodes.command_bytes import parse_trajectory_bytes
     from vts_control.nodes.intake_worker import (
-        LATCHED, parse_trajectory_keeping_echo, publish_echo, start_worker)
+        LATCHED, parse_trajectory_keeping_echo, publish_echo, start_worker, stop_worker)
     from vts_control.nodes.transport import use_udp_user_data
     use_udp_user_data()
     reader = subprocess.Popen([sys.executable, '-c', READER], env={
@@ -118,11 +119,15 @@ def main():
         command = parse_trajectory_bytes(data, limits)[0]
         result = pickle.dumps((replace(command, echo=1), 'trajectory'))
         before = pickle.dumps((command, 'trajectory'))
-        pool = start_worker('/echo', DOMAIN, '/', 'intake_costs')
+        results, sending = multiprocessing.get_context('spawn').Pipe(duplex=False)
+        pool = start_worker(sending, {'trajectory': '/costs/trajectory',
+                                      'trajectory/multisine': '/costs/multisine',
+                                      'echo': '/echo', 'namespace': '/', 'node': 'costs'},
+                            DOMAIN, limits)
         pool.submit(int).result()
         echo_in_worker = (lambda: pool.submit(publish_echo, pool.submit(
             parse_trajectory_keeping_echo, data, limits).result()[0].echo, 1.0).result())
-        echo_in_worker()                  # its node and publisher are made at the first echo
+        echo_in_worker()                  # the reader matches the echo writer meanwhile
         deadline = time.monotonic() + 10.0
         while publisher.get_subscription_count() == 0 and time.monotonic() < deadline:
             time.sleep(0.05)
@@ -142,6 +147,7 @@ def main():
         loop.stop = True
     finally:
         if pool is not None:
+            pool.submit(stop_worker).result()
             pool.shutdown()
         reader.terminate()
         reader.wait(timeout=30)

@@ -1,4 +1,4 @@
-"""Trajectory commands in real time: parsed in the worker process, echoed from it."""
+"""Trajectory commands in real time: taken, parsed and echoed by the intake process."""
 
 from builtin_interfaces.msg import Duration
 import numpy as np
@@ -7,6 +7,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
+from vts_control.nodes.guard import MAX_MESSAGE_BYTES
 from vts_control.nodes.hold_controller import HoldController
 from vts_control.nodes.link_controller import LinkControllerNode
 from vts_sim_node.node import VtsSimNode
@@ -24,7 +25,7 @@ def sine_points(count, spacing=0.01):
         for t in times]
 
 
-def test_a_sampled_trajectory_in_real_time_is_echoed_by_the_worker(ros):
+def test_in_real_time_the_intake_process_takes_the_commands_and_echoes_them(ros):
     ros.add(VtsSimNode, mode='realtime')
     link = ros.add(LinkControllerNode)
     ros.add(HoldController, axes=['bearing'])
@@ -48,7 +49,21 @@ def test_a_sampled_trajectory_in_real_time_is_echoed_by_the_worker(ros):
     assert [p.time_from_start for p in got.points] == [p.time_from_start for p in points]
     start = got.header.stamp.sec + got.header.stamp.nanosec * 1e-9
     assert 0.0 < start <= link.now + 1e-9        # the start the controller chose
-    # published by the worker's own node, not by the controller's process
-    publishers = ros.probe_node.get_publishers_info_by_topic(ECHO)
-    assert [(p.node_namespace, p.node_name) for p in publishers] == [
-        ('/vts', 'link_controller_echo')]
+    # taken and echoed by the intake's own node: nothing big enters the controller's process
+    intake = [('/vts', 'link_controller_intake')]
+    assert [(p.node_namespace, p.node_name)
+            for p in ros.probe_node.get_publishers_info_by_topic(ECHO)] == intake
+    for topic in ('/vts/trajectory', '/vts/trajectory/multisine'):
+        assert [(s.node_namespace, s.node_name)
+                for s in ros.probe_node.get_subscriptions_info_by_topic(topic)] == intake
+    # what the intake refuses is said on the controller's ~/status, with the value and limit
+    document = ros.probe_node.create_publisher(String, '/vts/trajectory/multisine', 10)
+    assert ros.wait_until(lambda: document.get_subscription_count() > 0, timeout=10.0)
+    count = len(status.messages)
+    document.publish(String(data='{"x": "' + 'y' * (1 << 20) + '"}'))
+    document.publish(String(data='{"components": [{"amplitude_deg": 5, "frequency": -1}]}'))
+    assert status.wait_for(lambda m: len(m) >= count + 2, timeout=10.0)
+    said = [m.data for m in status.messages[count:]]
+    assert said[0].startswith('rejected a message on /vts/trajectory/multisine: 10485'), said
+    assert said[0].endswith(f'bytes exceed the limit of {MAX_MESSAGE_BYTES} bytes'), said
+    assert said[1].startswith('rejected: ') and '-1' in said[1], said

@@ -18,6 +18,8 @@ from vts_control.nodes.runner import spin_until
 import yaml
 
 REPLY_TIMEOUT_S = 10.0
+# who takes the commands: the link controller (lock-step) or its intake process (real time)
+LISTENERS = ('link_controller', 'link_controller_intake')
 
 
 def add_parser(subparsers):
@@ -126,8 +128,7 @@ def run(args):
         def check_matched():
             # every known subscriber (the recorder too) matched, the controller among them
             infos = node.get_subscriptions_info_by_topic(topic)
-            if (any(i.node_name == 'link_controller' and i.node_namespace == namespace
-                    for i in infos)
+            if (any(i.node_name in LISTENERS and i.node_namespace == namespace for i in infos)
                     and publisher.get_subscription_count() >= len(infos)
                     and not matched.done()):
                 matched.set_result(True)

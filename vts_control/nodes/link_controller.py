@@ -1,19 +1,21 @@
 """
 ``link_controller``: feedback linearization of the link with friction feed-forward.
 
-Subscribes ``joint_states`` and the trajectory commands ``trajectory``
-(trajectory_msgs/JointTrajectory, joint ``link``; a non-zero header stamp is its start time)
-and ``trajectory/multisine`` (std_msgs/String, YAML/JSON). Answers every state with
-``drive/command`` stamped with the state's time, publishes ``link_reference`` (the
-first state of every 5 ms of stamps), ``~/state``, ``/diagnostics``, answers each command on
-``~/status`` and echoes the accepted one on ``~/accepted`` (latched; ``vts up`` hands it to a
-restarted controller in the ``resume_file`` parameter, :mod:`vts_control.nodes.resume`). Service
-``~/reset`` (std_srvs/Trigger) clears a fault. The control law is
-:mod:`vts_control.core.link_control`; the safety rules :mod:`vts_control.core.supervisor`.
-Every state is checked at the edge (:mod:`vts_control.core.measurement`) and must come from
-the one source (:mod:`vts_control.nodes.source`) before it reaches the control law. A start
-(the first state, a restart) continues the measured motion, fitted again over the next
-states (:mod:`vts_control.core.entry_window`); watchdogs, diagnostics and ``~/reset`` are
+Subscribes ``joint_states`` and, from its first state on, the trajectory commands
+``trajectory`` (trajectory_msgs/JointTrajectory, joint ``link``; a non-zero header stamp is
+its start time) and ``trajectory/multisine`` (std_msgs/String, YAML/JSON); in real time its
+intake process subscribes to those (:mod:`vts_control.nodes.trajectory_intake`). Answers
+every state with ``drive/command`` stamped with the state's time, publishes
+``link_reference`` (the first state of every 5 ms of stamps), ``~/state``, ``/diagnostics``,
+answers each command on ``~/status`` and echoes the accepted one on ``~/accepted``
+(latched; ``vts up`` hands it to a restarted controller in the ``resume_file`` parameter,
+:mod:`vts_control.nodes.resume`). Service ``~/reset`` (std_srvs/Trigger) clears a fault.
+The control law is :mod:`vts_control.core.link_control`; the safety rules
+:mod:`vts_control.core.supervisor`. Every state is checked at the edge
+(:mod:`vts_control.core.measurement`) and must come from the one source
+(:mod:`vts_control.nodes.source`) before it reaches the control law. A start (the first
+state, a restart) continues the measured motion, fitted again over the next states
+(:mod:`vts_control.core.entry_window`); watchdogs, diagnostics and ``~/reset`` are
 :mod:`vts_control.nodes.link_health`.
 """
 
@@ -131,7 +133,7 @@ class LinkControllerNode(LinkHealth, Node):
     def _set_ramp(self, ramp):
         self.reference.default_ramp = ramp
         self.limits = CommandLimits(default_ramp=ramp)
-        self.intake.limits = self.limits
+        self.intake.set_limits(self.limits)
 
     # --- states -----------------------------------------------------------------------
     def on_state(self, msg):
@@ -157,7 +159,7 @@ class LinkControllerNode(LinkHealth, Node):
         t = msg.stamp_ns / NANOSECONDS
         if self.now is None:
             self.clock_watch.refresh()        # lock-step or not, known before the first answer
-            self.intake.warm()
+            self.intake.start()
         self.now, self.last_stamp = t, msg.stamp_ns
         began = time.perf_counter()
         self.control(t, msg.stamp_ns, measured)

@@ -14,6 +14,8 @@ runs repeatable, so commands are parsed on arrival there.
 
 from concurrent.futures import ThreadPoolExecutor
 import json
+import multiprocessing
+import threading
 import time
 
 from std_msgs.msg import String
@@ -24,13 +26,12 @@ from vts_control.nodes import topics
 from vts_control.nodes.command_bytes import (
     echo_document, parse_multisine_bytes, parse_trajectory_bytes, stamped)
 from vts_control.nodes.intake_worker import (
-    LATCHED, parse_trajectory_keeping_echo, publish_echo, start_worker)
+    LATCHED, MAX_TRAJECTORY_BYTES, publish_echo, set_limits, start_worker, stop_worker)
 from vts_control.nodes.resume import read_resume, ResumeError
 from vts_control.nodes.scheduling import normal_scheduling, short_gil_switch
 
-MAX_TRAJECTORY_BYTES = 4 << 20
-WORKER_PARSERS = {topics.MULTISINE: parse_multisine_bytes,
-                  topics.TRAJECTORY: parse_trajectory_keeping_echo}
+PARSERS = {topics.MULTISINE: parse_multisine_bytes,     # lock-step, and resume files
+           topics.TRAJECTORY: parse_trajectory_bytes}
 
 
 class TrajectoryIntake:
@@ -38,63 +39,82 @@ class TrajectoryIntake:
 
     def __init__(self, node, limits, apply, respond, lockstep):
         """
-        Subscribe on ``node`` (through its guard).
+        Prepare the intake of ``node``; it takes commands once :meth:`start` is called.
 
-        ``lockstep()`` asks the graph whether it runs in lock-step now; it is asked at each
-        command, so that one sent right after start-up is not parsed the real-time way.
+        ``lockstep()`` asks the graph whether it runs in lock-step now.
         """
         self.node, self.limits, self.apply, self.respond = node, limits, apply, respond
         self.lockstep = lockstep
-        self.worker, self.inline = None, False
+        self.worker, self.inline, self.started = None, False, False
         # small work off the path; like the worker process, on normal scheduling
         self.chores = ThreadPoolExecutor(1, 'vts_intake_chores', initializer=normal_scheduling)
-        self.done = []                  # finished futures, applied at the next state
-        guard = node.guard
+        self.done = []   # what the worker and the helpers finished, applied at the next state
         self.path_max = 0.0      # s: the longest a command kept the node's thread (window)
-        self.parsers = {topics.MULTISINE: parse_multisine_bytes,     # also for resume files
-                        topics.TRAJECTORY: parse_trajectory_bytes}
-        guard.subscribe(String, topics.MULTISINE,
-                        lambda data: self.submit(topics.MULTISINE, data), 10)
-        guard.subscribe(JointTrajectory, topics.TRAJECTORY,
-                        lambda data: self.submit(topics.TRAJECTORY, data), 10,
-                        max_bytes=MAX_TRAJECTORY_BYTES)
         self.accepted_pub = node.create_publisher(String, '~/accepted', LATCHED)
         self.echo_pub = None     # lock-step's ~/accepted_trajectory (real time: the worker's)
 
     def set_inline(self, inline):
-        """Parse on arrival (lock-step) or in the worker process (real time)."""
+        """Note whether the graph runs in lock-step; once it is known to, :meth:`start`."""
         self.inline = inline
-        if inline and self.worker is not None:
-            self.worker.result().shutdown(wait=True, cancel_futures=True)
-            self.worker = None
+        if inline:
+            self.start()
 
-    def warm(self):
+    def start(self):
         """
-        Start the worker process now (real time), not at the first command.
+        Take commands from now on: here in lock-step, else in the worker.
 
-        The chores thread (normal scheduling) creates the pool: its resource tracker and its
-        worker are processes that inherit the scheduling of the thread that starts them, and
-        a Python start-up on SCHED_FIFO keeps a core from every normal thread until it is
-        done. Created on the 1 kHz thread, the tracker ran at SCHED_FIFO 49 (seen with chrt).
+        Called once lock-step is known (composed, at once) or at the first state; the route
+        is chosen once. In lock-step the node subscribes and parses on arrival
+        (the clock waits for the controller anyway, and runs stay repeatable); in real time
+        the worker process subscribes (:mod:`.intake_worker`), and nothing big ever reaches
+        this process. The chores thread (normal scheduling) spawns the worker: a process
+        inherits the scheduling of the thread that starts it, and a Python start-up on
+        SCHED_FIFO keeps a core from every normal thread until it is done.
         """
-        if not self.inline and self.worker is None:
-            short_gil_switch()             # the chores thread must not hold the 1 kHz path
-            node = self.node
-            self.worker = self.chores.submit(
-                start_worker, node.resolve_topic_name('~/accepted_trajectory'),
-                node.context.get_domain_id(), node.get_namespace(), node.get_name())
-
-    def submit(self, topic, data):
-        """Parse now (lock-step) or in the worker process (real time)."""
-        if self.inline or self.lockstep():
-            self._finish(self.parsers[topic], data)
+        if self.started:
             return
-        began = time.perf_counter()
-        self.warm()
-        parse = WORKER_PARSERS[topic]
-        future = self.worker.result().submit(parse, bytes(data), self.limits)
-        future.add_done_callback(self.done.append)     # list.append is atomic
-        self.path_max = max(self.path_max, time.perf_counter() - began)
+        self.started = True
+        self.inline = self.inline or self.lockstep()
+        if self.inline:
+            guard = self.node.guard
+            guard.subscribe(String, topics.MULTISINE,
+                            lambda data: self._finish(PARSERS[topics.MULTISINE], data), 10)
+            guard.subscribe(JointTrajectory, topics.TRAJECTORY,
+                            lambda data: self._finish(PARSERS[topics.TRAJECTORY], data), 10,
+                            max_bytes=MAX_TRAJECTORY_BYTES)
+            return
+        short_gil_switch()             # the chores thread must not hold the 1 kHz path
+        node = self.node
+        names = {topic: node.resolve_topic_name(topic) for topic in PARSERS}
+        names.update(echo=node.resolve_topic_name('~/accepted_trajectory'),
+                     namespace=node.get_namespace(), node=node.get_name())
+        self.worker = self.chores.submit(self._start_worker, names,
+                                         node.context.get_domain_id())
+        self._report_failure(self.worker)
+
+    def _start_worker(self, names, domain_id):
+        results, sending = multiprocessing.get_context('spawn').Pipe(duplex=False)
+        pool = start_worker(sending, names, domain_id, self.limits)
+        sending.close()                # the worker holds it now: its exit ends the reader
+        threading.Thread(target=self._receive, args=(results,), name='vts_intake_results',
+                         daemon=True).start()
+        return pool
+
+    def _receive(self, results):
+        """Collect what the worker sends (a pipe read and an unpickle, off the path)."""
+        while True:
+            try:
+                self.done.append(results.recv())       # list.append is atomic
+            except (EOFError, OSError):
+                return
+
+    def set_limits(self, limits):
+        """Parse with ``limits`` from now on (here and in the worker)."""
+        self.limits = limits
+        if self.worker is not None:
+            self.worker.add_done_callback(
+                lambda pool: pool.exception() is None and pool.result().submit(
+                    set_limits, limits))
 
     def resume(self, path):
         """Take the command of a resume file (:mod:`vts_control.nodes.resume`; '': none) now."""
@@ -105,7 +125,7 @@ class TrajectoryIntake:
         except ResumeError as error:
             self.respond(False, f'resume_file: {error}')
             return
-        self._finish(self.parsers[topic], data)
+        self._finish(PARSERS[topic], data)
 
     def _finish(self, parse, data):
         try:
@@ -120,11 +140,14 @@ class TrajectoryIntake:
         if self.inline:
             function()
             return
-        future = self.chores.submit(function)
-        future.add_done_callback(lambda f: f.exception() is not None and self.done.append(f))
+        self._report_failure(self.chores.submit(function))
+
+    def _report_failure(self, future):
+        future.add_done_callback(lambda f: f.exception() is not None and self.done.append(
+            ('failed', None, f.exception())))
 
     def poll(self):
-        """Apply the commands the worker has finished (call on each state)."""
+        """Apply what the worker has finished (call on each state)."""
         if not self.done:
             return
         began = time.perf_counter()
@@ -138,14 +161,17 @@ class TrajectoryIntake:
 
     def _apply_done(self):
         while self.done:
-            future = self.done.pop(0)
-            error = future.exception()
-            if isinstance(error, CommandRejected):
-                self.respond(False, str(error))
-            elif error is not None:
-                self.node.guard.failed('trajectory intake', error)
-            elif future.result() is not None:
-                self.apply(*future.result())
+            kind, topic, *rest = self.done.pop(0)
+            if kind == 'command':
+                self.apply(*rest)
+            elif kind == 'refused':
+                self.respond(False, rest[0])
+            elif kind == 'rejected':
+                self.node.guard.reject(topic, rest[0])
+            else:
+                error = rest[0] if isinstance(rest[0], Exception) else RuntimeError(rest[0])
+                self.node.guard.failed(f'command intake{f" of {topic}" if topic else ""}',
+                                       error)
 
     def echo(self, command, start):
         """Publish what restores ``command`` after a restart (``~/accepted*``, latched)."""
@@ -158,18 +184,23 @@ class TrajectoryIntake:
 
     def _echo_trajectory(self, echo, start):
         """Lock-step: publish the echo here; real time: in the worker (it may hold it)."""
-        if isinstance(echo, bytes) and (self.inline or self.lockstep()):
+        if self.worker is None:
             if self.echo_pub is None:
                 self.echo_pub = self.node.create_publisher(
                     JointTrajectory, '~/accepted_trajectory', LATCHED)
             self.echo_pub.publish(stamped(echo, start))
             return
-        self.warm()
-        future = self.worker.result().submit(publish_echo, echo, start)
-        future.add_done_callback(lambda f: f.exception() is not None and self.done.append(f))
+        self.worker.add_done_callback(
+            lambda pool: pool.exception() is None and self._report_failure(
+                pool.result().submit(publish_echo, echo, start)))
 
     def close(self):
         """Stop the workers."""
-        if self.worker is not None:
-            self.worker.result().shutdown(wait=True, cancel_futures=True)
+        if self.worker is not None and self.worker.exception() is None:
+            pool = self.worker.result()
+            try:
+                pool.submit(stop_worker).result(timeout=10.0)
+            except Exception as error:   # noqa: B902 - a worker gone already is stopped too
+                self.node.get_logger().warning(f'command intake: {error!r} at its stop')
+            pool.shutdown(wait=True, cancel_futures=True)
         self.chores.shutdown(wait=True, cancel_futures=True)
