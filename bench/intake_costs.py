@@ -4,12 +4,15 @@ Where a big trajectory's time goes beside the 1 kHz path, each step of its intak
 A 1 kHz Python loop on SCHED_FIFO 50 (the link controller's path: wake, ~0.1 ms of work)
 records how late each period starts, while one step of the intake of a 10,000-point
 trajectory runs on a helper thread of normal scheduling, as in the node: the parse in the
-worker process (submitted, and its result taken off the pipe and unpickled by the pool's
-thread), the result's unpickling alone (1.4 MB), and the latched restore echo's publish
-(480 kB, one reader in another process). Each step runs REPEATS times, 0.3 s apart; printed:
-its wall time and the loop's largest lateness while it ran (and 50 ms after), beside the
-largest in the 0.25 s before it. In the graph the same steps meet the DDS traffic and the
-other nodes; `realtime_documents.big_documents` measures that whole.
+worker process and the latched restore echo's publish there (480 kB, one reader in another
+process; submitted, the result taken off the pipe and unpickled by the pool's thread); the
+trajectory parsed by the intake process (as if taken off its topic), which sends its spline
+back in pieces, received here (``intake_worker.receive_pieces``); and, for comparison, what
+this process did before: the spline unpickled whole (0.9 MB), the parse result with its
+echo unpickled whole (1.4 MB), the echo published here. Each step runs REPEATS times, 0.3 s
+apart; printed: its wall time and the loop's largest lateness while it ran (and 50 ms
+after), beside the largest in the 0.25 s before it. In the graph the same steps meet the
+DDS traffic and the other nodes; `realtime_documents.big_documents` measures that whole.
 
 Run: ``python bench/intake_costs.py`` (about 30 s; nothing else running).
 """
@@ -103,7 +106,8 @@ def main():
     from dataclasses import replace
     from vts_control.nodes.command_bytes import parse_trajectory_bytes
     from vts_control.nodes.intake_worker import (
-        LATCHED, parse_trajectory_keeping_echo, publish_echo, start_worker, stop_worker)
+        _on_command, LATCHED, MAX_TRAJECTORY_BYTES, parse_trajectory_keeping_echo,
+        publish_echo, receive_pieces, start_worker, stop_worker)
     from vts_control.nodes.transport import use_udp_user_data
     use_udp_user_data()
     reader = subprocess.Popen([sys.executable, '-c', READER], env={
@@ -139,8 +143,11 @@ def main():
         measure(loop, 'nothing (the loop alone)', lambda: None)
         measure(loop, 'parse and echo in the worker process (submit to results)',
                 echo_in_worker)
-        measure(loop, 'the parse result unpickled', lambda: pickle.loads(result))
-        measure(loop, 'before: the parse result with the echo unpickled',
+        measure(loop, 'parsed by the intake process, its spline received here in pieces',
+                lambda: (pool.submit(_on_command, 'trajectory', parse_trajectory_keeping_echo,
+                                     MAX_TRAJECTORY_BYTES, data), receive_pieces(results)))
+        measure(loop, 'before: the spline unpickled whole', lambda: pickle.loads(result))
+        measure(loop, 'before: the parse result with the echo unpickled whole',
                 lambda: pickle.loads(before))
         measure(loop, 'before: the restore echo published in this process',
                 lambda: publisher.publish(command.echo))

@@ -11,7 +11,8 @@ Spawned once per link controller at its first state in real time, on normal sche
   was done with the bytes after;
 - checks each message's size, deserializes, validates and builds its spline
   (:mod:`.command_bytes`), and sends the controller the command, or the rejection and why,
-  over a pipe (:func:`_send`); a sampled trajectory's restore echo stays here, under a key;
+  over a pipe, in pieces (:func:`send_pieces`); a sampled trajectory's restore echo stays
+  here, under a key;
 - publishes that echo (``~/accepted_trajectory``, latched, up to ~480 kB) once the
   controller says the start (:func:`publish_echo`): rclpy holds the GIL for the whole write
   of a publish (1.0 ms median, up to 3.5 ms beside a 1 kHz loop, ``bench/intake_costs.py``).
@@ -23,6 +24,7 @@ import functools
 import itertools
 import multiprocessing
 import os
+import pickle
 import threading
 
 from rclpy.qos import DurabilityPolicy, QoSProfile
@@ -109,9 +111,34 @@ def _on_command(topic, parse, most, data):
 
 def _send(item):
     try:
-        _worker['results'].send(item)
+        send_pieces(_worker['results'], item)
     except OSError:              # the controller is gone (killed): so is its intake
         os._exit(0)
+
+
+def send_pieces(connection, item):
+    """
+    Send ``item`` as a small pickle and its arrays' buffers one by one (pickle protocol 5).
+
+    Read with :func:`receive_pieces`. Whole, a 10,000-point spline is one 0.9 MB unpickle,
+    one C call that holds the receiving process's GIL for about 0.8 ms (the 1 kHz path's in
+    a composed graph); in pieces the longest hold is one buffer's copy.
+    """
+    buffers = []
+    head = pickle.dumps(item, protocol=5, buffer_callback=buffers.append)
+    views = [buffer.raw() for buffer in buffers]
+    connection.send((head, [view.nbytes for view in views]))
+    for view in views:
+        connection.send_bytes(view)
+
+
+def receive_pieces(connection):
+    """Return the next item :func:`send_pieces` sent (its arrays writable, as sent)."""
+    head, sizes = connection.recv()
+    parts = [bytearray(size) for size in sizes]
+    for part in parts:
+        connection.recv_bytes_into(part)
+    return pickle.loads(head, buffers=parts)
 
 
 def set_limits(limits):

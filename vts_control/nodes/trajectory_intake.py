@@ -26,7 +26,8 @@ from vts_control.nodes import topics
 from vts_control.nodes.command_bytes import (
     echo_document, parse_multisine_bytes, parse_trajectory_bytes, stamped)
 from vts_control.nodes.intake_worker import (
-    LATCHED, MAX_TRAJECTORY_BYTES, publish_echo, set_limits, start_worker, stop_worker)
+    LATCHED, MAX_TRAJECTORY_BYTES, publish_echo, receive_pieces, set_limits, start_worker,
+    stop_worker)
 from vts_control.nodes.resume import read_resume, ResumeError
 from vts_control.nodes.scheduling import normal_scheduling, short_gil_switch
 
@@ -104,7 +105,7 @@ class TrajectoryIntake:
         """Collect what the worker sends (a pipe read and an unpickle, off the path)."""
         while True:
             try:
-                self.done.append(results.recv())       # list.append is atomic
+                self.done.append(receive_pieces(results))      # list.append is atomic
             except (EOFError, OSError):
                 return
 
