@@ -1,8 +1,15 @@
 """Trajectory commands in real time: taken, parsed and echoed by the intake process."""
 
+import json
+import os
+import select
+import subprocess
+import sys
+
 from builtin_interfaces.msg import Duration
 import numpy as np
 from rclpy.qos import DurabilityPolicy, QoSProfile
+from ros_harness import next_domain_id
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
@@ -13,6 +20,7 @@ from vts_control.nodes.link_controller import LinkControllerNode
 from vts_sim_node.node import VtsSimNode
 
 ECHO = '/vts/link_controller/accepted_trajectory'
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
@@ -67,3 +75,40 @@ def test_in_real_time_the_intake_process_takes_the_commands_and_echoes_them(ros)
     assert said[0].startswith('rejected a message on /vts/trajectory/multisine: 10485'), said
     assert said[0].endswith(f'bytes exceed the limit of {MAX_MESSAGE_BYTES} bytes'), said
     assert said[1].startswith('rejected: ') and '-1' in said[1], said
+
+
+CONTROLLER = """
+import multiprocessing, sys, time
+from vts_control.core.trajectory_commands import CommandLimits
+from vts_control.nodes.intake_worker import start_worker
+if __name__ == '__main__':
+    results, sending = multiprocessing.get_context('spawn').Pipe(duplex=False)
+    names = {'trajectory/multisine': '/t/multisine', 'trajectory': '/t/trajectory',
+             'echo': '/t/echo', 'namespace': '/t', 'node': 'killed'}
+    pool = start_worker(sending, names, int(sys.argv[1]), CommandLimits(default_ramp=1.0))
+    print([child.pid for child in multiprocessing.active_children()], flush=True)
+    time.sleep(120)
+"""
+
+
+def test_the_intake_process_of_a_killed_controller_ends_too(tmp_path):
+    # SIGKILL leaves no time to stop it; an orphan would go on taking the commands
+    script = tmp_path / 'controller.py'
+    script.write_text(CONTROLLER)
+    controller = subprocess.Popen([sys.executable, str(script), str(next_domain_id())],
+                                  stdout=subprocess.PIPE, text=True,
+                                  env={**os.environ, 'PYTHONPATH': ROOT})
+    try:
+        assert select.select([controller.stdout], [], [], 60.0)[0], 'no intake started'
+        workers = json.loads(controller.stdout.readline())
+        assert len(workers) == 1
+        worker = os.pidfd_open(workers[0])      # readable once that process has ended
+        try:
+            assert not select.select([worker], [], [], 0.0)[0]
+            controller.kill()
+            assert select.select([worker], [], [], 20.0)[0], 'the intake outlived it'
+        finally:
+            os.close(worker)
+    finally:
+        controller.kill()
+        controller.wait(timeout=30)

@@ -85,6 +85,15 @@ def _init(results, names, domain_id, limits):
     spin = threading.Thread(target=executor.spin, name='vts_intake_spin', daemon=True)
     spin.start()
     _worker.update(node=node, context=context, executor=executor, spin=spin)
+    parent = multiprocessing.parent_process()
+    if parent is not None:       # a killed controller: its intake ends too, at once
+        threading.Thread(target=_exit_with, args=(parent,), name='vts_intake_parent',
+                         daemon=True).start()
+
+
+def _exit_with(parent):
+    parent.join()                # returns when the controller's process has ended
+    os._exit(0)
 
 
 def stop_worker():
