@@ -78,31 +78,55 @@ def test_in_real_time_the_intake_process_takes_the_commands_and_echoes_them(ros)
 
 
 CONTROLLER = """
-import multiprocessing, sys, time
+import multiprocessing, sys
 from vts_control.core.trajectory_commands import CommandLimits
-from vts_control.nodes.intake_worker import start_worker
+from vts_control.nodes.intake_worker import start_worker, stop_worker
 if __name__ == '__main__':
     results, sending = multiprocessing.get_context('spawn').Pipe(duplex=False)
     names = {'trajectory/multisine': '/t/multisine', 'trajectory': '/t/trajectory',
-             'echo': '/t/echo', 'namespace': '/t', 'node': 'killed'}
+             'echo': '/t/echo', 'namespace': '/t', 'node': 'controller'}
     pool = start_worker(sending, names, int(sys.argv[1]), CommandLimits(default_ramp=1.0))
     print([child.pid for child in multiprocessing.active_children()], flush=True)
-    time.sleep(120)
+    sys.stdin.read()                   # until the test closes it: then stop cleanly
+    pool.submit(stop_worker).result()
+    pool.shutdown()
 """
+
+
+def start_controller(tmp_path, domain_id, *ros_args):
+    """Start a process that runs an intake as the controller does; return it, the intake's pid."""
+    script = tmp_path / 'controller.py'
+    script.write_text(CONTROLLER)
+    controller = subprocess.Popen([sys.executable, str(script), str(domain_id), *ros_args],
+                                  stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+                                  env={**os.environ, 'PYTHONPATH': ROOT})
+    assert select.select([controller.stdout], [], [], 60.0)[0], 'no intake started'
+    workers = json.loads(controller.stdout.readline())
+    assert len(workers) == 1
+    return controller, workers[0]
+
+
+def test_the_intake_node_keeps_its_name_under_the_controllers_remappings(ros, tmp_path):
+    # started as vts up starts a node; the worker is handed the controller's command line
+    controller, _ = start_controller(tmp_path, ros.domain_id, '--ros-args', '-r',
+                                     '__node:=link_controller', '-r', '__ns:=/elsewhere')
+    try:
+        ros.probe_node.create_timer(0.05, ros.check_waits)        # re-asks the graph
+
+        def names():
+            return ros.probe_node.get_node_names_and_namespaces()
+        found = ros.wait_until(lambda: ('controller_intake', '/t') in names(), timeout=30.0)
+        assert found and ('link_controller', '/elsewhere') not in names(), names()
+    finally:
+        controller.stdin.close()
+        assert controller.wait(timeout=30) == 0
 
 
 def test_the_intake_process_of_a_killed_controller_ends_too(tmp_path):
     # SIGKILL leaves no time to stop it; an orphan would go on taking the commands
-    script = tmp_path / 'controller.py'
-    script.write_text(CONTROLLER)
-    controller = subprocess.Popen([sys.executable, str(script), str(next_domain_id())],
-                                  stdout=subprocess.PIPE, text=True,
-                                  env={**os.environ, 'PYTHONPATH': ROOT})
+    controller, pid = start_controller(tmp_path, next_domain_id())
     try:
-        assert select.select([controller.stdout], [], [], 60.0)[0], 'no intake started'
-        workers = json.loads(controller.stdout.readline())
-        assert len(workers) == 1
-        worker = os.pidfd_open(workers[0])      # readable once that process has ended
+        worker = os.pidfd_open(pid)             # readable once that process has ended
         try:
             assert not select.select([worker], [], [], 0.0)[0]
             controller.kill()

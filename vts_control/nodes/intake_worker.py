@@ -25,6 +25,7 @@ import itertools
 import multiprocessing
 import os
 import pickle
+import signal
 import threading
 
 from rclpy.qos import DurabilityPolicy, QoSProfile
@@ -62,14 +63,19 @@ def start_worker(results, names, domain_id, limits):
 
 def _init(results, names, domain_id, limits):
     normal_scheduling()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)     # Ctrl-C reaches the group: the
+    # controller stops its intake itself (stop_worker), and its end ends this one
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from vts_control.nodes.transport import enlarge_receive_buffers, use_udp_user_data
     use_udp_user_data()
     context = rclpy.Context()
-    rclpy.init(context=context, domain_id=domain_id)
+    # not the controller's command line (spawn hands it over): its -r __node:= would give
+    # this node the controller's name, its parameter files would apply here
+    rclpy.init(args=[], context=context, domain_id=domain_id)
     node = rclpy.create_node(f'{names["node"]}_intake', namespace=names['namespace'],
-                             context=context, start_parameter_services=False)
+                             context=context, start_parameter_services=False,
+                             use_global_arguments=False)
     _worker.update(results=results, limits=limits, echoes={},
                    publisher=node.create_publisher(JointTrajectory, names['echo'], LATCHED))
     for topic, kind, parse, most in (
