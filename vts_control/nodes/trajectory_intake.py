@@ -108,6 +108,9 @@ class TrajectoryIntake:
                 self.done.append(receive_pieces(results))      # list.append is atomic
             except (EOFError, OSError):
                 return
+            except Exception as error:   # noqa: B902 - said at the next state; the stream
+                self.done.append(('failed', None, error))     # is out of step: stop here
+                return
 
     def set_limits(self, limits):
         """Parse with ``limits`` from now on (here and in the worker)."""
