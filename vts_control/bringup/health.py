@@ -41,6 +41,9 @@ class HealthMonitor:
         v = self.latest.get(namespace)
         if not v:
             return f'{namespace}: no diagnostics yet'
+        if 'states_per_second' not in v and v.get('mode') == 'realtime':    # not started
+            message = self.levels.get(topics.resolve(namespace, 'vts_sim_node'), ('', ''))[1]
+            return f'{namespace}: real time, no periods yet ({message})'
         if 'states_per_second' not in v:
             return (f'{namespace}: lock-step, sim time {v.get("sim_time")} s, '
                     f'{v.get("steps_per_wall_second")} steps/s, timeouts '
