@@ -24,6 +24,13 @@ from vts_control.nodes.status_outbox import StatusOutbox
 MAX_MESSAGE_BYTES = 1 << 20
 
 
+def size_refusal(data, max_bytes):
+    """Return why ``data`` is refused by its size (it exceeds ``max_bytes``), or None."""
+    if len(data) > max_bytes:
+        return f'{len(data)} bytes exceed the limit of {max_bytes} bytes'
+    return None
+
+
 class CallbackGuard:
     """Wraps a node's callbacks and owns its ``~/status`` topic (std_msgs/String lines)."""
 
@@ -92,8 +99,9 @@ class CallbackGuard:
         name = self.node.resolve_topic_name(topic)
 
         def on_bytes(data):
-            if len(data) > max_bytes:
-                self.reject(name, f'{len(data)} bytes exceed the limit of {max_bytes} bytes')
+            refusal = size_refusal(data, max_bytes)
+            if refusal:
+                self.reject(name, refusal)
                 return
             callback(data)
         return self.node.create_subscription(msg_type, topic, self.wrap(on_bytes, name), qos,

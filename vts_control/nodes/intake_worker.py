@@ -35,7 +35,7 @@ from vts_control.core.trajectory_commands import CommandRejected
 from vts_control.nodes import topics
 from vts_control.nodes.command_bytes import (
     parse_multisine_bytes, parse_trajectory_bytes, stamped)
-from vts_control.nodes.guard import MAX_MESSAGE_BYTES
+from vts_control.nodes.guard import MAX_MESSAGE_BYTES, size_refusal
 from vts_control.nodes.scheduling import normal_scheduling
 
 LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -113,8 +113,9 @@ def stop_worker():
 def _on_command(topic, parse, most, data):
     """Take one command message (bytes): tell the controller what it is, or why not."""
     try:
-        if len(data) > most:
-            _send(('rejected', topic, f'{len(data)} bytes exceed the limit of {most} bytes'))
+        refusal = size_refusal(data, most)
+        if refusal:
+            _send(('rejected', topic, refusal))
             return
         command, what = parse(data, _worker['limits'])
         _send(('command', topic, command, what))

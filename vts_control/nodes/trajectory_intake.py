@@ -1,15 +1,16 @@
 """
 Trajectory commands off the 1 kHz path: size-limited, parsed and spline-built elsewhere.
 
-Both command topics arrive as bytes (``raw=True``), size-checked by the guard. In real time
-a worker *process* (:mod:`.intake_worker`) deserializes and validates each one
-(:mod:`.command_bytes`) and builds its spline and its restore echo: a thread would not do,
-since deserializing 10,000 points and building their spline are long C calls that hold the
-GIL (tens of milliseconds, measured) and would stop the 1 kHz path with them. The spline
-comes back as a few buffers, and the link controller applies it at the next state it
-answers; the echo of a sampled trajectory stays in the worker, which publishes it. In
-lock-step the clock waits for the controller anyway, and parsing inline keeps
-runs repeatable, so commands are parsed on arrival there.
+In real time the link controller's process never takes the command topics: its intake
+process (:mod:`.intake_worker`) subscribes to them, checks, deserializes and validates each
+message (:mod:`.command_bytes`), builds its spline, and sends the command (or why not) back
+over a pipe; the controller applies it at the next state it answers. A process, not a
+thread: deserializing 10,000 points and building their spline are long C calls that hold
+the GIL (tens of milliseconds, measured), and even taking 1 MB off DDS on the controller's
+executor thread made its commands late. The echo of a sampled trajectory stays in the
+intake process, which publishes it. In lock-step the clock waits for the controller anyway,
+and parsing inline keeps runs repeatable, so the controller subscribes (raw, size-checked
+by its guard) and parses on arrival there.
 """
 
 from concurrent.futures import ThreadPoolExecutor
@@ -116,9 +117,7 @@ class TrajectoryIntake:
         """Parse with ``limits`` from now on (here and in the worker)."""
         self.limits = limits
         if self.worker is not None:
-            self.worker.add_done_callback(
-                lambda pool: pool.exception() is None and pool.result().submit(
-                    set_limits, limits))
+            self._in_worker(set_limits, limits)
 
     def resume(self, path):
         """Take the command of a resume file (:mod:`vts_control.nodes.resume`; '': none) now."""
@@ -194,9 +193,12 @@ class TrajectoryIntake:
                     JointTrajectory, '~/accepted_trajectory', LATCHED)
             self.echo_pub.publish(stamped(echo, start))
             return
-        self.worker.add_done_callback(
-            lambda pool: pool.exception() is None and self._report_failure(
-                pool.result().submit(publish_echo, echo, start)))
+        self._in_worker(publish_echo, echo, start)
+
+    def _in_worker(self, function, *args):
+        """Run ``function(*args)`` in the worker once it is up; report a failure."""
+        self.worker.add_done_callback(lambda pool: pool.exception() is None and (
+            self._report_failure(pool.result().submit(function, *args))))
 
     def close(self):
         """Stop the workers."""
