@@ -11,17 +11,24 @@ Raw bytes here are never empty: a 0-byte serialized sample on a reliable topic n
 a reader in another process, and the writer's later samples stall behind it (Fast DDS, seen
 2026-12-22; the same writer's next valid message never arrived, a new writer's did). That is
 the sender's stream, not the intake: in one process the lock-step fuzz sends them too.
+
+The messages go in batches of :data:`BATCH` (a round trip through the intake process and
+the controller's next state takes 10-30 ms; one per message made these the suite's slowest
+tests): each batch waits for one answer per message, and the last test checks that every
+message had exactly one (an answer is a line that starts with ``accepted`` or ``rejected``;
+an empty sample after the fuzz, answered last, proves nothing is still on its way).
 """
 
 import math
 
-from hypothesis import given
+from hypothesis import given, settings
+from hypothesis import strategies as st
 import pytest
 from rclpy.qos import QoSProfile
 from ros_harness import RosHarness
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
-from test_fuzz_inputs import _refused_or_fine, DOCUMENTS, FUZZ, raw, TRAJECTORIES
+from test_fuzz_inputs import _refused_or_fine, DOCUMENTS, EXAMPLES, FUZZ, raw, TRAJECTORIES
 from trajectory_msgs.msg import JointTrajectory
 
 from vts_control.nodes.cdr import decode_joint_state
@@ -30,6 +37,8 @@ from vts_control.nodes.link_controller import LinkControllerNode
 from vts_sim_node.node import VtsSimNode
 
 QOS = QoSProfile(depth=1000)
+BATCH = 10
+ANSWERS = ('accepted', 'rejected')
 
 
 class Intake:
@@ -47,22 +56,32 @@ class Intake:
         self.status = harness.probe(String, '/vts/link_controller/status', QOS)
         self.states = harness.probe(JointState, '/vts/joint_states')    # wakes the waits
         self.fuzzers = {}
+        self.sent, self.counted = 0, (0, 0)     # messages; (status lines seen, answers)
 
-    def fuzz(self, topic, kind, message):
-        """Publish one message; return the controller's answer lines about it."""
+    def fuzz(self, topic, kind, messages):
+        """Publish all of ``messages``; return the controller's lines until each is answered."""
         if topic not in self.fuzzers:
             self.fuzzers[topic] = self.harness.probe_node.create_publisher(kind, topic, QOS)
             assert self.states.wait_for(
                 lambda m: self.fuzzers[topic].get_subscription_count() > 0, timeout=30.0)
         before = len(self.status.messages)
-        self.fuzzers[topic].publish(message)
-        assert self.states.wait_for(lambda m: len(self.status.messages) > before,
-                                    timeout=20.0), 'no answer from the intake'
+        for message in messages:
+            self.fuzzers[topic].publish(message)
+        self.sent += len(messages)
+        assert self.states.wait_for(lambda m: self.answers() >= self.sent, timeout=30.0), (
+            f'{self.sent - self.answers()} of the last {len(messages)} messages unanswered')
         assert all(node.guard.errors == 0 for node in self.nodes)
         drive = [decode_joint_state(data).effort for data in self.commands]
         self.commands.clear()
         assert all(math.isfinite(value) for effort in drive for value in effort)
         return [m.data for m in self.status.messages[before:]]
+
+    def answers(self):
+        """Count the accepted/rejected lines ``~/status`` has carried so far."""
+        lines = self.status.messages
+        self.counted = (len(lines), self.counted[1] + sum(
+            m.data.startswith(ANSWERS) for m in lines[self.counted[0]:]))
+        return self.counted[1]
 
 
 @pytest.fixture(scope='module')
@@ -74,17 +93,22 @@ def intake():
         harness.close()
 
 
-@FUZZ
-@given(DOCUMENTS | raw(DOCUMENTS).filter(len))
-def test_multisine_documents_to_the_intake_process(intake, message):
-    lines = intake.fuzz('/vts/trajectory/multisine', String, message)
+def batches(messages):
+    """Batches of :data:`BATCH` messages: :data:`EXAMPLES` messages in all."""
+    return st.lists(messages, min_size=BATCH, max_size=BATCH)
+
+
+@settings(FUZZ, max_examples=EXAMPLES // BATCH)
+@given(batches(DOCUMENTS | raw(DOCUMENTS).filter(len)))
+def test_multisine_documents_to_the_intake_process(intake, messages):
+    lines = intake.fuzz('/vts/trajectory/multisine', String, messages)
     assert _refused_or_fine(lines), lines
 
 
-@FUZZ
-@given(TRAJECTORIES | raw(TRAJECTORIES).filter(len))
-def test_sampled_trajectories_to_the_intake_process(intake, message):
-    lines = intake.fuzz('/vts/trajectory', JointTrajectory, message)
+@settings(FUZZ, max_examples=EXAMPLES // BATCH)
+@given(batches(TRAJECTORIES | raw(TRAJECTORIES).filter(len)))
+def test_sampled_trajectories_to_the_intake_process(intake, messages):
+    lines = intake.fuzz('/vts/trajectory', JointTrajectory, messages)
     assert _refused_or_fine(lines), lines
 
 
@@ -92,3 +116,9 @@ def test_the_intake_process_lives_on_after_the_fuzz(intake):
     worker = intake.link.intake.worker.result()
     assert worker.submit(int).result(timeout=10.0) == 0
     assert intake.link.guard.errors == 0
+    # one answer per message: the last one sent on each topic is answered last there
+    for topic, kind in (('/vts/trajectory/multisine', String()),
+                        ('/vts/trajectory', JointTrajectory())):
+        lines = intake.fuzz(topic, type(kind), [kind])
+        assert lines[-1].startswith('rejected'), lines
+    assert intake.answers() == intake.sent, (intake.answers(), intake.sent)
