@@ -88,10 +88,14 @@ def test_with_the_preview_the_bearing_arrives_with_the_new_motion(ros, advance, 
     # with the default the bearing arrives when the new tone takes over (mid-blend, the least
     # energy); schedule.advance = 0.2 s meets "0.3 s after the new motion starts"
     rig = Following(ros, 2.0, **{'schedule.advance': advance})
+    status = ros.probe(String, '/vts/stiffness_controller/status')
     start = 6.0
     rig.until(start - 1.0)
     assert rig.send(sine(1.4, start)).startswith('accepted')
     rig.until(start + 3.0)
+    # each move is said once, not again each time an estimate plans it anew (10 a second)
+    said = [m.data for m in status.messages if m.data.startswith('stiffness: ')]
+    assert 1 <= len(said) <= 4 and all(a != b for a, b in zip(said, said[1:])), said
     assert rig.settled(antiresonance(1.4), start - 1.0) <= start + within
     _, k = rig.series(start - 1.0)
     assert np.min(k) >= 0.98 * antiresonance(1.4) and np.max(k) <= 1.02 * antiresonance(2.0)

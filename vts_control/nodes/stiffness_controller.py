@@ -178,11 +178,13 @@ class StiffnessControllerNode(Node):
         self.say_decision()
 
     def say_decision(self):
-        """Say every move, and each kind of other decision once after it (not 20 a second)."""
+        """Say each move once, and each other kind of decision once after it (not 20 a second)."""
         text, decision = self.scheduler.describe(), self.scheduler.decision
-        kind = NUMBER.sub('#', text or '')          # the reason without its figures
-        if text and (decision.move or kind not in self.said):
-            self.said = {kind} | (set() if decision.move else self.said)
+        # a move by its figures (one planned again per estimate is the same move), the rest
+        # by the reason without its figures
+        said = text if decision is not None and decision.move else NUMBER.sub('#', text or '')
+        if text and said not in self.said:
+            self.said = {said} | (set() if decision.move else self.said)
             self.guard.say(f'stiffness: {text}')
 
     # --- states -----------------------------------------------------------------------
