@@ -17,6 +17,8 @@ from rclpy.experimental import EventsExecutor
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
 from rclpy.task import Future
+from sensor_msgs.msg import JointState
+from state_views import LazyStates
 from vts_control.nodes.runner import destroy, spin_until
 from vts_control.nodes.topics import DEFAULT_NAMESPACE
 
@@ -40,11 +42,12 @@ class TopicProbe:
     """Collects the messages of one topic; the harness re-checks waits on each message."""
 
     def __init__(self, harness, msg_type, topic, qos=None):
-        """Subscribe the harness's probe node to ``topic``."""
+        """Subscribe the harness's probe node to ``topic`` (JointStates raw, read as views)."""
         self.harness = harness
-        self.messages = []
+        raw = msg_type is JointState
+        self.messages = LazyStates() if raw else []
         harness.probe_node.create_subscription(msg_type, topic, self._on_message,
-                                               qos or QoSProfile(depth=1000))
+                                               qos or QoSProfile(depth=1000), raw=raw)
 
     def _on_message(self, msg):
         self.messages.append(msg)
@@ -166,7 +169,6 @@ class GraphDriver:
 
     def attach(self, harness):
         """Create the probes and the publisher; wait for the first states."""
-        from sensor_msgs.msg import JointState
         from std_msgs.msg import String
         self.harness = harness
         self.truth = harness.probe(JointState, '/vts/ground_truth')
