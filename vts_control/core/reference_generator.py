@@ -44,6 +44,7 @@ class ReferenceGenerator:
         """Nothing is tracked until :meth:`start` (``rejoin_acceleration`` 0: never rejoin)."""
         self.stop_weights = stop_weights
         self.piece = None
+        self.last = (math.nan, None, None)      # (t, piece, derivatives) of the last call
         self.target = None           # the motion of the last command, once blended in
         self.reentry = None          # (end s, the commanded piece) while a re-entry runs
         self.fade = None             # (start, end) s of the fade out of a start's oscillation
@@ -254,4 +255,9 @@ class ReferenceGenerator:
         """Return q_l,d..q_l,d^(4) at ``t``, dropping finished blends."""
         while isinstance(self.piece, Blend) and self.piece.finished(t):
             self.piece = self.piece.new
-        return self.piece.derivatives(t)
+        # asked more than once per step; a piece never changes (a command makes a new one)
+        last_t, last_piece, value = self.last
+        if t != last_t or last_piece is not self.piece:
+            value = self.piece.derivatives(t)
+            self.last = (t, self.piece, value)
+        return value
