@@ -7,8 +7,9 @@ measured per call (the first one 20 ms), most of a control period. A controller 
 guard hands each line to this outbox and returns; a helper thread (normal scheduling) publishes
 the lines on ``~/status`` in order, and logs them: every info line, warnings and errors at
 most once per :data:`THROTTLE_S` per kind (the status topic has them all; the log says how
-many it skipped). In lock-step (:meth:`StatusOutbox.set_inline`) the lines go out in the
-caller's thread instead: no deadline to keep, and a recorded run repeats bit for bit.
+many it skipped). Diagnostics are built and published there too (:meth:`StatusOutbox.post`).
+In lock-step (:meth:`StatusOutbox.set_inline`) they go out in the caller's thread instead:
+no deadline to keep, and a recorded run repeats bit for bit.
 """
 
 import collections
@@ -47,7 +48,7 @@ class StatusOutbox:
         self.inline = inline
 
     def put(self, severity, text, publish=True):
-        """Queue ``text`` ('info', 'warn', 'error' or 'trace': logged, never published)."""
+        """Queue ``text`` ('info', 'warn', 'error'; 'trace': logged only; 'job': run)."""
         if self.inline:
             with self.inline_lock:
                 self._write(severity, text, publish)
@@ -58,6 +59,10 @@ class StatusOutbox:
                 self.dropped += 1
             self.lines.append((severity, text, publish))
             self.ready.notify()
+
+    def post(self, job):
+        """Run ``job()`` (a publish of its own: diagnostics) in order with the lines."""
+        self.put('job', job, publish=False)
 
     def flush(self, timeout=5.0):
         """Wait until every queued line is out (tests, shutdown); return whether it is."""
@@ -84,7 +89,7 @@ class StatusOutbox:
                     return
                 severity, text, publish = self.lines.popleft()
                 dropped, self.dropped, self.busy = self.dropped, 0, True
-            if dropped:
+            if dropped and severity != 'job':
                 text += f' ({dropped} earlier lines dropped: more than {CAPACITY} queued)'
             try:
                 with self.inline_lock:
@@ -98,6 +103,9 @@ class StatusOutbox:
     def _write(self, severity, text, publish):
         """Publish and log one line; return False once the node is being destroyed."""
         try:
+            if severity == 'job':
+                text()
+                return True
             if publish:
                 self.publisher.publish(String(data=text))
             self._log(severity, text)

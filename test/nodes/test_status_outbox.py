@@ -1,0 +1,42 @@
+"""The status outbox: lines and posted jobs go out in order, off the caller's thread."""
+
+import threading
+
+import rclpy
+from std_msgs.msg import String
+
+from vts_control.nodes.status_outbox import StatusOutbox
+
+
+def _run(ros, inline):
+    node = ros.add(lambda **kw: rclpy.create_node('talker', **kw))
+    status = ros.probe(String, '/vts/talker/status')
+    outbox = StatusOutbox(node)
+    assert ros.wait_until(lambda: outbox.publisher.get_subscription_count() > 0)
+    outbox.set_inline(inline)
+    threads = []
+
+    def job():
+        threads.append(threading.current_thread())
+        outbox.publisher.publish(String(data='job'))
+    try:
+        outbox.put('info', 'one')
+        outbox.post(job)
+        outbox.put('info', 'two')
+        assert outbox.flush()
+        assert status.wait_count(3)
+    finally:
+        outbox.close()
+    return [m.data for m in status.messages], threads
+
+
+def test_a_posted_job_runs_in_order_with_the_lines_on_the_outbox_thread(ros):
+    lines, threads = _run(ros, inline=False)
+    assert lines == ['one', 'job', 'two']
+    assert threads and threads[0] is not threading.current_thread()
+
+
+def test_in_lockstep_a_posted_job_runs_in_the_callers_thread(ros):
+    lines, threads = _run(ros, inline=True)
+    assert lines == ['one', 'job', 'two']
+    assert threads == [threading.current_thread()]
