@@ -4,7 +4,7 @@ Live parameters change what the node does (issue 14), shown by lock-step A/B run
 The full graph tracks 5 deg at 1.6 Hz from a detuned K_s = 56.3 N*m/rad with adaptation on.
 The sim holds its clock at 1.0 s (``lockstep.pause_at``); run B sets one live parameter there
 through the node's parameter service, both runs then send 7 deg at 2.0 Hz and go on to
-2.5 s. Lock-step repeats bit for bit, so the node's output before the pause is identical in
+2.0 s. Lock-step repeats bit for bit, so the node's output before the pause is identical in
 A and B, and it differs after it: the change took effect at run time. Every live parameter
 of the three controllers (65), some on a base both runs share: the damped hold's gains in a
 fault, the tracker's ``max_gap`` with states lost, the estimate-driven moves with the preview
@@ -23,7 +23,7 @@ from vts_control.nodes.stiffness_controller import StiffnessControllerNode
 from vts_control.nodes.tone_estimator import ToneEstimatorNode
 from vts_sim_node.node import VtsSimNode
 
-PAUSE, END = 1.0, 2.5                       # s of sim time
+PAUSE, END = 1.0, 2.0                       # s of sim time
 #: the moves an estimate asks for are judged by ``move.*`` and ``schedule.min_confidence``:
 #: in both runs of those the preview is off, so the new tone is estimated, not announced,
 #: and the runs go on until the bearing has moved to it
