@@ -40,3 +40,19 @@ def test_in_lockstep_a_posted_job_runs_in_the_callers_thread(ros):
     lines, threads = _run(ros, inline=True)
     assert lines == ['one', 'job', 'two']
     assert threads == [threading.current_thread()]
+
+
+def test_lines_reach_the_log_with_their_severity(ros, capfd):
+    node = ros.add(lambda **kw: rclpy.create_node('talker', **kw))
+    outbox = StatusOutbox(node)
+    try:
+        outbox.put('info', 'hello there')
+        outbox.put('warn', 'careful: 7 > 5')
+        outbox.put('warn', 'careful again')         # within THROTTLE_S: on ~/status only
+        assert outbox.flush()
+    finally:
+        outbox.close()
+    log = capfd.readouterr().err
+    assert '[INFO]' in log and '[vts.talker]: hello there' in log, log
+    assert '[WARN]' in log and '[vts.talker]: careful: 7 > 5' in log, log
+    assert 'careful again' not in log, log

@@ -4,24 +4,44 @@ A node's ``~/status`` lines and their log, written off the 1 kHz path.
 rclpy's logger finds its caller with ``inspect`` on every call, throttled or not: 0.3-0.7 ms
 measured per call (the first one 20 ms), most of a control period. A controller that says
 "accepted: multisine" from its state callback would answer that state a period late. So the
-guard hands each line to this outbox and returns; a helper thread (normal scheduling) publishes
-the lines on ``~/status`` in order, and logs them: every info line, warnings and errors at
-most once per :data:`THROTTLE_S` per kind (the status topic has them all; the log says how
-many it skipped). Diagnostics are built and published there too (:meth:`StatusOutbox.post`).
-In lock-step (:meth:`StatusOutbox.set_inline`) they go out in the caller's thread instead:
-no deadline to keep, and a recorded run repeats bit for bit.
+lines are logged without that search (:func:`log`), and the guard hands each line to this
+outbox and returns; a helper thread (normal scheduling) publishes the lines on ``~/status``
+in order, and logs them: every info line, warnings and errors at most once per
+:data:`THROTTLE_S` per kind (the status topic has them all; the log says how many it
+skipped). Diagnostics are built and published there too (:meth:`StatusOutbox.post`). In
+lock-step (:meth:`StatusOutbox.set_inline`) they go out in the caller's thread instead: no
+deadline to keep, and a recorded run repeats bit for bit.
 """
 
 import collections
 import threading
 import time
 
+from rclpy.impl.implementation_singleton import rclpy_implementation
+from rclpy.impl.logging_severity import LoggingSeverity
 from std_msgs.msg import String
 from vts_control.nodes.scheduling import normal_scheduling
 
 THROTTLE_S = 1.0
+SEVERITIES = {'info': LoggingSeverity.INFO, 'warn': LoggingSeverity.WARN,
+              'error': LoggingSeverity.ERROR, 'trace': LoggingSeverity.ERROR}
+_RCUTILS_LOG = getattr(rclpy_implementation, 'rclpy_logging_rcutils_log', None)
 #: lines held at most; beyond, the oldest go (a flood of bad messages), counted
 CAPACITY = 10000
+
+
+def log(logger, severity, text):
+    """
+    Log ``text`` on rclpy's ``logger`` as its own methods do, without their caller search.
+
+    ``logger.info`` looks its caller up with ``inspect`` on every call: 0.35-0.42 ms against
+    7 us for the same line written here (measured), and a long hold of the GIL beside the
+    1 kHz thread of a composed graph. The line names this function as where it came from.
+    """
+    if _RCUTILS_LOG is None:                    # an rclpy without it: its own way
+        logger.log(text, severity)
+    elif logger.is_enabled_for(severity):
+        _RCUTILS_LOG(severity, logger.name, text, 'log', __file__, log.__code__.co_firstlineno)
 
 
 class StatusOutbox:
@@ -114,17 +134,10 @@ class StatusOutbox:
         return True
 
     def _log(self, severity, text):
-        # one call site per severity: rclpy refuses a call site whose severity changes
-        if severity == 'info':
-            self.logger.info(text)
-        elif severity == 'trace':
-            self.logger.error(text)
+        if severity in ('info', 'trace'):
+            log(self.logger, SEVERITIES[severity], text)
         elif self._due(severity):
-            text += self._skipped(severity)
-            if severity == 'warn':
-                self.logger.warn(text)
-            else:
-                self.logger.error(text)
+            log(self.logger, SEVERITIES[severity], text + self._skipped(severity))
 
     def _due(self, severity):
         """Tell whether a ``severity`` line may be logged now (once per THROTTLE_S)."""
