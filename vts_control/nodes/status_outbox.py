@@ -108,8 +108,9 @@ class StatusOutbox:
                 if not self.lines:
                     return
                 severity, text, publish = self.lines.popleft()
-                dropped, self.dropped, self.busy = self.dropped, 0, True
-            if dropped and severity != 'job':
+                dropped = self.dropped if severity != 'job' else 0     # said with a line
+                self.dropped, self.busy = self.dropped - dropped, True
+            if dropped:
                 text += f' ({dropped} earlier lines dropped: more than {CAPACITY} queued)'
             try:
                 with self.inline_lock:
