@@ -92,3 +92,28 @@ def test_processes_mode_reports_a_dead_node_and_restarts_it():
     subprocess.run([os.path.join(os.path.dirname(sys.executable), 'fastdds'), 'shm', 'clean'],
                    capture_output=True, timeout=60.0)
     assert {f for f in _shm_files() - before if not f.startswith('fastrtps_port')} == set()
+
+
+def test_composed_in_real_time_the_clock_starts_once_commands_are_taken(ros):
+    from std_msgs.msg import String
+    graph = ComposedGraph(lockstep=False, context=ros.context)
+    try:
+        assert graph.connect() == []
+        link = graph.nodes['link_controller']
+        # before any state: the controller's intake process has subscribed already
+        assert link.count_subscribers('/vts/trajectory/multisine') > 0
+        assert link.count_subscribers('/vts/trajectory') > 0
+        assert not graph.nodes['vts_sim_node'].started
+        accepted = Future()
+        link.create_subscription(String, '~/status', lambda msg: msg.data.startswith(
+            'accepted') and not accepted.done() and accepted.set_result(True), 10)
+        sender = link.create_publisher(String, '/vts/trajectory/multisine', 10)
+        matched = Future()
+        link.create_timer(0.01, lambda: sender.get_subscription_count() and (
+            not matched.done() and matched.set_result(True)))
+        assert spin_until(graph.executor, matched, 10.0)
+        graph.start_clock()
+        sender.publish(String(data='{"components": [{"amplitude_deg": 5, "frequency": 1.6}]}'))
+        assert spin_until(graph.executor, accepted, 30.0), 'the first command was lost'
+    finally:
+        graph.close()

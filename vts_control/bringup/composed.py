@@ -89,6 +89,8 @@ class ComposedGraph:
                                                         for k, v in values.items()])
                 nodes[spec.name] = node
                 self._executor_for(spec.name).add_node(node)
+            if not lockstep and 'link_controller' in nodes:
+                nodes['link_controller'].intake.start()     # real time: known before a state
             self.actuators[namespace] = nodes
         self.nodes = self.actuators[self.namespaces[0]]
         self.side_thread = None
@@ -99,7 +101,8 @@ class ComposedGraph:
         # the process may be on SCHED_FIFO (--rt-priority): its nodes in other processes are not
         self.children.append(subprocess.Popen(
             node_command(spec, self.lockstep, params_files, namespace, self.namespaces),
-            env={**os.environ}, preexec_fn=normal_scheduling))
+            env={**os.environ, 'ROS_DOMAIN_ID': str(self.context.get_domain_id())},
+            preexec_fn=normal_scheduling))
 
     def _executor_for(self, name):
         if self.side_executor is None or name in FAST_PATH:
@@ -115,7 +118,7 @@ class ComposedGraph:
         return [self.actuators[ns]['vts_sim_node'] for ns in reversed(self.namespaces)
                 if 'vts_sim_node' in self.actuators[ns]]
 
-    def connect(self, timeout=10.0, ready=None):
+    def connect(self, timeout=30.0, ready=None):
         """
         Spin until every edge is matched; return the topics still missing (empty: ok).
 
@@ -128,7 +131,7 @@ class ComposedGraph:
         def missing():
             return [topic for topic in unmatched_edges(monitor, self.namespaces, self.edges,
                                                        self.lockstep)
-                    if not self._matched_inside(topic)]
+                    if not self._matched_inside(topic)] + self._commands_untaken(monitor)
 
         def check():
             if not missing() and (ready is None or ready()) and not done.done():
@@ -141,6 +144,21 @@ class ComposedGraph:
         if not left and ready is not None and not ready():
             left = ['the ready condition (every recorded publisher matched)']
         return left
+
+    def _commands_untaken(self, monitor):
+        """
+        Real time: the command topics nobody takes yet (the link controllers' intakes).
+
+        Each link controller's intake process subscribes to them once it is up (1-2 s of
+        start-up, beside the clock if it ran already); the clock waits for it, so that a
+        command sent once the graph runs is taken, and the start-up costs the tick nothing.
+        """
+        if self.lockstep:
+            return []
+        return [name for ns, nodes in self.actuators.items() if 'link_controller' in nodes
+                for name in (topics.resolve(ns, topics.MULTISINE),
+                             topics.resolve(ns, topics.TRAJECTORY))
+                if monitor.count_subscribers(name) == 0]
 
     def _matched_inside(self, topic):
         """Tell whether the fast path carries ``topic`` between nodes of this process."""
