@@ -56,3 +56,18 @@ def test_lines_reach_the_log_with_their_severity(ros, capfd):
     assert '[INFO]' in log and '[vts.talker]: hello there' in log, log
     assert '[WARN]' in log and '[vts.talker]: careful: 7 > 5' in log, log
     assert 'careful again' not in log, log
+
+
+def test_a_failing_job_is_said_and_the_lines_after_it_still_go_out(ros, capfd):
+    node = ros.add(lambda **kw: rclpy.create_node('talker', **kw))
+    status = ros.probe(String, '/vts/talker/status')
+    outbox = StatusOutbox(node)
+    assert ros.wait_until(lambda: outbox.publisher.get_subscription_count() > 0)
+    try:
+        outbox.post(lambda: 1 / 0)
+        outbox.put('info', 'still here')
+        assert outbox.flush() and status.wait_count(1)
+    finally:
+        outbox.close()
+    assert [m.data for m in status.messages] == ['still here']
+    assert 'a job failed: ZeroDivisionError' in capfd.readouterr().err

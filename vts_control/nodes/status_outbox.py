@@ -123,10 +123,14 @@ class StatusOutbox:
 
     def _write(self, severity, text, publish):
         """Publish and log one line; return False once the node is being destroyed."""
-        try:
-            if severity == 'job':
+        if severity == 'job':
+            try:
                 text()
-                return True
+            except Exception as error:   # noqa: B902 - said; the lines after it still go
+                log(self.logger, LoggingSeverity.ERROR, f'status outbox: a job failed: '
+                    f'{error!r}')
+            return True
+        try:
             if publish:
                 self.publisher.publish(String(data=text))
             self._log(severity, text)
