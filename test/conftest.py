@@ -36,11 +36,8 @@ def ros():
     import threading
     before_threads = {t.ident for t in threading.enumerate()}
     before_shm = _shared_memory_maps()
-    harness = RosHarness()
-    try:
+    with RosHarness() as harness:
         yield harness
-    finally:
-        harness.close()
     leftover = [t for t in threading.enumerate()
                 if t.ident not in before_threads and t.is_alive() and not t.daemon]
     assert not leftover, f'threads left behind: {leftover}'

@@ -129,6 +129,14 @@ class RosHarness:
         self.nodes.remove(node)
         node.destroy_node()
 
+    def __enter__(self):
+        """Use as ``with RosHarness() as harness:``; it is closed on the way out."""
+        return self
+
+    def __exit__(self, *exc_info):
+        """Close the harness (:meth:`close`), whatever ended the block."""
+        self.close()
+
     def close(self):
         """Shut down the executor, destroy every node, shut down the context."""
         self.executor.shutdown(timeout_sec=5.0)

@@ -106,11 +106,8 @@ def blend_from_rest(harness, **faults):
 
 @pytest.fixture(scope='module')
 def undisturbed_blend():
-    harness = RosHarness()
-    try:
+    with RosHarness() as harness:
         yield blend_from_rest(harness)[2]
-    finally:
-        harness.close()
 
 
 def test_states_lost_early_in_a_blend_from_rest_leave_the_link_on_it(ros, undisturbed_blend):

@@ -173,11 +173,8 @@ class Graph(GraphDriver):
 
 @pytest.fixture(scope='module')
 def graph():
-    harness = RosHarness()
-    try:
+    with RosHarness() as harness:
         yield Graph(harness)
-    finally:
-        harness.close()
 
 
 FUZZ = settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=[

@@ -86,11 +86,8 @@ class Intake:
 
 @pytest.fixture(scope='module')
 def intake():
-    harness = RosHarness()
-    try:
+    with RosHarness() as harness:
         yield Intake(harness)
-    finally:
-        harness.close()
 
 
 def batches(messages):

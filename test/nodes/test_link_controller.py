@@ -190,11 +190,8 @@ def test_stale_joint_states_stop_the_torque(ros):
 @pytest.fixture(scope='module')
 def fuzz_rig():
     from ros_harness import RosHarness
-    harness = RosHarness()
-    try:
+    with RosHarness() as harness:
         yield Rig(harness)
-    finally:
-        harness.close()
 
 
 FUZZ_TONE = st.fixed_dictionaries({'amplitude_deg': st.floats(0.0, 8.0),

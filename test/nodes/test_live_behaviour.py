@@ -82,13 +82,10 @@ def reference():
 
     def outputs(base):
         if base not in cache:
-            harness = RosHarness()
-            try:
+            with RosHarness() as harness:
                 run = AB(harness, base)
                 cache[base] = {node: (run.output(node, True), run.output(node, False))
                                for node in OUTPUT}
-            finally:
-                harness.close()
         return cache[base]
     return outputs
 

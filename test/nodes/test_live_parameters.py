@@ -66,11 +66,8 @@ class Remote:
 
 @pytest.fixture(scope='module', params=sorted(NODES))
 def remote(request):
-    harness = RosHarness()
-    try:
+    with RosHarness() as harness:
         yield Remote(harness, request.param)
-    finally:
-        harness.close()
 
 
 def candidates(current, descriptor):

@@ -36,11 +36,8 @@ def measure(harness, **faults):
 
 @pytest.fixture(scope='module')
 def undisturbed():
-    harness = RosHarness()
-    try:
+    with RosHarness() as harness:
         yield measure(harness)
-    finally:
-        harness.close()
 
 
 @pytest.mark.parametrize('faults', [{'drop_burst': [5, 100]}, {'late_burst': [5, 100]},

@@ -128,8 +128,7 @@ def test_vts_play_feeds_a_recorded_reference_to_the_tone_estimator(ros, tmp_path
     bag = tmp_path / 'run'
     record_run(ros, bag, seconds=6.0)
     ros.close()                              # only the estimator listens from here on
-    listener = RosHarness()
-    try:
+    with RosHarness() as listener:
         listener.add(ToneEstimatorNode, window=3.0)
         tones = listener.probe(JointState, '/vts/dominant_tone')
         player = subprocess.Popen(
@@ -146,8 +145,6 @@ def test_vts_play_feeds_a_recorded_reference_to_the_tone_estimator(ros, tmp_path
         valid = [dict(zip(t.name, t.position)) for t in tones.messages]
         valid = [v for v in valid if v['valid'] > 0.5]
         assert abs(valid[-1]['frequency'] - 1.6) < 0.02
-    finally:
-        listener.close()
 
 
 def test_recorder_splits_by_duration_without_losing_a_step(ros, tmp_path):

@@ -72,12 +72,9 @@ def test_lockstep_with_a_simple_controller(ros):
 def test_lockstep_is_reproducible():
     runs = []
     for _ in range(2):
-        harness = RosHarness()
-        try:
+        with RosHarness() as harness:
             states, truth, _, _ = run_hold(harness, 800)
             runs.append([tuple(m.position) + tuple(m.velocity) for m in truth.messages[:800]])
-        finally:
-            harness.close()
     assert runs[0] == runs[1]
 
 
