@@ -122,7 +122,7 @@ class StatusOutbox:
                     self.ready.notify_all()
 
     def _write(self, severity, text, publish):
-        """Publish and log one line; return False once the node is being destroyed."""
+        """Run a job, or publish and log one line; return False once the node is destroyed."""
         if severity == 'job':
             try:
                 text()

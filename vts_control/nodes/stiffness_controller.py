@@ -180,10 +180,12 @@ class StiffnessControllerNode(Node):
     def say_decision(self):
         """Say each move once, and each other kind of decision once after it (not 20 a second)."""
         text, decision = self.scheduler.describe(), self.scheduler.decision
+        if not text:
+            return
         # a move by its figures (one planned again per estimate is the same move), the rest
         # by the reason without its figures
-        said = text if decision is not None and decision.move else NUMBER.sub('#', text or '')
-        if text and said not in self.said:
+        said = text if decision.move else NUMBER.sub('#', text)
+        if said not in self.said:
             self.said = {said} | (set() if decision.move else self.said)
             self.guard.say(f'stiffness: {text}')
 
