@@ -12,8 +12,7 @@ from vts_control.core.entry_pieces import (
     Braking, Oscillation, rejoin, stop_weights, uncorrected)
 from vts_control.core.parameters import ModelParameters, RodParameters
 from vts_control.core.reference import Blend, Hold, Shifted
-from vts_control.core.trajectory_commands import (
-    CommandLimits, MultisineCommand, SplineCommand, StopCommand)
+from vts_control.core.trajectory_commands import CommandLimits
 
 
 #: default ramps over which a start out of a measured oscillation fades to a hold
@@ -201,24 +200,8 @@ class ReferenceGenerator:
         steady peak).
         """
         current, ramp, fade = self.piece, command.ramp, self.fade
-        if isinstance(command, StopCommand):
-            t0 = now
-            target = Hold(self.derivatives(now)[0])
-            self.description = 'hold'
-        elif isinstance(command, MultisineCommand):
-            t0 = now if command.start is None else command.start
-            target = Shifted(command.multisine, t0)
-            if command.duration is not None:
-                end = t0 + command.duration
-                target = Blend(target, Hold(float(target.derivatives(end)[0])), end,
-                               command.ramp)
-            self.description = 'multisine'
-        elif isinstance(command, SplineCommand):
-            t0 = now if command.start is None else command.start
-            target = command.trajectory(t0)
-            self.description = 'trajectory'
-        else:
-            raise TypeError(f'unknown command {command!r}')
+        t0, target = command.reference(now, self.derivatives)
+        self.description = command.kind
         self.reentry = self.rejoined = None
         if fade is not None and t0 < now:
             # at the start's own state, from the motion measured (a fitted tone of a motion

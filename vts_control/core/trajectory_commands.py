@@ -22,7 +22,7 @@ from typing import Optional
 import numpy as np
 from vts_control.core.document_limits import check_document, DocumentLimits, DocumentRejected
 from vts_control.core.errors import VtsError
-from vts_control.core.reference import SplineTrajectory
+from vts_control.core.reference import Blend, Hold, Shifted, SplineTrajectory
 from vts_control.core.trajectory import Multisine, SineComponent
 import yaml
 
@@ -54,6 +54,16 @@ class MultisineCommand:
     start: Optional[float]
     ramp: float
     duration: Optional[float]
+    kind = 'multisine'
+
+    def reference(self, now, _tracked):
+        """Return (t0, piece): the commanded motion, started at ``start`` or ``now``."""
+        t0 = now if self.start is None else self.start
+        piece = Shifted(self.multisine, t0)
+        if self.duration is None:
+            return t0, piece
+        end = t0 + self.duration
+        return t0, Blend(piece, Hold(float(piece.derivatives(end)[0])), end, self.ramp)
 
 
 @dataclass(frozen=True)
@@ -71,10 +81,12 @@ class SplineCommand:
     spline: SplineTrajectory
     start: Optional[float] = None       # absolute start time (s); None: on arrival
     echo: bytes = b''
+    kind = 'trajectory'
 
-    def trajectory(self, t0):
-        """Return the C^4 spline started at absolute time ``t0`` (no rebuild)."""
-        return self.spline.started_at(t0)
+    def reference(self, now, _tracked):
+        """Return (t0, the C^4 spline started at t0): ``start`` or ``now`` (no rebuild)."""
+        t0 = now if self.start is None else self.start
+        return t0, self.spline.started_at(t0)
 
 
 @dataclass(frozen=True)
@@ -82,6 +94,11 @@ class StopCommand:
     """Blend to a hold at the current reference position over ``ramp`` s."""
 
     ramp: float
+    kind = 'hold'
+
+    def reference(self, now, tracked):
+        """Return (now, a hold at ``tracked(now)``'s position: the reference's q_l,d)."""
+        return now, Hold(tracked(now)[0])
 
 
 def checked_number(value, field, unit):
