@@ -54,6 +54,11 @@ class CallbackGuard:
         """Publish a problem on ``~/status`` and log it as a warning (throttled)."""
         self.outbox.put('warn', text)
 
+    def answer(self, accepted, text):
+        """Answer a command on ``~/status`` and the log: ``accepted: ...`` or ``rejected: ...``."""
+        (self.say if accepted else self.report)(
+            f'{"accepted" if accepted else "rejected"}: {text}')
+
     def close(self):
         """Write the queued status lines out; call before the node is destroyed."""
         self.outbox.close()

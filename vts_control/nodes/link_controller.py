@@ -104,7 +104,7 @@ class LinkControllerNode(LinkHealth, Node):
         self.stale = False
         self.intruders = []
         self.clock_watch = self.guard.clock_watch
-        self.intake = TrajectoryIntake(self, self.limits, self.apply, self.respond,
+        self.intake = TrajectoryIntake(self, self.limits, self.apply, self.guard.answer,
                                        self.clock_watch.refresh)
         self.clock_watch.add_listener(self.intake.set_inline)
         self.plan = PlanPublisher(self, self.intake.run_off_path)
@@ -212,23 +212,15 @@ class LinkControllerNode(LinkHealth, Node):
             self.report_diagnostics(*self.level())
 
     # --- commands ---------------------------------------------------------------------
-    def respond(self, accepted, text):
-        """Answer a trajectory command on ``~/status`` and in the log."""
-        line = f'{"accepted" if accepted else "rejected"}: {text}'
-        if accepted:
-            self.guard.say(line)
-        else:
-            self.guard.report(line)
-
     def apply(self, command, what):
         """Blend into a validated command (refused in fault; queued before the first state)."""
         refusal = self.supervisor.accepts()
         if refusal:
-            self.respond(False, f'{what}: {refusal}')
+            self.guard.answer(False, f'{what}: {refusal}')
             return
         if self.now is None or not self.reference.started:
             self.pending.append((command, what))
-            self.respond(True, f'{what} (queued until the first joint state)')
+            self.guard.answer(True, f'{what} (queued until the first joint state)')
             return
         start = self.reference.apply(command, self.now)
         self.supervisor.command_accepted()
@@ -237,7 +229,7 @@ class LinkControllerNode(LinkHealth, Node):
         multisine = getattr(command, 'multisine', None)
         self.controller.set_harmonics([c.frequency for c in multisine.components]
                                       if multisine is not None else [])
-        self.respond(True, what)
+        self.guard.answer(True, what)
 
     def destroy_node(self):
         """Stop the parsing worker."""
