@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from tone_references import multisine, reference
 
-from vts_control.core.move_cost import move_energy, MovePolicy, NominalBearingAxis
+from vts_control.core.move_cost import Decision, move_energy, MovePolicy, NominalBearingAxis
 from vts_control.core.parameters import ModelParameters, RodParameters
 from vts_control.core.preview import PlannedReference
 from vts_control.core.stiffness_schedule import ScheduleSettings, StiffnessScheduler
@@ -119,3 +119,16 @@ def test_the_move_cost_matches_the_plants_bearing_energy():
         spent = plant.state.energy.electrical_bearing
         model = move_energy(end - start, axis, 0.4, 40.0, scheduler.pid.gains.acceleration_limit)
         assert model == pytest.approx(spent, rel=0.3), (start, end)
+
+
+def test_each_move_is_news_once_and_a_hold_once_after_it():
+    scheduler = StiffnessScheduler(MODEL, ROD)
+    assert scheduler.news() is None
+    move, hold = Decision(True, 2.0, 0.5, 'move to 70.8'), Decision(False, 0.1, 0.5, 'pays 0.1')
+    told = []
+    for decision in (move, move, hold, hold._replace(reason='pays 0.2'), move,
+                     move._replace(reason='move to 75.0'), hold):
+        scheduler.decision = decision
+        told.append(scheduler.news())
+    # the same move planned again after a hold is no news; a new move is, and after it a hold
+    assert told == ['move to 70.8', None, 'pays 0.1', None, None, 'move to 75.0', 'pays 0.1']

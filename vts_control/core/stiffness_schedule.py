@@ -16,6 +16,7 @@ used. A refused preview changes nothing (the last good target holds). Every stat
 
 from dataclasses import dataclass
 import math
+import re
 from typing import NamedTuple, Optional
 
 from vts_control.core.move_cost import Decision, MovePolicy, NominalBearingAxis
@@ -23,6 +24,9 @@ from vts_control.core.parameters import ParameterSpec, validate_fields
 from vts_control.core.preview import PreviewLimits, Takeover, takeovers
 from vts_control.core.stiffness_control import (BearingPid, PidGains, profile_time,
                                                 stiffness_target)
+
+#: a number in a decision's reason
+NUMBER = re.compile(r'[-+]?\d+(?:\.\d*)?(?:e[-+]?\d+)?')
 
 SCHEDULE_SPEC = {
     'settle_time': ParameterSpec(
@@ -88,6 +92,7 @@ class StiffnessScheduler:
         self.position = None        # last measured bearing position (m)
         self.hold = None            # the position held until a target is committed
         self.decision = None        # the last Decision, for ~/status
+        self.said = set()           # what :meth:`news` has told
 
     def current_stiffness(self):
         """K_s,d now: the committed target's, or the measured position's (N*m/rad)."""
@@ -189,7 +194,19 @@ class StiffnessScheduler:
         self.position = position
         return self.pid.update(self.setpoint(now), position, dt)
 
-    def describe(self) -> Optional[str]:
-        """One line on the last decision (for the node's status topic), or None."""
+    def news(self) -> Optional[str]:
+        """
+        One line on the last decision if it has not been told yet (for ``~/status``), or None.
+
+        A move is told once by its figures, until another move is told (during a blend the
+        same coming move is planned again at every estimate, 10 a second); any other kind of
+        decision once after each move told, by its reason without the figures.
+        """
         decision: Optional[Decision] = self.decision
-        return decision.reason if decision is not None else None
+        if decision is None:
+            return None
+        told = decision.reason if decision.move else NUMBER.sub('#', decision.reason)
+        if told in self.said:
+            return None
+        self.said = {told} | (set() if decision.move else self.said)
+        return decision.reason

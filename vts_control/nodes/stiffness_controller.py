@@ -2,22 +2,21 @@
 ``stiffness_controller``: tune K_s to the antiresonance of the dominant tone (Figure 5).
 
 Subscribes ``dominant_tone``, the link controller's preview (``link_plan``, ``link_plan/tones``)
-and ``joint_states``; answers every state with a ``bearing/command`` (bearing force, stamped
-like the state) from the bearing PID, with the time step taken from the stamps. Enabled
+and ``joint_states``; answers the first state of every ``command_period`` with a
+``bearing/command`` (bearing force, stamped like the state) from the bearing PID, with the
+time step taken from the stamps (lock-step answers the states between with that force, as
+the simulator holds it in real time, so its figures are real time's). Enabled
 (parameter ``enabled``, live, or service ``~/enable``, std_srvs/SetBool, which sets that
 parameter): the :class:`~vts_control.core.stiffness_schedule.StiffnessScheduler` commits a
 target of eq. (2) only when the move pays, and schedules the move ahead of a previewed
 motion so the bearing arrives when it takes over; disabled: the bearing holds the position it
-had when disabled. Publishes ``stiffness/state`` every ``state_every``-th state (JointState,
-values in ``position``: ``desired_stiffness``, ``stiffness``, ``desired_bearing_position``,
-``bearing_position``, ``tone_frequency``, ``saturated``, ``enabled``, ``fault``) and its
-decisions on ``~/status``.
-A bearing beyond its limits (:data:`~vts_control.core.supervisor.BEARING_LIMIT_SPEC`) faults:
-it holds where it is until ``~/reset``.
+had when disabled. Publishes ``stiffness/state`` every ``state_every``-th force (JointState,
+``position`` = :data:`STATE_NAMES`) and its decisions on ``~/status``. A bearing beyond its
+limits (:data:`~vts_control.core.supervisor.BEARING_LIMIT_SPEC`) faults: it holds where it
+is until ``~/reset``.
 """
 
 import math
-import re
 
 from rcl_interfaces.msg import FloatingPointRange
 from rclpy.node import Node
@@ -47,11 +46,8 @@ from vts_control.nodes.source import StateSource
 from vts_control.nodes.tone_gate import ToneGate
 
 QOS = QoSProfile(depth=10)
-#: a number in a decision's reason
-NUMBER = re.compile(r'[-+]?\d+(?:\.\d*)?(?:e[-+]?\d+)?')
 STATE_NAMES = ['desired_stiffness', 'stiffness', 'desired_bearing_position', 'bearing_position',
-               'tone_frequency',
-               'saturated', 'enabled', 'fault']
+               'tone_frequency', 'saturated', 'enabled', 'fault']
 
 
 class StiffnessControllerNode(Node):
@@ -89,18 +85,18 @@ class StiffnessControllerNode(Node):
         self.limits = live.group('supervisor', BearingLimits, BEARING_LIMIT_SPEC,
                                  lambda limits: setattr(self, 'limits', limits))
         self.state_every = max(1, declare(self, 'state_every', 10, 'publish stiffness/state '
-                                          'every n-th state'))
+                                          'every n-th new force'))
         self.gate = ToneGate(self, self.answer, declare(
             self, 'tone_latency', 0.05, 'lock-step: a state at t is answered once the estimate '
             'stamped t - this has come (one estimator update period) [s]'))
         self.command_period = int(round(NANOSECONDS * declare(
-            self, 'command_period', 0.005, 'real time: answer the first state of every ... s '
-            'of stamps (the bearing loop is slow; lock-step answers every state) [s]',
+            self, 'command_period', 0.005, 'a new force for the first state of every ... s of '
+            'stamps (the bearing loop is slow); lock-step answers the states between with '
+            'it, as real time holds it [s]',
             floating_point_range=[FloatingPointRange(from_value=1e-4, to_value=0.05)])))
-        self.command_bin = None
         self.source = StateSource(gap_limit=2.0 * self.command_period / NANOSECONDS)
-        self.hold = self.last_stamp = self.tones = None
-        self.fault, self.said, self.count = '', set(), 0
+        self.command_bin = self.answered_bin = self.force = self.hold = self.last_stamp = None
+        self.fault, self.count = '', 0
         self.command_pub = JointStatePublisher(self, topics.BEARING_COMMAND, ['bearing'], QOS)
         self.state_pub = JointStatePublisher(self, topics.STIFFNESS_STATE, STATE_NAMES, QOS)
         self.guard.subscribe_message(JointState, topics.DOMINANT_TONE, self.on_tone, 10)
@@ -178,21 +174,15 @@ class StiffnessControllerNode(Node):
         self.say_decision()
 
     def say_decision(self):
-        """Say each move once, and each other kind of decision once after it (not 20 a second)."""
-        text, decision = self.scheduler.describe(), self.scheduler.decision
-        if not text:
-            return
-        # a move by its figures (one planned again per estimate is the same move), the rest
-        # by the reason without its figures
-        said = text if decision.move else NUMBER.sub('#', text)
-        if said not in self.said:
-            self.said = {said} | (set() if decision.move else self.said)
+        """Say the scheduler's last decision on ``~/status`` if it is news."""
+        text = self.scheduler.news()
+        if text:
             self.guard.say(f'stiffness: {text}')
 
     # --- states -----------------------------------------------------------------------
     def on_state(self, msg):
         """Take one joint state: answer it now, or once its estimate came (lock-step)."""
-        if not self.gate.clock_watch.lockstep:
+        if not self.gate.clock_watch.lockstep:     # real time: the first of each period only
             bin_ = msg.stamp_ns // self.command_period
             if bin_ == self.command_bin:
                 return
@@ -200,7 +190,12 @@ class StiffnessControllerNode(Node):
         self.gate.offer(msg)
 
     def answer(self, msg):
-        """Answer one joint state with the bearing force."""
+        """Answer a state: a new force for the first of each ``command_period``, else the last."""
+        bin_ = msg.stamp_ns // self.command_period
+        if bin_ == self.answered_bin and self.force is not None:
+            self.command_pub.publish(msg.stamp_ns, effort=(self.force,))
+            return
+        self.answered_bin = bin_
         try:
             measured = check_joint_state(msg.name, msg.position, msg.velocity, msg.effort,
                                          (self.rod.min_bearing_position,
@@ -213,7 +208,7 @@ class StiffnessControllerNode(Node):
             self.guard.reject(topics.JOINT_STATES, refusal)
             return
         if self.source.restarted:             # a rebooted driver: hold where the bearing is
-            self.last_stamp = self.hold = None
+            self.last_stamp = self.hold = self.force = None
         position, scheduler = measured.bearing, self.scheduler
         dt = None if self.last_stamp is None else (msg.stamp_ns - self.last_stamp) / NANOSECONDS
         self.last_stamp = msg.stamp_ns
@@ -236,6 +231,7 @@ class StiffnessControllerNode(Node):
                 scheduler.pid.reset(position)
                 self.guard.report(f'FAULT: {reason}; the bearing holds where it is; call '
                                   f'~/reset')
+        self.force = force
         self.command_pub.publish(msg.stamp_ns, effort=(force,))
         self.count += 1
         if self.count % self.state_every == 0 and self.state_pub.listened():
