@@ -97,3 +97,8 @@ def test_the_damped_hold_is_stable_and_damped_over_the_whole_rod_range():
             assert spectral_radius(matrix) < 1.0
             slow = [zeta for _, f, zeta in pole_table(matrix, 1e-3) if f < 10.0]
             assert min(slow) > 0.25, (stiffness, plant_delay, slow)
+        # a fault often comes with late commands: the hold stands 20 ms of latency
+        for plant_delay in (5e-3, 10e-3, 20e-3):
+            matrix = hold_loop(MODEL, stiffness, 1e-3, 1e-3,
+                               hold_gains(MODEL, stiffness, GAINS), plant_delay)
+            assert spectral_radius(matrix) < 1.0, (stiffness, plant_delay)

@@ -149,7 +149,7 @@ CASES = [
     ('tone_estimator', 'tracker.min_ramp', 1.5),
     ('tone_estimator', 'tracker.max_ramp', 0.05),
     ('tone_estimator', 'tracker.lock_time', 0.05),
-    ('link_controller', 'gains.fault_link_damping', 2.0, FAULTED),
+    ('link_controller', 'gains.fault_link_damping', 1.0, FAULTED),
     ('link_controller', 'gains.fault_drive_bandwidth', 20.0, FAULTED),
     ('link_controller', 'gains.fault_torque_limit', 1.0, FAULTED),
     ('tone_estimator', 'tracker.max_gap', 0.01, LOSSY),

@@ -69,9 +69,9 @@ GAIN_SPEC = {
         0.02, 'rad/s', 1e-5, 10.0, 'drive speed (desired + estimated) below which it '
         'counts as standing still'),
     'fault_link_damping': ParameterSpec(
-        0.5, '1', 0.01, 2.0, 'damped hold: damping ratio injected into the link swing'),
+        0.3, '1', 0.01, 2.0, 'damped hold: damping ratio injected into the link swing'),
     'fault_drive_bandwidth': ParameterSpec(
-        10.0, 'Hz', 0.1, 50.0, 'damped hold: bandwidth of the drive position hold'),
+        5.0, 'Hz', 0.1, 50.0, 'damped hold: bandwidth of the drive position hold'),
     'fault_torque_limit': ParameterSpec(
         40.0, 'N*m', 0.1, 1e4, 'damped hold: torque saturation'),
 }

@@ -120,7 +120,7 @@ def hold_loop(model, stiffness, period, delay, hold_gains, plant_delay=None):
     blocks = Blocks({'x': 4, 'y': 2, 'v': 2}, _buffer(period, plant_delay))
     y, v = _driver_velocities(blocks, period)
     kp, kd, g = hold_gains
-    command = stiffness * (y[1] - y[0]) + kp * (-g * v[0] - y[1]) - kd * v[1]
+    command = kp * (-g * v[0] - y[1]) - kd * v[1]
     x_next = _plant_step(model, stiffness, period, plant_delay, blocks, command)
     return blocks.transition({'x': x_next, 'y': y, 'v': v}, command)
 
