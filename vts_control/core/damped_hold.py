@@ -29,11 +29,18 @@ import math
 HOLD_DRIVE_DAMPING = 0.7
 #: the hold point moves at most this far from where the drive was when the hold began (rad)
 HOLD_TRAVEL = 0.2
+#: a hold that whirls has commands later than its design stands: saturated this share of its
+#: states (a running mean over about :data:`WINDOW` states), or a link whose mean speed over
+#: the last :data:`WINDOW` states is above :data:`CALM_SPEED` (rad/s) and not below
+#: :data:`DECAY` x the window's before. It then softens once, to :data:`SOFTENED` x its drive
+#: bandwidth (5 -> 2.5 Hz: the sampled loop stable up to about 35 ms of latency instead of
+#: 20, its link swing damped more slowly)
+SOFTEN_SHARE, WINDOW, CALM_SPEED, DECAY, SOFTENED = 0.4, 1000, 0.02, 0.9, 0.5
 
 
-def hold_gains(model, stiffness, gains):
-    """Return (kp, kd, g) of the damped hold at stiffness K_s (plain floats)."""
-    w_h = 2.0 * math.pi * gains.fault_drive_bandwidth
+def hold_gains(model, stiffness, gains, softness=1.0):
+    """Return (kp, kd, g) of the damped hold at stiffness K_s (``softness`` x the bandwidth)."""
+    w_h = 2.0 * math.pi * gains.fault_drive_bandwidth * softness
     kp = model.actuator_inertia * w_h ** 2
     kd = 2.0 * HOLD_DRIVE_DAMPING * model.actuator_inertia * w_h
     w_a = math.sqrt((stiffness + model.gravity_stiffness) / model.link_inertia)
@@ -47,10 +54,39 @@ class DampedHold:
         """Nothing is held until the first :meth:`torque` (or after :meth:`release`)."""
         self.model, self.rod, self.gains = model, rod, gains
         self.position = None
+        self.saturation, self.softness, self.news = 0.0, 1.0, ''
+        self.speeds = (0.0, 0, None)        # (sum of |qdot_l|, states, last window's mean)
 
     def release(self):
-        """Forget the hold point: the next hold holds wherever the drive is then."""
+        """Forget the hold point (and a softening): the next hold holds wherever the drive is."""
         self.position = None
+        self.saturation, self.softness, self.news = 0.0, 1.0, ''
+        self.speeds = (0.0, 0, None)
+
+    def take_news(self):
+        """Return, once, the line saying that the hold softened ('' if nothing new)."""
+        news, self.news = self.news, ''
+        return news
+
+    def _judge(self, saturated, link_speed):
+        """Soften once if the hold whirls (see :data:`SOFTEN_SHARE`)."""
+        self.saturation += (float(saturated) - self.saturation) / WINDOW
+        self.speeds = (self.speeds[0] + link_speed, self.speeds[1] + 1, self.speeds[2])
+        why = ''
+        if self.saturation > SOFTEN_SHARE:
+            why = (f'saturated {100 * self.saturation:.0f} % of the time (limit '
+                   f'{100 * SOFTEN_SHARE:.0f} %)')
+        if self.speeds[1] == WINDOW:
+            mean, before = self.speeds[0] / WINDOW, self.speeds[2]
+            if mean > CALM_SPEED and before is not None and mean > DECAY * before:
+                why = why or (f'the link swings on: mean speed {mean:.3f} rad/s over the last '
+                              f'{WINDOW} states, {before:.3f} before (must fall below '
+                              f'{DECAY:g}x)')
+            self.speeds = (0.0, 0, mean)
+        if why and self.softness == 1.0:
+            self.softness = SOFTENED
+            self.news = (f'damped hold {why}: commands later than it stands; softened to '
+                         f'{SOFTENED * self.gains.fault_drive_bandwidth:g} Hz')
 
     def torque(self, measured):
         """Return (torque N*m, saturated) for one measurement; 0 N*m on non-finite input."""
@@ -61,10 +97,10 @@ class DampedHold:
         stiffness = self.rod.torsional_rigidity / measured.bearing
         if self.position is None:
             self.position = measured.drive
-        kp, kd, g = hold_gains(self.model, stiffness, self.gains)
+        kp, kd, g = hold_gains(self.model, stiffness, self.gains, self.softness)
         shift = max(-HOLD_TRAVEL, min(HOLD_TRAVEL, g * measured.link_velocity))
         torque = kp * (self.position - shift - measured.drive) - kd * measured.drive_velocity
         limit = self.gains.fault_torque_limit
-        if abs(torque) > limit:
-            return math.copysign(limit, torque), True
-        return torque, False
+        saturated = abs(torque) > limit
+        self._judge(saturated, abs(measured.link_velocity))
+        return (math.copysign(limit, torque), True) if saturated else (torque, False)

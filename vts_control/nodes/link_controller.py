@@ -190,6 +190,9 @@ class LinkControllerNode(LinkHealth, Node):
         supervisor.judge(t, measured.link, measured.link_velocity, desired[0] - measured.link)
         if supervisor.mode == FAULT:
             out = self.controller.hold(t, measured)
+            news = self.controller.fault_hold.take_news()
+            if news:
+                self.guard.report(news)
         else:
             out = self.controller.command(t, reference.derivatives, measured)
         self.command_pub.publish(stamp_ns, effort=(out.torque,))
