@@ -23,9 +23,10 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
+from domains import bench_domain  # noqa: E402
 from realtime_runs import analyse_bag, lockstep_run, RealtimeRun  # noqa: E402
 
-DOMAIN = 150 + os.getpid() % 40
+DOMAIN = bench_domain(0, 8)
 TARGETS = {'rt': (1.2, 1.5), 'normal': (1.5, None), 'hog': (2.0, None)}
 LABELS = {'rt': 'SCHED_FIFO 50', 'normal': 'normal scheduling', 'hog': 'normal + CPU hog'}
 

@@ -18,7 +18,8 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-os.environ.setdefault('ROS_DOMAIN_ID', str(201 + os.getpid() % 30))
+from domains import bench_domain  # noqa: E402, I100 (after the sys.path line)
+os.environ.setdefault('ROS_DOMAIN_ID', str(bench_domain(12, 4)))
 
 from vts_control.core.friction import smooth_sign, smooth_sign_rates  # noqa: E402
 from vts_control.core.inverse_dynamics import actuator_motion, actuator_torque  # noqa: E402

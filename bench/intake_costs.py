@@ -25,10 +25,11 @@ import sys
 import threading
 import time
 
+from domains import bench_domain
 import numpy as np
 
 REPEATS = 10
-DOMAIN = 93
+DOMAIN = bench_domain(16, 1)
 READER = """
 import rclpy
 from trajectory_msgs.msg import JointTrajectory
