@@ -95,7 +95,7 @@ class StiffnessControllerNode(Node):
             'it, as real time holds it [s]',
             floating_point_range=[FloatingPointRange(from_value=1e-4, to_value=0.05)])))
         self.source = StateSource(gap_limit=2.0 * self.command_period / NANOSECONDS)
-        self.command_bin = self.answered_bin = self.force = self.hold = self.last_stamp = None
+        self.command_bin = self.force = self.hold = self.last_stamp = None
         self.fault, self.count = '', 0
         self.command_pub = JointStatePublisher(self, topics.BEARING_COMMAND, ['bearing'], QOS)
         self.state_pub = JointStatePublisher(self, topics.STIFFNESS_STATE, STATE_NAMES, QOS)
@@ -182,20 +182,18 @@ class StiffnessControllerNode(Node):
     # --- states -----------------------------------------------------------------------
     def on_state(self, msg):
         """Take one joint state: answer it now, or once its estimate came (lock-step)."""
-        if not self.gate.clock_watch.lockstep:     # real time: the first of each period only
-            bin_ = msg.stamp_ns // self.command_period
-            if bin_ == self.command_bin:
-                return
-            self.command_bin = bin_
+        if not self.gate.clock_watch.lockstep and (
+                msg.stamp_ns // self.command_period == self.command_bin):
+            return                               # real time: the first of each period only
         self.gate.offer(msg)
 
     def answer(self, msg):
         """Answer a state: a new force for the first of each ``command_period``, else the last."""
         bin_ = msg.stamp_ns // self.command_period
-        if bin_ == self.answered_bin and self.force is not None:
+        if bin_ == self.command_bin and self.force is not None:     # lock-step only
             self.command_pub.publish(msg.stamp_ns, effort=(self.force,))
             return
-        self.answered_bin = bin_
+        self.command_bin = bin_
         try:
             measured = check_joint_state(msg.name, msg.position, msg.velocity, msg.effort,
                                          (self.rod.min_bearing_position,
