@@ -53,15 +53,13 @@ class DampedHold:
     def __init__(self, model, rod, gains):
         """Nothing is held until the first :meth:`torque` (or after :meth:`release`)."""
         self.model, self.rod, self.gains = model, rod, gains
-        self.position = None
-        self.saturation, self.softness, self.news = 0.0, 1.0, ''
-        self.speeds = (0.0, 0, None)        # (sum of |qdot_l|, states, last window's mean)
+        self.release()
 
     def release(self):
         """Forget the hold point (and a softening): the next hold holds wherever the drive is."""
         self.position = None
         self.saturation, self.softness, self.news = 0.0, 1.0, ''
-        self.speeds = (0.0, 0, None)
+        self.speeds = (0.0, 0, None)        # (sum of |qdot_l|, states, last window's mean)
 
     def take_news(self):
         """Return, once, the line saying that the hold softened ('' if nothing new)."""
@@ -70,6 +68,8 @@ class DampedHold:
 
     def _judge(self, saturated, link_speed):
         """Soften once if the hold whirls (see :data:`SOFTEN_SHARE`)."""
+        if self.softness != 1.0:
+            return
         self.saturation += (float(saturated) - self.saturation) / WINDOW
         self.speeds = (self.speeds[0] + link_speed, self.speeds[1] + 1, self.speeds[2])
         why = ''
@@ -83,7 +83,7 @@ class DampedHold:
                               f'{WINDOW} states, {before:.3f} before (must fall below '
                               f'{DECAY:g}x)')
             self.speeds = (0.0, 0, mean)
-        if why and self.softness == 1.0:
+        if why:
             self.softness = SOFTENED
             self.news = (f'damped hold {why}: commands later than it stands; softened to '
                          f'{SOFTENED * self.gains.fault_drive_bandwidth:g} Hz')
