@@ -7,21 +7,25 @@ generator). Events, each at ``PHASES`` points of the motion's period:
 - *restart*: the link controller's process dies; its last command holds for 4 periods
   (a lock-step restart), then a new process starts from the measured motion with the
   command handed over (``vts up``'s ``resume_file``: there at the first state);
-- *gap 20 / 60 ms*: no states (a stall); the held command runs on, then the controller
-  re-enters;
+- *gap 20 / 50 / 60 / 100 ms*: no states (a stall); the held command runs on, then the
+  controller re-enters;
 - *bursts*: 6 gaps of 5-28 ms in 0.3 s, as a real-time run without SCHED_FIFO lost states to
   its link controller (from a bag of ``bench_realtime.py``).
 
-Each is run three times in the same process: as now; with no bridging (``gains.bridge_limit``
-0.1 ms: every gap beyond ``gap_limit`` drops the observer's disturbances and the tones'
-corrections, and the reference re-enters from the encoders' velocities, the behaviour
-before the bridge); and also without the rejoin (a link still on its trajectory rejoins it,
+Each is run four times in the same process: as now; without the span (beyond the bridge
+the reference re-enters from the encoders' velocities, not from velocities spanned across
+the gap, :mod:`vts_control.core.gap_span`: the behaviour before the span); with no bridging
+either (``gains.bridge_limit`` 0.1 ms: every gap beyond ``gap_limit`` drops the observer's
+disturbances and the tones' corrections, the behaviour before the bridge); and also without
+the rejoin (a link still on its trajectory rejoins it,
 :func:`vts_control.core.entry_pieces.rejoin`; without, the start continues one fitted tone
-and blends back: the behaviour before the rejoin). Printed: the
-worst and the median peak drive torque after the event over the steady peak, and the
-largest tracking error (deg). Bound for restarts (issue 11): the steady peak + 20 %.
+and blends back: the behaviour before the rejoin). Printed: the worst and the median peak
+drive torque after the event over the steady peak, and the largest tracking error (deg).
+Bound (issue 11): the steady peak + 20 %. ``--events gap`` runs only the events whose name
+starts so.
 """
 
+import argparse
 from dataclasses import replace
 import math
 import os
@@ -33,6 +37,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from closed_loop import burst_gaps, BURSTS, controller_for, run, Scenario  # noqa: E402
 import numpy as np  # noqa: E402
 from vts_control.core.gains import LinkControlGains  # noqa: E402
+from vts_control.core.gap_span import SPAN_LIMIT  # noqa: E402
 
 PHASES = 12
 START = 5.0                      # s: the first event (the tones have settled by 4.5 s)
@@ -44,10 +49,12 @@ MOTIONS = {
                                                (math.radians(5.0), 2.4)),
 }
 HELD = 4                         # periods the lost process's last command holds
-EVENTS = {'restart': None, 'gap 20 ms': 20, 'gap 60 ms': 60, 'bursts': BURSTS}
-#: the variants compared: (label, rejoin, bridge_limit s)
-VARIANTS = (('no rejoin, no bridge', False, 1e-4), ('rejoin, no bridge', True, 1e-4),
-            ('now', True, LinkControlGains().bridge_limit))
+EVENTS = {'restart': None, 'gap 20 ms': 20, 'gap 50 ms': 50, 'gap 60 ms': 60,
+          'gap 100 ms': 100, 'bursts': BURSTS}
+BRIDGE = LinkControlGains().bridge_limit
+#: the variants compared: (label, rejoin, bridge_limit s, span limit s)
+VARIANTS = (('no rejoin, no bridge', False, 1e-4, 0.0), ('rejoin, no bridge', True, 1e-4, 0.0),
+            ('no span', True, BRIDGE, 0.0), ('now', True, BRIDGE, SPAN_LIMIT))
 
 
 def scenario(tones, event, at, rejoin):
@@ -60,14 +67,15 @@ def scenario(tones, event, at, rejoin):
     return Scenario(tones=tones, seconds=at + 3.0, settle=4.5, gaps=gaps, rejoin=rejoin)
 
 
-def outcome(tones, event, rejoin, bridge, steady):
+def outcome(tones, event, rejoin, bridge, span, steady):
     """Return (worst, median) peak torque over ``steady`` and the largest error (deg)."""
     period = 1.0 / min(f for _, f in tones)
     peaks, error = [], 0.0
     for at in START + np.arange(PHASES) * period / PHASES:
         at = round(float(at), 3)
-        result = run(scenario(tones, event, at, rejoin),
-                     controller_for(replace(LinkControlGains(), bridge_limit=bridge)))
+        controller = controller_for(replace(LinkControlGains(), bridge_limit=bridge))
+        controller.span_limit = span
+        result = run(scenario(tones, event, at, rejoin), controller)
         t = np.array(result.series['t'])
         after = t >= at - HELD * 1e-3
         torque = np.abs(np.array(result.series['torque']))[after]
@@ -77,22 +85,25 @@ def outcome(tones, event, rejoin, bridge, steady):
     return max(peaks), float(np.median(peaks)), error
 
 
-def main():
-    """Print the table: each motion and event, in each variant."""
+def main(argv=None):
+    """Print the table: each motion and event (``--events PREFIX``), in each variant."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
+    parser.add_argument('--events', default='', help='only the events starting so (gap, ...)')
+    chosen = [e for e in EVENTS if e.startswith(parser.parse_args(argv).events)]
     print(f'restarts and gaps, {PHASES} phases each; peak torque after the event / steady '
           f'peak (worst, median), largest tracking error')
     print(f'{"motion":<40} {"event":<10} ' + ' '.join(f'{v[0]:>24}' for v in VARIANTS))
     for name, tones in MOTIONS.items():
         steady = run(Scenario(tones=tones, seconds=7.0, settle=4.5),
                      controller_for(LinkControlGains())).peak_torque
-        for event in EVENTS:
+        for event in chosen:
             cells = []
-            for _, rejoin, bridge in VARIANTS:
-                worst, median, error = outcome(tones, event, rejoin, bridge, steady)
+            for _, rejoin, bridge, span in VARIANTS:
+                worst, median, error = outcome(tones, event, rejoin, bridge, span, steady)
                 cells.append(f'{worst:5.2f}x {median:5.2f}x {error:8.3f} deg')
             print(f'{name:<40} {event:<10} ' + ' '.join(f'{c:>24}' for c in cells), flush=True)
-    print('bound for restarts (issue 11): 1.20x; after a gap one tone rejoins only where the '
-          'jerk matches too (REJOIN_JERK), so its rows change little')
+    print('bound (issue 11): 1.20x; the span acts on gaps beyond gains.bridge_limit up to '
+          f'{SPAN_LIMIT:g} s; the rows "no span" and "now" differ only there')
 
 
 if __name__ == '__main__':

@@ -218,3 +218,16 @@ def test_a_gap_in_a_blend_from_rest_keeps_the_link_on_it(from_rest, name, at, mi
     amplitude = sum(a for a, _ in tones)
     assert np.max(np.abs(result.series['angle'])) <= amplitude + math.radians(0.1)
     assert result.peak_torque <= 1.05 * from_rest[name].peak_torque
+
+
+@pytest.mark.parametrize('missing, at', [(50, 5.365), (60, 5.156), (60, 5.312), (100, 5.26)])
+def test_a_gap_beyond_the_bridge_re_enters_with_spanned_velocities(nominal, missing, at):
+    # the worst phases of 12 (bench/bench_restarts.py --events gap); re-entered from the
+    # encoders' velocities they peaked at 1.27x, 1.44x, 1.33x and 2.27x the steady peak
+    result = run(Scenario(seconds=at + 3.0, settle=4.5, gaps=((at, missing),), reenter=True),
+                 controller_for(LinkControlGains()))
+    steady, _ = window(nominal, 5.0)
+    after, error = window(result, at)
+    assert result.series['reentered'], 'the gap was not long enough to re-enter'
+    assert np.abs(after).max() <= 1.2 * np.abs(steady).max()
+    assert np.abs(error).max() < 0.15

@@ -10,7 +10,8 @@ The link controller: flatness feed-forward (5), (6) plus feedback that sees stat
    measured motion, and the feedback fades in over ``ENGAGE_TIME``, so there is no bump).
    After a gap up to ``bridge_limit`` it keeps its disturbance estimates and the tones
    their corrections (both are the plant's, not the gap's), and the reference re-enters
-   from :meth:`LinkController.entry_motion`;
+   from :meth:`LinkController.entry_motion` (after a longer gap, up to ``span_limit``,
+   with velocities spanned across it, :mod:`vts_control.core.gap_span`);
 2. the state is predicted to t + d, when this command acts (d = ``delay``);
 3. feed-forward of the reference at t + d (eqs. (5), (6), K_s(t) and its rate) with the
    adapted tone correction (:mod:`vts_control.core.harmonic_feedforward`); state feedback
@@ -33,6 +34,7 @@ from vts_control.core.friction import drive_friction, link_friction
 from vts_control.core.friction_hold import held_torque, stillness
 from vts_control.core.gain_check import validate_gains
 from vts_control.core.gains import GAIN_SPEC, LinkControlGains  # noqa: F401  (the node's import)
+from vts_control.core.gap_span import SPAN_LIMIT, spanned_velocities
 from vts_control.core.harmonic_feedforward import HarmonicFeedForward
 from vts_control.core.measurement import Measurement  # noqa: F401  (one definition)
 from vts_control.core.observer import JointObserver
@@ -97,6 +99,7 @@ class LinkController:
     def __init__(self, model, rod, gains=LinkControlGains(), delay=1e-3, schedule=None):
         """Validate the gains on the delayed loop (see :meth:`set_gains`) and start idle."""
         self.model, self.rod, self.delay = model, rod, float(delay)
+        self.span_limit = SPAN_LIMIT       # s: the longest gap :meth:`entry_motion` spans
         self.gains = self.tones = None
         self.observer = JointObserver(model, gains.sample_period)
         self.set_gains(gains, schedule)
@@ -175,15 +178,22 @@ class LinkController:
         the gap with the commands that stayed in force and corrected with this state; the
         encoders' one-state difference is off by up to a count per period, which a rejoined
         reference carries through its fade (after 20-30 ms gaps 0.1-0.35 deg of tracking
-        error, ``bench/bench_restarts.py``). Else, and for the positions, the measurement's
+        error, ``bench/bench_restarts.py``). After a longer gap, up to ``span_limit``, they
+        span it from the observer's last state to this one's positions
+        (:mod:`vts_control.core.gap_span`). Else, and for the positions, the measurement's
         (:func:`link_motion_estimate`).
         """
         obs = self.observer
-        if (self.gains.mode == 'observer' and obs.started and _usable(measured)
-                and obs.time < t <= obs.time + self.gains.bridge_limit + 1e-9):
+        if self.gains.mode == 'observer' and obs.started and _usable(measured) and obs.time < t:
             stiffness = self.rod.torsional_rigidity / measured.bearing
-            state = obs.corrected(t, measured, stiffness, self.schedule.at(stiffness)[1])[0]
-            measured = measured._replace(link_velocity=state[1], drive_velocity=state[3])
+            if t <= obs.time + self.gains.bridge_limit + 1e-9:
+                state = obs.corrected(t, measured, stiffness,
+                                      self.schedule.at(stiffness)[1])[0]
+                measured = measured._replace(link_velocity=state[1], drive_velocity=state[3])
+            elif t <= obs.time + self.span_limit + 1e-9:
+                link, drive = spanned_velocities(obs.state, t - obs.time, measured, stiffness,
+                                                 self.model)
+                measured = measured._replace(link_velocity=link, drive_velocity=drive)
         return link_motion_estimate(measured, self.model, self.rod)
 
     def _observer_law(self, t, dt, gap, bridged, reference, measured, stiffness, rate):
