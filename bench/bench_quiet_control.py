@@ -97,22 +97,31 @@ def case_detuned():
 
 
 def case_mismatch(nominal):
-    """Scale the plant I_l, m_l and friction +-10 % from the model: tracking and energy."""
+    """
+    Scale the plant I_l, m_l and friction +-10 % from the model: tracking and energy.
+
+    "Energy <= 1.3x nominal" is judged as the model error's cost: the controller with the
+    nominal model against one with the plant's own, on the same plant at the same K_s (a
+    heavier plant with more friction needs more energy whatever the controller: its
+    inverse-dynamics floor is printed). The ratio to Figure 9's plant is printed beside it.
+    """
     for mismatch in (-0.1, 0.1):
         plant = plant_model(mismatch)
         for stiffness, where in ((70.8 * (1 + mismatch), 'plant_antiresonance'),
                                  (70.8, 'model_antiresonance')):
             scenario = Scenario(stiffness=stiffness, mismatch=mismatch, seconds=16.0,
                                 settle=10.0)
-            new, _ = figures(f'mismatch{100 * mismatch:+.0f}_{where}', scenario, {
-                'tracking': 0.1, 'mechanical': 1.3 * nominal.mechanical,
-                'electrical': 1.3 * nominal.electrical})
+            new, _ = figures(f'mismatch{100 * mismatch:+.0f}_{where}', scenario,
+                             {'tracking': 0.1})
             matched = closed(scenario, NEW, model=plant)
             mech, elec = floor(plant, stiffness, scenario.tones[0])
+            costs = [new.mechanical / matched.mechanical, new.electrical / matched.electrical]
             print(f'  the same plant with a matched model: mech {matched.mechanical:.4f} J, '
-                  f'el {matched.electrical:.4f} J (model error costs '
-                  f'{new.electrical / matched.electrical:.2f}x, target <= 1.3x: '
-                  f'{verdict(new.electrical <= 1.3 * matched.electrical)}); inverse-dynamics '
+                  f'el {matched.electrical:.4f} J; the model error costs {costs[0]:.2f}x '
+                  f'mech, {costs[1]:.2f}x el (target <= 1.3x: {verdict(max(costs) <= 1.3)}); '
+                  f'against Figure 9 (nominal plant at 70.8): '
+                  f'{new.mechanical / nominal.mechanical:.2f}x mech, '
+                  f'{new.electrical / nominal.electrical:.2f}x el; inverse-dynamics '
                   f'floor of this plant here: mech {mech:.4f} J, el {elec:.4f} J')
 
 

@@ -4,8 +4,9 @@ The closed loop without ROS, as the lock-step graph runs it: plant, encoders, la
 The true plant of ``vts_sim_node`` (physics step 1e-4 s, 10 sub-steps per 1 ms period), the
 default encoders, the command latency of :class:`vts_sim_node.latency.CommandSchedule` (a
 command computed from the state sampled at t_k takes effect at t_k + delay and is held), the
-bearing held by a PD, and the link controller called with the state's stamp. Figures per
-oscillation come from the plant's ledger at the physics step (abs convention).
+bearing held by a PD with the rod's push fed forward (as the stiffness controller's PID), and
+the link controller called with the state's stamp. Figures per oscillation come from the
+plant's ledger at the physics step (abs convention).
 
 Used by the benchmarks and by ``test/core`` (pure Python, deterministic).
 """
@@ -23,6 +24,9 @@ from vts_control.core.link_control import link_motion_estimate, LinkController, 
 from vts_control.core.parameters import ModelParameters, RodParameters
 from vts_control.core.reference import Blend, Hold, Shifted
 from vts_control.core.reference_generator import ReferenceGenerator, REJOIN_ACCELERATION
+from vts_control.core.rod import rod_push
+from vts_control.core.stiffness_control import unheld_push
+from vts_control.core.stiffness_schedule import BEARING_GAINS
 from vts_control.core.trajectory import Multisine, SineComponent
 from vts_control.core.trajectory_commands import MultisineCommand
 from vts_sim_node.latency import CommandSchedule
@@ -31,6 +35,7 @@ from vts_sim_node.plant_config import PlantConfig
 from vts_sim_node.sensors import EncoderConfig, Encoders
 
 PERIOD, PHYSICS_STEP = 1e-3, 1e-4
+BEARING_FRICTION = BEARING_GAINS.coulomb    # N: what the bearing's static friction holds
 #: states lost in bursts, as a real-time run without SCHED_FIFO lost them to its link
 #: controller (6 gaps in 0.3 s, from a bag of bench_realtime): (offset s, states lost)
 BURSTS = ((0.0, 16), (0.093, 6), (0.118, 5), (0.184, 28), (0.280, 6), (0.308, 15))
@@ -228,7 +233,8 @@ def run(scenario, controller, harmonics=True, probe=None):
         if scenario.retune is not None and t >= scenario.retune[0]:    # 0.4 m/s, as the PID
             target = rod.torsional_rigidity / scenario.retune[1]
             bearing += max(-4e-4, min(4e-4, target - bearing))
-        hold = 2e4 * (bearing - position[2]) - 500.0 * velocity[2]
+        hold = 2e4 * (bearing - position[2]) - 500.0 * velocity[2] - unheld_push(rod_push(
+            rod.torsional_rigidity, position[1] - position[0], position[2]), BEARING_FRICTION)
         for count, torque in schedule.runs(t, substeps, scenario.physics_step):
             plant.step(plant.current_for_torque(torque), plant.current_for_force(hold), count)
         out['angle'].append(plant.state.q_l)

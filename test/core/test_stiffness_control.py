@@ -5,8 +5,9 @@ import math
 import pytest
 
 from vts_control.core.parameters import ModelParameters, RodParameters
+from vts_control.core.rod import rod_push
 from vts_control.core.stiffness_control import (BearingPid, PidGains, profile_time,
-                                                stiffness_target)
+                                                stiffness_target, unheld_push)
 from vts_control.core.tone_estimation import Tone
 
 MODEL, ROD = ModelParameters(), RodParameters()
@@ -84,3 +85,28 @@ def test_invalid_calibration_tables_are_refused(tmp_path):
         path.write_text(text)
         with pytest.raises(ConfigFileError, match=needles[name]):
             load_calibration(path)
+
+
+def test_the_rods_push_is_minus_the_spring_energys_slope():
+    # E = G I_t twist^2 / (2 q_s), eq. (11): the push is -dE/dq_s, toward the soft end
+    def energy(q_s):
+        return ROD.torsional_rigidity * 0.3 ** 2 / (2.0 * q_s)
+    q_s, h = 0.08, 1e-7
+    slope = (energy(q_s + h) - energy(q_s - h)) / (2.0 * h)
+    assert rod_push(ROD.torsional_rigidity, 0.3, q_s) == pytest.approx(-slope, rel=1e-6)
+    assert rod_push(ROD.torsional_rigidity, -0.3, q_s) == rod_push(ROD.torsional_rigidity, 0.3,
+                                                                   q_s) > 0.0
+
+
+def test_the_pid_cancels_its_share_of_the_push():
+    plain, fed = (BearingPid(PidGains(push_feed_forward=share, coulomb=5.0))
+                  for share in (0.0, 0.5))
+    for pid in (plain, fed):
+        pid.reset(0.1)
+    assert plain.update(0.1, 0.1, push=45.0)[0] == 0.0
+    assert fed.update(0.1, 0.1, push=45.0)[0] == pytest.approx(-20.0)   # 0.5 (45 - 5)
+
+
+def test_a_push_the_static_friction_holds_is_not_fed_forward():
+    assert unheld_push(3.0, 5.0) == 0.0 and unheld_push(-5.0, 5.0) == 0.0
+    assert unheld_push(97.0, 5.0) == 92.0 and unheld_push(-7.5, 5.0) == -2.5

@@ -1,5 +1,6 @@
 """Stiffness schedule on synthetic references: the bearing axis of the plant, no link motion."""
 
+from dataclasses import replace
 import math
 
 import numpy as np
@@ -9,7 +10,8 @@ from tone_references import multisine, reference
 from vts_control.core.move_cost import Decision, move_energy, MovePolicy, NominalBearingAxis
 from vts_control.core.parameters import ModelParameters, RodParameters
 from vts_control.core.preview import PlannedReference
-from vts_control.core.stiffness_schedule import ScheduleSettings, StiffnessScheduler
+from vts_control.core.stiffness_schedule import (BEARING_GAINS, ScheduleSettings,
+                                                 StiffnessScheduler)
 from vts_control.core.tone_estimation import Tone, ToneEstimate
 from vts_control.core.tone_trackers import make_tracker
 from vts_sim_node.plant import Plant, PlantState
@@ -132,3 +134,25 @@ def test_each_move_is_news_once_and_a_hold_once_after_it():
         told.append(scheduler.news())
     # the same move planned again after a hold is no news; a new move is, and after it a hold
     assert told == ['move to 70.8', None, 'pays 0.1', None, None, 'move to 75.0', 'pays 0.1']
+
+
+@pytest.mark.parametrize('share', [0.0, 1.0])
+def test_the_bearing_holds_its_stiffness_under_the_rods_push(share):
+    # the drive braked at 0, the link swinging freely from 20 deg against 194.8 N*m/rad:
+    # the rod pushes the bearing toward the soft end with up to 0.5 K_s twist^2 / q_s (50 N)
+    # at twice the swing's frequency; the PID alone gives under it, the push fed forward not
+    stiffness = 194.8
+    plant = Plant(PlantConfig(), PlantState(math.radians(20.0), 0.0,
+                                            ROD.torsional_rigidity / stiffness))
+    plant.state.brake = True
+    scheduler = StiffnessScheduler(MODEL, ROD, gains=replace(BEARING_GAINS,
+                                                             push_feed_forward=share))
+    held = []
+    for k in range(2000):
+        s = plant.state
+        force = scheduler.command(k * 1e-3, s.q_s, twist=s.q_a - s.q_l)[0]
+        plant.step(0.0, plant.current_for_force(force), 10)
+        held.append(ROD.torsional_rigidity / plant.state.q_s)
+    swing = np.ptp(held[500:]) / stiffness
+    print(f'push fed forward {share}: K_s swings {100 * swing:.2f} % peak to peak')
+    assert swing < 0.002 if share else swing > 0.01, swing

@@ -6,7 +6,7 @@ The sim holds its clock at 1.0 s (``lockstep.pause_at``); run B sets one live pa
 through the node's parameter service, both runs then send 7 deg at 2.0 Hz and go on to
 2.0 s. Lock-step repeats bit for bit, so the node's output before the pause is identical in
 A and B, and it differs after it: the change took effect at run time. Every live parameter
-of the three controllers (65), some on a base both runs share: the damped hold's gains in a
+of the three controllers (66), some on a base both runs share: the damped hold's gains in a
 fault, the tracker's ``max_gap`` with states lost, the estimate-driven moves with the preview
 off. ``state_timeout`` acts on wall-clock time only: its own real-time test is in
 ``test_live_parameters.py``, which also checks every parameter's validation and application.
@@ -129,6 +129,7 @@ CASES = [
     ('stiffness_controller', 'pid.viscous', 0.0),
     ('stiffness_controller', 'pid.coulomb', 0.0),
     ('stiffness_controller', 'pid.velocity_feed_forward', False),
+    ('stiffness_controller', 'pid.push_feed_forward', 0.0),
     ('stiffness_controller', 'schedule.settle_time', 2.0),
     ('stiffness_controller', 'schedule.advance', 0.5),
     ('stiffness_controller', 'supervisor.max_bearing_error', 1e-4),

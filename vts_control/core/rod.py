@@ -1,5 +1,5 @@
 """
-The torsion-rod map, eq. (11): K_s(q_s) = G*I_t / q_s, and its inverse.
+The torsion-rod map, eq. (11): K_s(q_s) = G*I_t / q_s, its inverse, and the rod's push.
 
 ``G*I_t`` is an assumption (the paper gives none): see ``config/vts_params.yaml`` and
 :data:`vts_control.core.parameters.ROD_SPEC`. The measured map from ``vts calibrate``
@@ -31,3 +31,15 @@ def stiffness_range(rod):
     """(K_min, K_max) in N*m/rad reachable between the rod's end stops."""
     return (rod.torsional_rigidity / rod.max_bearing_position,
             rod.torsional_rigidity / rod.min_bearing_position)
+
+
+def rod_push(torsional_rigidity, twist, active_length):
+    """
+    Return the twisted rod's force on the counter bearing (N, toward the soft end, +q_s).
+
+    -dE/dq_s of the spring energy E = G I_t (q_a - q_l)^2 / (2 q_s) of eq. (11), with
+    ``twist`` = q_a - q_l (rad) and ``active_length`` = q_s (m, > 0). It grows with the
+    square of the twist: 97 N at 10 deg and 3 Hz on 194.8 N*m/rad (Table 1), which a bearing
+    PID of 20,000 N/m gives 5 mm to, 6 % of K_s at twice the motion's frequency.
+    """
+    return 0.5 * torsional_rigidity * twist * twist / (active_length * active_length)

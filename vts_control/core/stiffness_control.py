@@ -67,6 +67,9 @@ PID_SPEC = {
     'mass': ParameterSpec(0.0, 'kg', 0.0, 1e3, "feed-forward of the profile's acceleration"),
     'viscous': ParameterSpec(0.0, 'N*s/m', 0.0, 1e5, "feed-forward of the profile's velocity"),
     'coulomb': ParameterSpec(0.0, 'N', 0.0, 1e3, 'Coulomb friction feed-forward'),
+    'push_feed_forward': ParameterSpec(
+        0.0, '1', 0.0, 1.0, "share of the twisted rod's push on the bearing fed forward "
+        '(-dE/dq_s of eq. (11), from the measured twist)'),
 }
 
 
@@ -81,7 +84,9 @@ class PidGains:
     that stops at the target; with ``velocity_feed_forward`` the derivative acts on the
     velocity error, and ``mass`` (kg), ``viscous`` (N s/m) and ``coulomb`` (N) feed the
     profile's force forward. Without them the bearing lags a 0.4 m/s ramp by about 20 mm and
-    overshoots by 2-10 % of K_s at its end (measured).
+    overshoots by 2-10 % of K_s at its end (measured). ``push_feed_forward`` (0-1) cancels
+    that share of the rod's push (:func:`~vts_control.core.rod.rod_push`) given to
+    :meth:`BearingPid.update`, beyond what the static friction holds (:func:`unheld_push`).
     """
 
     kp: float = PID_SPEC['kp'].default
@@ -95,10 +100,23 @@ class PidGains:
     mass: float = PID_SPEC['mass'].default
     viscous: float = PID_SPEC['viscous'].default
     coulomb: float = PID_SPEC['coulomb'].default
+    push_feed_forward: float = PID_SPEC['push_feed_forward'].default
 
     def __post_init__(self):
         """Validate against :data:`PID_SPEC`."""
         validate_fields(self, PID_SPEC, skip=('velocity_feed_forward',))
+
+
+def unheld_push(push, friction):
+    """
+    Return the part of the rod's ``push`` (N) that a bearing at rest does not hold.
+
+    Its static friction (``friction``, N, the Coulomb level fed forward) holds a push up to
+    that level for free, as the drive's holds spring torque (issue 12): no current is spent
+    on it, and at Figure 9 (a push of at most 3 N against 5 N) the bearing's force is the
+    PID's alone.
+    """
+    return push - max(-friction, min(friction, push))
 
 
 def profile_time(distance, rate, acceleration):
@@ -159,12 +177,14 @@ class BearingPid:
         self.velocity = velocity
         return velocity, acceleration
 
-    def update(self, target, position, dt=None):
+    def update(self, target, position, dt=None, push=0.0):
         """
         Return (force N, saturated) moving the rate-limited setpoint toward ``target``.
 
         ``dt``: the time (s) since the last update, from the stamps of the states (a lost
-        state is a longer step); default the nominal period.
+        state is a longer step); default the nominal period. ``push``: the rod's force on the
+        bearing (N, +q_s); ``push_feed_forward`` of what the static friction does not hold
+        (:func:`unheld_push`) is cancelled.
         """
         g = self.gains
         elapsed = self.period if dt is None or not dt > 0.0 else dt
@@ -177,8 +197,9 @@ class BearingPid:
         self.last = position
         error = self.setpoint - position
         damping = g.kd * ((velocity if g.velocity_feed_forward else 0.0) - self.rate)
-        feed_forward = g.mass * acceleration + g.viscous * velocity + (
-            math.copysign(g.coulomb, velocity) if velocity else 0.0)
+        feed_forward = g.mass * acceleration + g.viscous * velocity - g.push_feed_forward * (
+            unheld_push(push, g.coulomb)) + (math.copysign(g.coulomb, velocity) if velocity
+                                             else 0.0)
         unsaturated = g.kp * error + self.integral + damping + feed_forward
         saturated = abs(unsaturated) > g.output_limit
         # clamping anti-windup: integrate only while not pushing further into the limit

@@ -22,6 +22,7 @@ from typing import NamedTuple, Optional
 from vts_control.core.move_cost import Decision, MovePolicy, NominalBearingAxis
 from vts_control.core.parameters import ParameterSpec, validate_fields
 from vts_control.core.preview import PreviewLimits, Takeover, takeovers
+from vts_control.core.rod import rod_push
 from vts_control.core.stiffness_control import (BearingPid, PidGains, profile_time,
                                                 stiffness_target)
 
@@ -45,10 +46,14 @@ SCHEDULE_SPEC = {
 #: 10 m/s^2 a 55 mm move peaked at 0.63 m/s beside a CPU hog and the supervisor's 0.6 m/s
 #: limit faulted the bearing (0.51-0.53 m/s in calm real time, 0.43 in lock-step); with 6,
 #: offline with the same delays, 0.48 m/s, the move 0.02-0.05 s longer.
+#: The rod's push (:func:`~vts_control.core.rod.rod_push`) is fed forward whole: a PID alone
+#: gave 5 mm under it at 10 deg and 3 Hz, the stiffness 184-194 instead of 194.8 N*m/rad over
+#: each period, and the closed loop then spent 7.61 J per oscillation where the inverse
+#: dynamics needs 5.52 (5.54 with the push fed forward; closed loop without ROS).
 BEARING_GAINS = PidGains(acceleration_limit=6.0, velocity_feed_forward=True,
                          mass=NominalBearingAxis().equivalent_mass,
                          viscous=NominalBearingAxis().viscous_friction,
-                         coulomb=NominalBearingAxis().coulomb_friction)
+                         coulomb=NominalBearingAxis().coulomb_friction, push_feed_forward=1.0)
 
 
 @dataclass(frozen=True)
@@ -186,13 +191,23 @@ class StiffnessScheduler:
             return self.hold
         return self.target.bearing_position
 
-    def command(self, now, position, dt=None):
-        """Return (force N, saturated) for the measured bearing ``position`` (m) at ``now``."""
+    def command(self, now, position, dt=None, twist=0.0):
+        """
+        Return (force N, saturated) for the measured bearing ``position`` (m) at ``now``.
+
+        ``twist``: the measured q_a - q_l (rad), whose push on the bearing is fed forward.
+        """
         if self.position is None:
             self.pid.reset(position)
             self.hold = position
         self.position = position
-        return self.pid.update(self.setpoint(now), position, dt)
+        return self.pid.update(self.setpoint(now), position, dt, self.push(position, twist))
+
+    def push(self, position, twist):
+        """Return the rod's force (N) on the bearing at ``position`` (m) for ``twist`` (rad)."""
+        rigidity = (self.calibration.torsional_rigidity if self.calibration is not None
+                    else self.rod.torsional_rigidity)
+        return rod_push(rigidity, twist, position)
 
     def news(self) -> Optional[str]:
         """

@@ -175,8 +175,7 @@ class StiffnessControllerNode(Node):
 
     def say_decision(self):
         """Say the scheduler's last decision on ``~/status`` if it is news."""
-        text = self.scheduler.news()
-        if text:
+        if text := self.scheduler.news():
             self.guard.say(f'stiffness: {text}')
 
     # --- states -----------------------------------------------------------------------
@@ -215,12 +214,14 @@ class StiffnessControllerNode(Node):
             self.hold = position
             scheduler.pid.reset(position)
             scheduler.position = None          # the scheduler re-latches its hold too
+        twist = measured.drive - measured.link
         if adapting:
-            force, saturated = scheduler.command(msg.stamp_ns / NANOSECONDS, position, dt)
+            force, saturated = scheduler.command(msg.stamp_ns / NANOSECONDS, position, dt, twist)
             setpoint = scheduler.setpoint(msg.stamp_ns / NANOSECONDS)
         else:
             setpoint = self.hold
-            force, saturated = scheduler.pid.update(setpoint, position, dt)
+            force, saturated = scheduler.pid.update(setpoint, position, dt,
+                                                    scheduler.push(position, twist))
         if not self.fault:
             reason = bearing_violation(self.limits, scheduler.pid.setpoint - position,
                                        measured.bearing_velocity)
