@@ -46,10 +46,11 @@ SCHEDULE_SPEC = {
 #: 10 m/s^2 a 55 mm move peaked at 0.63 m/s beside a CPU hog and the supervisor's 0.6 m/s
 #: limit faulted the bearing (0.51-0.53 m/s in calm real time, 0.43 in lock-step); with 6,
 #: offline with the same delays, 0.48 m/s, the move 0.02-0.05 s longer.
-#: The rod's push (:func:`~vts_control.core.rod.rod_push`) is fed forward whole: a PID alone
-#: gave 5 mm under it at 10 deg and 3 Hz, the stiffness 184-194 instead of 194.8 N*m/rad over
-#: each period, and the closed loop then spent 7.61 J per oscillation where the inverse
-#: dynamics needs 5.52 (5.54 with the push fed forward; closed loop without ROS).
+#: The rod's push (:func:`~vts_control.core.rod.rod_push`, 97 N at 10 deg and 3 Hz on the
+#: loss-aware 194.8 N*m/rad) is fed forward beyond what static friction holds: without it
+#: the bearing gave under the push at twice the motion's frequency, and the loss-aware mode
+#: saved 1.74x electrical energy against eq. (2) in the lock-step graph (1.87x with it; the
+#: inverse dynamics 1.83x).
 BEARING_GAINS = PidGains(acceleration_limit=6.0, velocity_feed_forward=True,
                          mass=NominalBearingAxis().equivalent_mass,
                          viscous=NominalBearingAxis().viscous_friction,
