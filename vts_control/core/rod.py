@@ -39,7 +39,7 @@ def rod_push(torsional_rigidity, twist, active_length):
 
     -dE/dq_s of the spring energy E = G I_t (q_a - q_l)^2 / (2 q_s) of eq. (11), with
     ``twist`` = q_a - q_l (rad) and ``active_length`` = q_s (m, > 0). It grows with the
-    square of the twist: 97 N at 10 deg and 3 Hz on 194.8 N*m/rad (Table 1), which a bearing
-    PID of 20,000 N/m gives 5 mm to, 6 % of K_s at twice the motion's frequency.
+    square of the twist: 97 N at 10 deg and 3 Hz on 194.8 N*m/rad (Table 1), to which a
+    position gain of 20,000 N/m alone gives 5 mm, 6 % of K_s at twice the motion's frequency.
     """
     return 0.5 * torsional_rigidity * twist * twist / (active_length * active_length)
