@@ -10,8 +10,10 @@ spins without a timeout, see ``vts_control/nodes/runner.py``.)
 """
 
 import itertools
+import math
 import os
 
+import numpy as np
 import rclpy
 from rclpy.experimental import EventsExecutor
 from rclpy.parameter import Parameter
@@ -184,6 +186,16 @@ class GraphDriver:
         self.publisher = harness.probe_node.create_publisher(
             String, '/vts/trajectory/multisine', 10)
         assert self.truth.wait_count(10, timeout=20.0)
+
+    #: the ground truth's fields by name: (JointState field, index), topics.md
+    TRUTH = {'link': ('position', 0), 'drive': ('position', 1), 'torque': ('effort', 1)}
+
+    def truth_series(self, start=0.0, end=math.inf, names=('link', 'torque')):
+        """Return (t, *the named ground-truth columns) of the states in [start, end) s."""
+        fields = [self.TRUTH[name] for name in names]
+        rows = [(stamp_ms(m) / 1e3, *(getattr(m, f)[i] for f, i in fields))
+                for m in self.truth.messages if start * 1e3 <= stamp_ms(m) < end * 1e3]
+        return tuple(np.array(column) for column in zip(*rows))
 
     def until(self, seconds, timeout=180.0):
         """Run the graph until sim time ``seconds``."""

@@ -28,13 +28,6 @@ FROM_REST = {'components': [{'amplitude_deg': 5, 'frequency': 1.6},
 COULOMB = 2.4          # N*m: the drive's Coulomb friction, paid again whenever it must move
 
 
-def truth_series(driver, start, end):
-    """Return (t, link angle, drive torque) of a GraphDriver's ground truth in [start, end)."""
-    rows = [(stamp_ms(m) / 1e3, m.position[0], m.effort[1]) for m in driver.truth.messages
-            if start * 1e3 <= stamp_ms(m) < end * 1e3]
-    return tuple(np.array(column) for column in zip(*rows))
-
-
 class FaultRig(GraphDriver):
     """The node set at antiresonance (70.8 N*m/rad), tracking SINE from 0.05 s."""
 
@@ -53,7 +46,7 @@ class FaultRig(GraphDriver):
 
     def series(self, start, end):
         """Return (t, link angle, drive torque) of the ground truth in [start, end)."""
-        return truth_series(self, start, end)
+        return self.truth_series(start, end)
 
     def steady_peak(self):
         """Return the drive torque peak of the steady motion before the fault."""
@@ -101,7 +94,7 @@ def blend_from_rest(harness, **faults):
     assert driver.send(FROM_REST).startswith('accepted')
     sim.set_parameters([Parameter('lockstep.pause_at', value=-1.0)])
     driver.until(4.5)
-    return sim, link, truth_series(driver, 1.0, 4.5)
+    return sim, link, driver.truth_series(1.0, 4.5)
 
 
 @pytest.fixture(scope='module')

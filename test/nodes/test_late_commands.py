@@ -11,7 +11,7 @@ keep the drive swinging (2.6 deg peak to peak offline), so it must find that out
 import math
 
 import numpy as np
-from ros_harness import GraphDriver, stamp_ms
+from ros_harness import GraphDriver
 from std_msgs.msg import String
 
 from vts_control.nodes.link_controller import LinkControllerNode
@@ -32,9 +32,7 @@ def test_commands_30_ms_late_end_in_a_fault_and_a_hold_that_softens_and_calms(ro
     assert driver.send(SINE).startswith('accepted')
     driver.until(12.0)
     assert link.supervisor.mode == 'fault', link.supervisor.reason
-    rows = [(stamp_ms(m) / 1e3, m.position[0], m.position[1], m.effort[1])
-            for m in driver.truth.messages]
-    t, angle, drive, torque = (np.array(column) for column in zip(*rows))
+    t, angle, drive, torque = driver.truth_series(names=('link', 'drive', 'torque'))
     # the commands in flight still take effect (30 ms), then the current loop's lag
     after = t > link.supervisor.fault_time + 0.035
     assert np.max(np.abs(angle)) <= math.radians(65.0)
