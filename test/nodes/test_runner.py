@@ -1,4 +1,7 @@
-"""The nodes' uniform ``main()``: a node asked to stop stops, even with its main thread stuck."""
+"""
+The nodes' uniform ``main()``: a node asked to stop stops, its main thread stuck or not; a
+node that cannot start (unstable gains) says why in one line and exits.
+"""
 
 import os
 import signal
@@ -54,3 +57,15 @@ def test_a_node_that_stops_cleanly_is_not_cut_short():
     status, stderr = run_and_stop(False, signal.SIGTERM)
     assert status == 0
     assert 'exiting now' not in stderr
+
+
+def test_a_link_controller_started_with_unstable_gains_says_the_pole_and_exits():
+    # as `ros2 run vts_control link_controller --ros-args -p ...` would (issue 12, bad input)
+    env = {**os.environ, 'ROS_DOMAIN_ID': str(next_domain_id()), 'PYTHONPATH': ROOT}
+    child = subprocess.run(
+        [sys.executable, '-m', 'vts_control.nodes.link_controller', '--ros-args', '-p',
+         'gains.mode:=classic', '-p', 'gains.drive_bandwidth:=30.0'],
+        env=env, capture_output=True, text=True, timeout=60.0)
+    assert child.returncode != 0
+    assert 'drive_bandwidth = 30.0' in child.stderr and '|z| = 1.0' in child.stderr, (
+        child.stderr)
