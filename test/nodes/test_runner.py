@@ -1,6 +1,8 @@
 """
-The nodes' uniform ``main()``: a node asked to stop stops, its main thread stuck or not; a
-node that cannot start (unstable gains) says why in one line and exits.
+The nodes' uniform ``main()``: a node asked to stop stops; one that cannot start says why.
+
+A node asked to stop stops, its main thread stuck or not; a node that cannot start (unstable
+gains) says why in one line and exits.
 """
 
 import os
