@@ -135,6 +135,12 @@ def resend(controller, scenario, t):
     controller.set_harmonics([f for _, f in scenario.tones])
 
 
+def periods_in(spans):
+    """Return the set of period indices of ((start s, count), ...)."""
+    return {k for start, count in spans
+            for k in range(int(round(start / PERIOD)), int(round(start / PERIOD)) + count)}
+
+
 def run(scenario, controller, harmonics=True, probe=None):
     """
     Run ``scenario`` against ``controller`` (a LinkController-like object).
@@ -159,14 +165,7 @@ def run(scenario, controller, harmonics=True, probe=None):
     reference = reference_for(scenario)
     if harmonics and hasattr(controller, 'set_harmonics'):
         controller.set_harmonics([f for _, f in scenario.tones])
-    missing = set()
-    for start, count in scenario.gaps:
-        k0 = int(round(start / PERIOD))
-        missing.update(range(k0, k0 + count))
-    stalled = set()
-    for start, count in scenario.stalls:
-        k0 = int(round(start / PERIOD))
-        stalled.update(range(k0, k0 + count))
+    missing, stalled = periods_in(scenario.gaps), periods_in(scenario.stalls)
     backlog = []                     # (k, measured) of the states not answered yet
     truth, drive = {}, {}            # the plant's q_l, q_a at each state
     steps = int(round(scenario.seconds / PERIOD))
