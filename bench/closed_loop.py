@@ -135,6 +135,18 @@ def resend(controller, scenario, t):
     controller.set_harmonics([f for _, f in scenario.tones])
 
 
+def bearing_hold(target, position, velocity):
+    """
+    Return the stand-in bearing PD's force (N) toward ``target`` (m).
+
+    ``position``, ``velocity``: the measured (link, drive, bearing); the rod's push is fed
+    forward beyond what the static friction holds, as the stiffness controller's PID does.
+    """
+    push = rod_push(RodParameters().torsional_rigidity, position[1] - position[0], position[2])
+    return (2e4 * (target - position[2]) - 500.0 * velocity[2]
+            - unheld_push(push, BEARING_FRICTION))
+
+
 def periods_in(spans):
     """Return the set of period indices of ((start s, count), ...)."""
     return {k for start, count in spans
@@ -232,8 +244,7 @@ def run(scenario, controller, harmonics=True, probe=None):
         if scenario.retune is not None and t >= scenario.retune[0]:    # 0.4 m/s, as the PID
             target = rod.torsional_rigidity / scenario.retune[1]
             bearing += max(-4e-4, min(4e-4, target - bearing))
-        hold = 2e4 * (bearing - position[2]) - 500.0 * velocity[2] - unheld_push(rod_push(
-            rod.torsional_rigidity, position[1] - position[0], position[2]), BEARING_FRICTION)
+        hold = bearing_hold(bearing, position, velocity)
         for count, torque in schedule.runs(t, substeps, scenario.physics_step):
             plant.step(plant.current_for_torque(torque), plant.current_for_force(hold), count)
         out['angle'].append(plant.state.q_l)

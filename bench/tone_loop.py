@@ -14,10 +14,11 @@ import math
 import os
 import sys
 
-import numpy as np
-
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
+from closed_loop import bearing_hold  # noqa: E402
+import numpy as np  # noqa: E402
 from vts_control.core.errors import PreviewError  # noqa: E402
 from vts_control.core.friction import drive_friction  # noqa: E402
 from vts_control.core.link_control import LinkController, Measurement  # noqa: E402
@@ -25,7 +26,6 @@ from vts_control.core.parameters import ModelParameters, RodParameters  # noqa: 
 from vts_control.core.preview import PlannedReference  # noqa: E402
 from vts_control.core.reference_generator import ReferenceGenerator  # noqa: E402
 from vts_control.core.sampled_trajectory import parse_sampled  # noqa: E402
-from vts_control.core.stiffness_control import unheld_push  # noqa: E402
 from vts_control.core.stiffness_schedule import StiffnessScheduler  # noqa: E402
 from vts_control.core.tone_blend import blend_shape  # noqa: E402
 from vts_control.core.tone_estimation import Tone  # noqa: E402
@@ -148,12 +148,10 @@ class Loop:
                     self.estimates.append((t, estimate))
                     if t >= self.adapt_from:
                         scheduler.on_estimate(estimate, t)
-            twist = position[1] - position[0]
             if t >= self.adapt_from:
-                force = scheduler.command(t, position[2], twist=twist)[0]
+                force = scheduler.command(t, position[2], twist=position[1] - position[0])[0]
             else:
-                force = 2e4 * (self.hold - position[2]) - 500.0 * velocity[2] - unheld_push(
-                    scheduler.push(position[2], twist), scheduler.pid.gains.coulomb)
+                force = bearing_hold(self.hold, position, velocity)
             if scheduler.target is not committed:
                 committed = scheduler.target
                 moves.append((t, committed.stiffness))
