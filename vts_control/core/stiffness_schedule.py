@@ -87,6 +87,9 @@ class StiffnessScheduler:
                  limits=PreviewLimits()):
         """Nothing committed: the bearing holds where it is until a target pays."""
         self.model, self.rod, self.mode, self.calibration = model, rod, mode, calibration
+        # G I_t of the rod's push: the calibration's fit (a least-squares pass) once, here
+        self.rigidity = (calibration.torsional_rigidity if calibration is not None
+                         else rod.torsional_rigidity)
         self.policy = policy or MovePolicy(model, rod, mode=mode)
         self.pid = BearingPid(gains, period)
         self.set_gains(gains)
@@ -206,9 +209,7 @@ class StiffnessScheduler:
 
     def push(self, position, twist):
         """Return the rod's force (N) on the bearing at ``position`` (m) for ``twist`` (rad)."""
-        rigidity = (self.calibration.torsional_rigidity if self.calibration is not None
-                    else self.rod.torsional_rigidity)
-        return rod_push(rigidity, twist, position)
+        return rod_push(self.rigidity, twist, position)
 
     def news(self) -> Optional[str]:
         """
