@@ -36,6 +36,7 @@ from vts_sim_node.sensors import EncoderConfig, Encoders
 
 PERIOD, PHYSICS_STEP = 1e-3, 1e-4
 BEARING_FRICTION = BEARING_GAINS.coulomb    # N: what the bearing's static friction holds
+RIGIDITY = RodParameters().torsional_rigidity    # G I_t (N*m^2) of the default rod
 #: states lost in bursts, as a real-time run without SCHED_FIFO lost them to its link
 #: controller (6 gaps in 0.3 s, from a bag of bench_realtime): (offset s, states lost)
 BURSTS = ((0.0, 16), (0.093, 6), (0.118, 5), (0.184, 28), (0.280, 6), (0.308, 15))
@@ -142,7 +143,7 @@ def bearing_hold(target, position, velocity):
     ``position``, ``velocity``: the measured (link, drive, bearing); the rod's push is fed
     forward beyond what the static friction holds, as the stiffness controller's PID does.
     """
-    push = rod_push(RodParameters().torsional_rigidity, position[1] - position[0], position[2])
+    push = rod_push(RIGIDITY, position[1] - position[0], position[2])
     return (2e4 * (target - position[2]) - 500.0 * velocity[2]
             - unheld_push(push, BEARING_FRICTION))
 
