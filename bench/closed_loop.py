@@ -8,18 +8,20 @@ bearing held by a PD with the rod's push fed forward (as the stiffness controlle
 the link controller called with the state's stamp. Figures per oscillation come from the
 plant's ledger at the physics step (abs convention).
 
-Used by the benchmarks and by ``test/core`` (pure Python, deterministic).
+Used by the benchmarks and by ``test/core`` (pure Python, deterministic); the scenario and
+its figures are :mod:`loop_scenario`'s.
 """
 
-from dataclasses import dataclass, field
 import math
 import time
-from typing import Callable, Optional, Tuple
 
+from loop_scenario import (  # noqa: F401  (the benchmarks' and tests' import)
+    burst_gaps, BURSTS, PERIOD, PHYSICS_STEP, Result, Scenario)
 import numpy as np
 from restarted import Restarted
 from vts_control.analysis.harmonics import harmonic_residual
 from vts_control.core.energy_map import compute_energy_map
+from vts_control.core.entry_pieces import stop_weights
 from vts_control.core.link_control import link_motion_estimate, LinkController, Measurement
 from vts_control.core.parameters import ModelParameters, RodParameters
 from vts_control.core.reference import Blend, Hold, Shifted
@@ -32,69 +34,11 @@ from vts_control.core.trajectory_commands import MultisineCommand
 from vts_sim_node.latency import CommandSchedule
 from vts_sim_node.plant import Plant, PlantState
 from vts_sim_node.plant_config import PlantConfig
-from vts_sim_node.sensors import EncoderConfig, Encoders
+from vts_sim_node.sensors import Encoders
 
-PERIOD, PHYSICS_STEP = 1e-3, 1e-4
 BEARING_FRICTION = BEARING_GAINS.coulomb    # N: what the bearing's static friction holds
 RIGIDITY = RodParameters().torsional_rigidity    # G I_t (N*m^2) of the default rod
-#: states lost in bursts, as a real-time run without SCHED_FIFO lost them to its link
-#: controller (6 gaps in 0.3 s, from a bag of bench_realtime): (offset s, states lost)
-BURSTS = ((0.0, 16), (0.093, 6), (0.118, 5), (0.184, 28), (0.280, 6), (0.308, 15))
 LEDGER = ('mechanical_drive_abs', 'electrical_drive_abs', 'copper_drive')
-
-
-@dataclass
-class Scenario:
-    """One closed-loop run: the multisine, the stiffness, mismatch, latency and faults."""
-
-    tones: Tuple[Tuple[float, float], ...] = ((math.radians(5.0), 1.6),)   # (rad, Hz)
-    stiffness: float = 70.8
-    seconds: float = 10.0
-    settle: float = 5.0              # s before the figures are taken
-    mismatch: float = 0.0            # plant I_l, m_l and friction scaled by 1 + mismatch
-    delay: float = PERIOD            # command latency of the plant (s)
-    encoders: EncoderConfig = EncoderConfig()
-    ramp: float = 1.0
-    gaps: Tuple[Tuple[float, int], ...] = ()          # (time s, states missed)
-    stalls: Tuple[Tuple[float, int], ...] = ()        # (time s, periods stalled), see run()
-    catch_up: int = 3                # states a stalled controller answers per period after
-    disturbance: Optional[Callable[[float], float]] = None   # link torque (N*m) at t
-    start: Tuple[float, float] = (0.0, 0.0)           # initial (q_l, v_l) of the plant
-    physics_step: float = PHYSICS_STEP
-    reenter: bool = True     # on ``reentered`` restart the reference as the node does
-    retune: Optional[Tuple[float, float]] = None      # (time s, new K_s): the bearing moves
-    restart: Optional[Tuple[float, float]] = None     # (time s, resend after s), see run()
-    rejoin: bool = True      # a restart or re-entry may rejoin the trajectory (False: never)
-
-    @property
-    def fundamental(self):
-        """Return the frequency (Hz) whose period every tone repeats in (0.1 Hz grid)."""
-        tenths = [int(round(10 * f)) for _, f in self.tones]
-        return math.gcd(*tenths) / 10.0
-
-    @property
-    def dominant(self):
-        """Return the frequency (Hz) of the largest tone: energy is per its oscillation."""
-        return max(self.tones)[1]
-
-
-@dataclass
-class Result:
-    """Figures of one run (per oscillation of the dominant tone) and the sampled series."""
-
-    mechanical: float = 0.0
-    electrical: float = 0.0
-    copper: float = 0.0
-    residual: float = 0.0            # rms N*m of the torque after fitting 5 harmonics
-    tracking: float = 0.0            # rms deg, true link vs reference after settling
-    peak_torque: float = 0.0         # max |torque| after settling
-    times: list = field(default_factory=list)         # per-call compute time (s)
-    series: dict = field(default_factory=dict)
-
-
-def burst_gaps(at):
-    """Return :data:`BURSTS` from ``at`` s on, as ``Scenario.gaps``."""
-    return tuple((round(at + offset, 3), count) for offset, count in BURSTS)
 
 
 def plant_model(mismatch):
@@ -115,7 +59,7 @@ def reference_for(scenario, piece=False):
     return reference if piece else reference.derivatives
 
 
-def reentered_reference(scenario, motion, t):
+def reentered_reference(scenario, motion, t, bearing):
     """
     Re-enter after a gap as the node does: from ``motion`` (``LinkController.entry_motion``).
 
@@ -126,7 +70,8 @@ def reentered_reference(scenario, motion, t):
     generator = ReferenceGenerator(scenario.ramp, REJOIN_ACCELERATION * scenario.rejoin)
     generator.start((0.0,) * 5, 0.0)
     generator.apply(MultisineCommand(multisine_for(scenario), 0.0, scenario.ramp, None), 0.0)
-    generator.reenter(motion, t)
+    generator.reenter(motion, t, stop_weights(ModelParameters(), RodParameters(),
+                                              RIGIDITY / bearing))
     return generator.derivatives
 
 
@@ -228,7 +173,7 @@ def run(scenario, controller, harmonics=True, probe=None):
                     if motion is None:
                         motion = link_motion_estimate(measured, ModelParameters(),
                                                       RodParameters())
-                    reference = reentered_reference(scenario, motion, tj)
+                    reference = reentered_reference(scenario, motion, tj, measured.bearing)
             out['output'].append((tj, command))
             out['measured'].append(measured)
             if probe is not None:

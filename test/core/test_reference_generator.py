@@ -156,37 +156,32 @@ def test_a_link_off_its_trajectory_blends_into_it():
     assert generator.derivatives(1.4) == pytest.approx(tone(1.4), abs=1e-9)
 
 
-def test_a_reentry_near_the_trajectory_rejoins_it():
-    generator = ReferenceGenerator()
-    generator.start(tone(0.0), 0.0)
-    generator.apply(parse_multisine('{"components": [{"amplitude_deg": 5, "frequency": 1.6}],'
-                                    ' "start": 0.0, "ramp": 0.1}'), 0.0)
-    generator.derivatives(2.0)
-    measured = estimated(tone(2.05), velocity=1.02, snap=1.1)      # after a 50 ms stall
-    generator.reenter(measured, 2.05)
-    reference = generator.derivatives(2.05)
-    assert reference[:2] == pytest.approx(measured[:2], abs=1e-12)
-    assert reference[2:] == pytest.approx(tone(2.05)[2:], abs=1e-9)
-    assert generator.commanded(2.06) == pytest.approx(tone(2.06), abs=1e-9)
-
-
-@pytest.mark.parametrize('document, motion, rejoins', [
-    ('{"components": [{"amplitude_deg": 5, "frequency": 1.6}], "start": 0.0}', tone, False),
-    (DUAL_2_4, dual_2_4, True)], ids=['one tone', 'dual sine 1.6 + 2.4 Hz'])
-def test_after_a_gap_only_a_motion_of_one_tone_needs_its_jerk_to_match(document, motion,
-                                                                       rejoins):
-    # the drive ran on the held torque: its velocity, the link's jerk, is 5 rad/s^3 off.
-    # One tone is continued as the harmonic motion that matches the state (it does); a
-    # dual sine is rejoined (continuing one fitted tone of it peaked at 2.2-2.7x)
+@pytest.mark.parametrize('document, motion', [
+    ('{"components": [{"amplitude_deg": 5, "frequency": 1.6}], "start": 0.0, "ramp": 0.1}',
+     tone), (DUAL_2_4, dual_2_4)], ids=['one tone', 'dual sine 1.6 + 2.4 Hz'])
+def test_a_reentry_starts_at_the_measured_state_and_settles_onto_the_trajectory(
+        document, motion):
+    # after a 50 ms stall the drive ran on the held torque: the link's velocity, twist
+    # (qdd) and twist rate (q3, the drive's velocity) are off the trajectory. Taking the
+    # trajectory's qdd and q3 at once stepped the drive's reference (1.39x the steady peak
+    # in the dual sine, bench/bench_restarts.py); the reference starts at all four
     generator = ReferenceGenerator()
     generator.start(motion(0.0), 0.0)
     generator.apply(parse_multisine(document), 0.0)
     generator.derivatives(2.0)
     q, v, a, j, s = motion(2.05)
-    generator.reenter((q, v, a, j + 5.0, s), 2.05)
-    reference = generator.derivatives(2.05)
-    assert reference[:3] == pytest.approx((q, v, a), abs=1e-12)
-    assert (reference[3] == pytest.approx(motion(2.05)[3], abs=1e-9)) == rejoins
+    measured = (q + 1e-3, v + 0.02, a + 0.8, j + 5.0, s + 40.0)
+    generator.reenter(measured, 2.05)
+    assert generator.derivatives(2.05)[:4] == pytest.approx(measured[:4], abs=1e-9)
+    assert generator.commanded(2.06) == pytest.approx(motion(2.06), abs=1e-9)
+    settled = 2.05 + generator.piece.duration
+    assert settled <= 2.05 + 2.0
+    assert generator.derivatives(settled + 0.01) == pytest.approx(motion(settled + 0.01),
+                                                                  abs=1e-9)
+    # on the way it stays near the trajectory: within the offset and a few tenths of a degree
+    off = max(abs(generator.derivatives(t)[0] - motion(t)[0])
+              for t in (2.05 + (settled - 2.05) * k / 50.0 for k in range(51)))
+    assert off <= 1e-3 + math.radians(0.3)
 
 
 #: one state of a drive pushing a link still at rest (q..q4 from eq. (1); traced 76 ms into
@@ -216,10 +211,11 @@ def test_a_start_plans_no_tone_beyond_the_position_a_command_may_ask_for():
 @pytest.mark.parametrize('document', [
     '{"components": [{"amplitude_deg": 5, "frequency": 1.6}]}', DUAL_FROM_REST],
     ids=['one tone', 'dual sine'])
-def test_a_gap_early_in_a_blend_from_rest_rejoins_the_blend(document):
+def test_a_gap_early_in_a_blend_from_rest_settles_onto_the_blend(document):
     # 15 lost states 76 ms into the blend (real time beside a CPU hog): the link had barely
     # moved, so it was not on the multisine and no tone fitted; the stop out of the measured
-    # motion then ran the link to the 62 deg limit. It was on the blend, and rejoins it
+    # motion then ran the link to the 62 deg limit. It was on the blend, and settles onto it
+    # from the drive's measured push (the jerk), never leaving it by more than 0.05 deg
     generator = ReferenceGenerator()
     generator.start((0.0,) * 5, 0.0)
     generator.apply(parse_multisine(document), 0.0)
@@ -227,9 +223,14 @@ def test_a_gap_early_in_a_blend_from_rest_rejoins_the_blend(document):
     at = 0.076
     q, v, a, _, _ = generator.derivatives(at)
     generator.reenter((q, v, a, PUSHED[3], PUSHED[4]), at)
+    assert generator.derivatives(at)[:4] == pytest.approx((q, v, a, PUSHED[3]), abs=1e-9)
+    settled = at + generator.piece.duration
     for t in [at + 0.01 * i for i in range(301)]:
-        assert generator.derivatives(t) == pytest.approx(blend.derivatives(t), abs=1e-9)
         assert generator.commanded(t) == pytest.approx(blend.commanded(t), abs=1e-9)
+        ours, blended = generator.derivatives(t), blend.derivatives(t)
+        assert abs(ours[0] - blended[0]) <= math.radians(0.05)
+        if t >= settled:
+            assert ours == pytest.approx(blended, abs=1e-9)
 
 
 def depth(piece):

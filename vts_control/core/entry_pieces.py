@@ -24,17 +24,35 @@ BRAKING_HALVINGS = 6
 BRAKING_CHECKS = 41
 
 
-def stop_weights(model, rod):
+def stop_weights(model, rod, stiffness=None):
     """
     Return the weights (s^2, s^-2) of q4 and q in a stop's torque over I_l + I_a.
 
     Eq. (6) linearised: tau = (I_l + I_a) qdd + I_l I_a / K_s q4 + m_l g l_l q (+ friction),
-    K_s the middle (geometric) of the rod's range, eq. (11) between its end stops.
+    K_s the given ``stiffness`` or else the middle (geometric) of the rod's range, eq. (11)
+    between its end stops.
     """
-    stiffness = math.sqrt(math.prod(stiffness_range(rod)))
+    if stiffness is None:
+        stiffness = math.sqrt(math.prod(stiffness_range(rod)))
     inertias = model.link_inertia + model.actuator_inertia
     return (model.link_inertia * model.actuator_inertia / (inertias * stiffness),
             model.gravity_stiffness / inertias)
+
+
+def settling(start, span, orders):
+    """
+    Return the coefficients (ascending powers of tau) of a polynomial that settles.
+
+    It starts with the derivatives ``start`` = (q, qdot, ...) at tau = 0, and its
+    derivatives of the given ``orders`` are zero at tau = ``span`` (one more degree each).
+    """
+    given = [float(x) / math.factorial(i) for i, x in enumerate(start)]
+    n = len(given)
+    degrees = range(n, n + len(orders))
+    matrix = np.array([[falling(i, k) * span ** (i - k) for i in degrees] for k in orders])
+    rhs = -np.array([sum(falling(i, k) * given[i] * span ** (i - k) for i in range(k, n))
+                     for k in orders])
+    return np.concatenate([given, np.linalg.solve(matrix, rhs)])
 
 
 class Braking:
@@ -47,16 +65,8 @@ class Braking:
 
     def __init__(self, start, t0, duration):
         """``start`` = (q, qdot, ...) at ``t0``; at rest after ``duration`` s."""
-        given = [float(x) / math.factorial(i) for i, x in enumerate(start)]
-        n = len(given)
         self.t0, self.duration = float(t0), float(duration)
-        span = self.duration
-        degrees = range(n, n + MAX_DERIVATIVE)
-        matrix = np.array([[falling(i, k) * span ** (i - k) for i in degrees]
-                           for k in range(1, MAX_DERIVATIVE + 1)])
-        rhs = -np.array([sum(falling(i, k) * given[i] * span ** (i - k)
-                             for i in range(k, n)) for k in range(1, MAX_DERIVATIVE + 1)])
-        self.coefficients = np.concatenate([given, np.linalg.solve(matrix, rhs)])
+        self.coefficients = settling(start, self.duration, range(1, MAX_DERIVATIVE + 1))
         self.stack = derivative_coefficients(self.coefficients)
 
     @classmethod
@@ -149,13 +159,6 @@ class Rejoined(Blend):
         """Start ``position`` (rad), ``velocity`` (rad/s) off ``target``; the offset fades."""
         super().__init__(Offset(target, position, velocity, t0), target, t0, duration)
         self.target = target
-
-
-def uncorrected(piece):
-    """Return the piece a :func:`rejoin` corrects (``piece`` itself if it is no rejoin)."""
-    while isinstance(piece, Rejoined):
-        piece = piece.target
-    return piece
 
 
 #: the rejoin grid: points over its span at which the correction's acceleration is checked

@@ -183,18 +183,22 @@ class LinkController:
         (:mod:`vts_control.core.gap_span`). Else, and for the positions, the measurement's
         (:func:`link_motion_estimate`).
         """
+        return link_motion_estimate(self._across_gap(t, measured), self.model, self.rod)
+
+    def _across_gap(self, t, measured):
+        """Return ``measured`` with the velocities :meth:`entry_motion` takes after a gap."""
         obs = self.observer
         if self.gains.mode == 'observer' and obs.started and _usable(measured) and obs.time < t:
             stiffness = self.rod.torsional_rigidity / measured.bearing
             if t <= obs.time + self.gains.bridge_limit + 1e-9:
                 state = obs.corrected(t, measured, stiffness,
                                       self.schedule.at(stiffness)[1])[0]
-                measured = measured._replace(link_velocity=state[1], drive_velocity=state[3])
-            elif t <= obs.time + self.span_limit + 1e-9:
+                return measured._replace(link_velocity=state[1], drive_velocity=state[3])
+            if t <= obs.time + self.span_limit + 1e-9:
                 link, drive = spanned_velocities(obs.state, t - obs.time, measured, stiffness,
                                                  self.model)
-                measured = measured._replace(link_velocity=link, drive_velocity=drive)
-        return link_motion_estimate(measured, self.model, self.rod)
+                return measured._replace(link_velocity=link, drive_velocity=drive)
+        return measured
 
     def _observer_law(self, t, dt, gap, bridged, reference, measured, stiffness, rate):
         g, m, obs = self.gains, self.model, self.observer
@@ -202,6 +206,7 @@ class LinkController:
             self.scheduled = (stiffness, self.schedule.at(stiffness))
         feedback, gain = self.scheduled[1]
         if gap or not obs.started:
+            measured = self._across_gap(t, measured)    # as the reference re-enters
             if bridged and obs.started:
                 obs.start(t, measured, measured.drive_torque, obs.state[4:])
             else:

@@ -8,10 +8,10 @@ being tracked, so q_l,d and its derivatives up to the 4th stay continuous.
 
 import math
 
-from vts_control.core.entry_pieces import (
-    Braking, Oscillation, rejoin, stop_weights, uncorrected)
+from vts_control.core.entry_correction import corrected, uncorrected
+from vts_control.core.entry_pieces import Braking, Oscillation, rejoin, stop_weights
 from vts_control.core.parameters import ModelParameters, RodParameters
-from vts_control.core.reference import Blend, Hold, Shifted
+from vts_control.core.reference import Blend, Hold
 from vts_control.core.trajectory_commands import CommandLimits
 
 
@@ -25,7 +25,7 @@ REFIT_TOLERANCE = 0.05
 #: if that changes the reference's acceleration by at most this (rad/s^2): the torque of
 #: about 1-2 N*m over the link's and drive's inertia, below the drive's Coulomb friction
 REJOIN_ACCELERATION = 1.0
-#: ... and, out of a tracked reference or after a gap, its jerk by at most this (rad/s^3):
+#: ... and, out of a tracked reference, its jerk by at most this (rad/s^3):
 #: the drive's velocity by I_l q3 / K_s, 0.03 rad/s at 70.8 N*m/rad. At a start the
 #: measured jerk is not checked: it carries the lost process's harmonic feed-forward, not a
 #: motion off the trajectory (Figure 10 restarts: 1.01x the steady peak unchecked)
@@ -95,63 +95,55 @@ class ReferenceGenerator:
         self.target = self.reentry = self.rejoined = None
         self.description = 'hold'
 
-    def _rejoin(self, motion, target, now, jerk_limit=math.inf, tracked=None):
-        """
-        Track ``tracked`` (default ``target``) corrected from ``motion``; return whether.
-
-        See :func:`rejoin`; ``target`` stays the motion of the last command.
-        """
+    def _rejoin(self, motion, target, now, jerk_limit=math.inf):
+        """Track ``target`` (the last command's motion) rejoined from ``motion`` (see rejoin)."""
         if self.rejoin_acceleration <= 0.0:
             return False
-        piece = rejoin(motion, tracked or target, now, max(self.default_ramp, 0.1),
+        piece = rejoin(motion, target, now, max(self.default_ramp, 0.1),
                        self.rejoin_acceleration, jerk_limit)
         if piece is None:
             return False
         self.piece, self.target, self.fade, self.start_piece = piece, target, None, None
         return True
 
-    def reenter(self, motion, now):
+    def reenter(self, motion, now, weights=None):
         """
         Re-enter bumplessly after a gap: from the measured motion back into the trajectory.
 
-        Like :meth:`start`, but the measured motion blends (over the default ramp) into the
-        motion of the last command, which runs on in time as if nothing had happened. A link
-        still on what it tracked (a command's blend, a re-entry's) or on that motion rejoins
-        it (:func:`rejoin`): out of a gap 76 ms into a blend from rest, where the link had
-        barely moved and no tone fits, the stop out of the measured motion whirled the link
-        to the 62 deg limit in real time (:meth:`Braking.gentlest`). In a motion of one tone only
-        if its jerk matches too (:data:`REJOIN_JERK`: the drive ran on the held torque
-        through the gap, and the harmonic motion fitted to the state continues it well);
-        in any other motion one fitted tone does not: blending out of it after a 20 ms gap
-        peaked at 2.2-2.7x the steady torque in the dual sines of Figures 7 and 10, rejoining
-        at 1.01x (``bench/bench_restarts.py``).
+        Like :meth:`start`, but back into what the link was on (a command's blend, the
+        command's motion, which runs on in time as if nothing had happened): that piece plus
+        the measured motion's offset from it in q..q3, settled within twice the default ramp
+        (:func:`~vts_control.core.entry_correction.corrected`; ``weights`` the torque's
+        :func:`~vts_control.core.entry_pieces.stop_weights` at the present stiffness). So the
+        drive's reference position and velocity (eq. (5)) start where the drive is. Before
+        it, a link near the trajectory took its higher derivatives at once (a rejoin), one
+        further off blended out of a tone fitted to the state (matching q, qdot and qdd, not
+        the jerk); offline, worst of 12 phases (``bench/bench_restarts.py --events gap``),
+        after 50 / 100 ms without states the dual sine 1.6 + 2.4 Hz peaked at 1.39 / 2.20x
+        the steady torque (27 deg off its trajectory after 100 ms), Figure 7's at 1.14 /
+        3.00x. If the correction would leave the positions a command may ask, the measured
+        motion blends into the command as a start would.
         """
         if self.target is None:
             self.start(motion, now)
             return
         self.rejoined = None
-        one_tone = isinstance(self.target, Shifted) and len(self.target.piece.components) == 1
-        jerk_limit = REJOIN_JERK if one_tone else math.inf
         self.derivatives(now)                      # drops the blends that have finished
         commanded = self.commanded_piece()         # a re-entry does not change what was asked
-        # a rejoin's correction is made afresh from this motion, not stacked on the last one
-        # (a re-entry at every state nested one piece per state)
+        # a correction is made afresh from this motion, not stacked on the last one (a
+        # re-entry at every state nested one piece per state)
         tracked = uncorrected(self.piece)
-        # what the link was on, then the command (once where they are the same piece); the
-        # jerk is checked only on the command itself: a blend is no tone, and the tone fitted
-        # to the state does not continue it (10 deg at 2 Hz from rest, 30 ms lost 0.7 s into
-        # the blend: the link swung to 35 deg offline)
-        for piece in dict.fromkeys((tracked, self.target)):
-            limit = jerk_limit if piece is self.target else math.inf
-            if self._rejoin(motion, self.target, now, limit, piece):
-                self.reentry = (now + self.piece.duration,
-                                self.target if piece is self.target else commanded)
-                return
-        piece, _ = self._from_measured(motion, now)
-        self.start_piece = None
         ramp = max(2.0 * self.default_ramp, 1.0)
+        piece = corrected(motion, tracked, now, ramp, weights or self.stop_weights)
+        self.start_piece, self.fade = None, None
+        if piece is not None:
+            self.piece = piece
+            self.reentry = (now + piece.duration,
+                            self.target if tracked is self.target else commanded)
+            return
+        piece, _ = self._from_measured(motion, now)
         self.piece = Blend(piece, self.target, now, ramp)
-        self.reentry, self.fade = (now + ramp, self.target), None
+        self.reentry = (now + ramp, self.target)
 
     def restart(self, motion, now):
         """

@@ -175,7 +175,11 @@ class LinkControllerNode(LinkHealth, Node):
         if reentered:
             motion = self.controller.entry_motion(t, measured)
             self.entry = None if reference.started else EntryWindow(t, measured)
-            reference.reenter(motion, t) if reference.started else reference.start(motion, t)
+            if reference.started:
+                stiffness = self.rod.torsional_rigidity / measured.bearing
+                reference.reenter(motion, t, stop_weights(self.model, self.rod, stiffness))
+            else:
+                reference.start(motion, t)
             self.counts['reentries'] += 1
         elif self.entry is not None and self.entry.add(t, measured):
             reference.restart(self.entry.motion(self.model, self.rod), t)   # a better start
