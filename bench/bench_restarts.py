@@ -13,14 +13,16 @@ generator). Events, each at ``PHASES`` points of the motion's period:
   its link controller (from a bag of ``bench_realtime.py``).
 
 Each is run four times in the same process: as now; without the span (beyond the bridge
-the reference re-enters from the encoders' velocities, not from velocities spanned across
-the gap, :mod:`vts_control.core.gap_span`: the behaviour before the span); with no bridging
-either (``gains.bridge_limit`` 0.1 ms: every gap beyond ``gap_limit`` drops the observer's
-disturbances and the tones' corrections, the behaviour before the bridge); and also without
-the rejoin (a link still on its trajectory rejoins it,
-:func:`vts_control.core.entry_pieces.rejoin`; without, the start continues one fitted tone
-and blends back: the behaviour before the rejoin). Printed: the worst and the median peak
-drive torque after the event over the steady peak, and the largest tracking error (deg).
+the re-entry starts from the encoders' velocities, not from velocities spanned across the
+gap, :mod:`vts_control.core.gap_span`); with no bridging either (``gains.bridge_limit``
+0.1 ms: every gap beyond ``gap_limit`` drops the observer's disturbances and the tones'
+corrections); and also without the rejoin of a restart (a restarted controller given its
+trajectory back while the link is still on it rejoins it,
+:func:`vts_control.core.entry_pieces.rejoin`; without, it blends back). A gap's re-entry
+settles the measured state's offset from the trajectory
+(:mod:`vts_control.core.entry_correction`) in every variant. Printed: the worst and the
+median peak drive torque after the event over the steady peak, and the link's largest
+distance from its commanded trajectory (deg; the re-entry's own reference may leave it).
 Bound (issue 11): the steady peak + 20 %. ``--events gap`` runs only the events whose name
 starts so.
 """
@@ -34,10 +36,12 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-from closed_loop import burst_gaps, BURSTS, controller_for, run, Scenario  # noqa: E402
+from closed_loop import (  # noqa: E402
+    burst_gaps, BURSTS, controller_for, reference_for, run, Scenario)
 import numpy as np  # noqa: E402
 from vts_control.core.gains import LinkControlGains  # noqa: E402
 from vts_control.core.gap_span import SPAN_LIMIT  # noqa: E402
+from vts_control.core.reference import positions  # noqa: E402
 
 PHASES = 12
 START = 5.0                      # s: the first event (the tones have settled by 4.5 s)
@@ -68,7 +72,7 @@ def scenario(tones, event, at, rejoin):
 
 
 def outcome(tones, event, rejoin, bridge, span, steady):
-    """Return (worst, median) peak torque over ``steady`` and the largest error (deg)."""
+    """Return (worst, median) peak torque over ``steady``, the largest distance off (deg)."""
     period = 1.0 / min(f for _, f in tones)
     peaks, error = [], 0.0
     for at in START + np.arange(PHASES) * period / PHASES:
@@ -79,7 +83,8 @@ def outcome(tones, event, rejoin, bridge, span, steady):
         t = np.array(result.series['t'])
         after = t >= at - HELD * 1e-3
         torque = np.abs(np.array(result.series['torque']))[after]
-        deviation = np.array(result.series['link']) - np.array(result.series['reference'])
+        commanded = positions(reference_for(scenario(tones, event, at, rejoin), piece=True), t)
+        deviation = np.array(result.series['link']) - commanded
         peaks.append(torque.max() / steady)
         error = max(error, float(np.degrees(np.abs(deviation[after]).max())))
     return max(peaks), float(np.median(peaks)), error
@@ -89,16 +94,19 @@ def main(argv=None):
     """Print the table: each motion and event (``--events PREFIX``), in each variant."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
     parser.add_argument('--events', default='', help='only the events starting so (gap, ...)')
-    chosen = [e for e in EVENTS if e.startswith(parser.parse_args(argv).events)]
+    parser.add_argument('--variant', default='', help='only this variant (now, ...)')
+    args = parser.parse_args(argv)
+    chosen = [e for e in EVENTS if e.startswith(args.events)]
+    variants = [v for v in VARIANTS if v[0] == args.variant] if args.variant else VARIANTS
     print(f'restarts and gaps, {PHASES} phases each; peak torque after the event / steady '
-          f'peak (worst, median), largest tracking error')
-    print(f'{"motion":<40} {"event":<10} ' + ' '.join(f'{v[0]:>24}' for v in VARIANTS))
+          f'peak (worst, median), the largest distance of the link off its commanded trajectory')
+    print(f'{"motion":<40} {"event":<10} ' + ' '.join(f'{v[0]:>24}' for v in variants))
     for name, tones in MOTIONS.items():
         steady = run(Scenario(tones=tones, seconds=7.0, settle=4.5),
                      controller_for(LinkControlGains())).peak_torque
         for event in chosen:
             cells = []
-            for _, rejoin, bridge, span in VARIANTS:
+            for _, rejoin, bridge, span in variants:
                 worst, median, error = outcome(tones, event, rejoin, bridge, span, steady)
                 cells.append(f'{worst:5.2f}x {median:5.2f}x {error:8.3f} deg')
             print(f'{name:<40} {event:<10} ' + ' '.join(f'{c:>24}' for c in cells), flush=True)

@@ -25,7 +25,8 @@ import math
 import numpy as np
 
 from vts_control.core.entry_pieces import Rejoined, settling
-from vts_control.core.reference import Blend, derivative_coefficients, evaluate, ORDERS, positions
+from vts_control.core.reference import (
+    Blend, derivative_coefficients, evaluate, falling, ORDERS, positions)
 from vts_control.core.trajectory_commands import CommandLimits
 
 #: durations tried, as fractions of the longest: halvings of sqrt(2), down to 1/45
@@ -38,17 +39,41 @@ SETTLING_FRACTIONS = tuple(2.0 ** (-k / 2.0) for k in range(12))
 #: A weight of 200-400 kept it within 4.7 deg at 2.04x
 SWING_COST = 100.0
 #: points of the longest duration at which the torque is judged, denser near the start
-TORQUE_CHECKS = 81
+TORQUE_CHECKS = 41
+
+
+def _unit_settling():
+    """Return K (5 x 4): the coefficients of u^4..u^8 settling u^0..u^3's at u = 1."""
+    return np.column_stack([settling(np.eye(4)[k] * math.factorial(k), 1.0, ORDERS)[4:]
+                            for k in range(4)])
+
+
+UNIT_SETTLING = _unit_settling()
+#: d^2/du^2 and d^4/du^4 of ascending coefficients of degree 8, as matrices
+SECOND, FOURTH = (np.array([[falling(i, k) if i == j + k else 0.0 for i in range(9)]
+                            for j in range(9 - k)]) for k in (2, 4))
+
+
+def settled(offsets, duration):
+    """
+    Return the ascending coefficients in u = tau / ``duration`` of the settling correction.
+
+    It starts with ``offsets`` = (q, qdot, qdd, q3) at u = 0 and its derivatives 0..4 are
+    zero at u = 1 (:func:`~vts_control.core.entry_pieces.settling`, solved once for span 1).
+    """
+    given = np.array([x * duration ** k / math.factorial(k) for k, x in enumerate(offsets)])
+    return np.concatenate([given, UNIT_SETTLING @ given])
 
 
 class Corrected(Blend):
-    """``target`` plus ``offsets`` (q, qdot, ...) at ``t0``, settled in ``duration`` s."""
+    """``target`` plus ``offsets`` (q, qdot, qdd, q3) at ``t0``, settled in ``duration`` s."""
 
     def __init__(self, target, offsets, t0, duration):
         """Start ``offsets`` off ``target`` at ``t0``; ``target`` alone after ``duration``."""
         super().__init__(target, target, t0, duration)
         self.target = target
-        self.stack = derivative_coefficients(settling(offsets, self.duration, ORDERS))
+        unit = settled(offsets, self.duration)
+        self.stack = derivative_coefficients(unit / self.duration ** np.arange(unit.size))
 
     def offset(self, tau):
         """Return the correction's q..q^(4) at ``tau`` s after ``t0`` (array or float)."""
@@ -90,15 +115,19 @@ def corrected(motion, target, t0, longest, weights):
     on = target.derivatives(t0)
     offsets = [float(m) - o for m, o in zip(motion[:4], on)]
     tau = longest * np.linspace(0.0, 1.0, TORQUE_CHECKS) ** 2
-    along = np.array([target.derivatives(t0 + float(u)) for u in tau]).T
+    q_on, _, qdd_on, _, q4_on = np.array([target.derivatives(t0 + float(u)) for u in tau]).T
     best, least = None, math.inf
     for fraction in SETTLING_FRACTIONS:
-        piece = Corrected(target, offsets, t0, longest * fraction)
-        inside = tau <= piece.duration
-        offset = piece.offset(tau[inside])
-        q, _, qdd, _, q4 = (a[inside] + b for a, b in zip(along, offset))
-        peak = float(np.max(np.abs(qdd + w4 * q4 + wq * q))
-                     + SWING_COST * np.max(np.abs(offset[0])))
-        if peak < least and float(np.max(np.abs(q))) <= CommandLimits.position:
-            best, least = piece, peak
-    return best
+        duration = longest * fraction
+        inside = tau <= duration
+        powers = np.vander(tau[inside] / duration, 9, increasing=True)
+        unit = settled(offsets, duration)
+        swing = powers @ unit
+        q = q_on[inside] + swing
+        qdd = qdd_on[inside] + powers[:, :7] @ (SECOND @ unit) / duration ** 2
+        q4 = q4_on[inside] + powers[:, :5] @ (FOURTH @ unit) / duration ** 4
+        cost = (float(np.max(np.abs(qdd + w4 * q4 + wq * q)))
+                + SWING_COST * float(np.max(np.abs(swing))))
+        if cost < least and float(np.max(np.abs(q))) <= CommandLimits.position:
+            best, least = duration, cost
+    return None if best is None else Corrected(target, offsets, t0, best)

@@ -192,7 +192,6 @@ class StiffnessControllerNode(Node):
         if bin_ == self.command_bin and self.force is not None:     # lock-step only
             self.command_pub.publish(msg.stamp_ns, effort=(self.force,))
             return
-        self.command_bin = bin_
         try:
             measured = check_joint_state(msg.name, msg.position, msg.velocity, msg.effort,
                                          (self.rod.min_bearing_position,
@@ -204,6 +203,7 @@ class StiffnessControllerNode(Node):
         if refusal:
             self.guard.reject(topics.JOINT_STATES, refusal)
             return
+        self.command_bin = bin_          # a good state answers its bin (a refused one did not)
         if self.source.restarted:             # a rebooted driver: hold where the bearing is
             self.last_stamp = self.hold = self.force = None
         position, scheduler = measured.bearing, self.scheduler
