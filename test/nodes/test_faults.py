@@ -13,60 +13,20 @@ import math
 import numpy as np
 import pytest
 from rclpy.parameter import Parameter
-from ros_harness import GraphDriver, RosHarness, stamp_ms
+from rigs import FaultRig, FROM_REST, inject, SINE
+from ros_harness import GraphDriver, RosHarness
 from sensor_msgs.msg import JointState
-from std_msgs.msg import String
 
 from vts_control.nodes.link_controller import LinkControllerNode
 from vts_control.nodes.stiffness_controller import StiffnessControllerNode
-from vts_control.nodes.tone_estimator import ToneEstimatorNode
 from vts_sim_node.node import VtsSimNode
 
-SINE = {'components': [{'amplitude_deg': 5, 'frequency': 1.6}]}
-FROM_REST = {'components': [{'amplitude_deg': 5, 'frequency': 1.6},
-                            {'amplitude_deg': 2.5, 'frequency': 0.8}]}
 COULOMB = 2.4          # N*m: the drive's Coulomb friction, paid again whenever it must move
-
-
-class FaultRig(GraphDriver):
-    """The node set at antiresonance (70.8 N*m/rad), tracking SINE from 0.05 s."""
-
-    def __init__(self, harness):
-        """Start the graph and the sine; run to 4.9 s."""
-        self.harness = harness
-        self.sim = harness.add(VtsSimNode, **{'initial.bearing_position': 15.0 / 70.8})
-        self.link = harness.add(LinkControllerNode)
-        self.estimator = harness.add(ToneEstimatorNode)
-        self.stiffness = harness.add(StiffnessControllerNode, enabled=True)
-        self.reference = harness.probe(JointState, '/vts/link_reference')
-        self.link_status = harness.probe(String, '/vts/link_controller/status')
-        self.attach(harness)
-        assert self.send(SINE).startswith('accepted')
-        self.until(4.9)
-
-    def series(self, start, end):
-        """Return (t, link angle, drive torque) of the ground truth in [start, end)."""
-        return self.truth_series(start, end)
-
-    def steady_peak(self):
-        """Return the drive torque peak of the steady motion before the fault."""
-        return float(np.max(np.abs(self.series(3.0, 4.9)[2])))
-
-    def tracking_error_deg(self, start, end):
-        """Max |reference - true link| (deg) in [start, end)."""
-        truth = {stamp_ms(m): m.position[0] for m in self.truth.messages}
-        return max(abs(math.degrees(m.position[0] - truth[stamp_ms(m)]))
-                   for m in self.reference.messages
-                   if start * 1e3 <= stamp_ms(m) < end * 1e3 and stamp_ms(m) in truth)
 
 
 @pytest.fixture
 def rig(ros):
     return FaultRig(ros)
-
-
-def inject(rig, **faults):
-    rig.sim.set_parameters([Parameter(f'faults.{k}', value=v) for k, v in faults.items()])
 
 
 def judge(rig, peak, ratio, resumed_by, end=9.0):

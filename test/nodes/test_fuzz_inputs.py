@@ -10,14 +10,15 @@ command, and every message a node refuses is reported on that node's ``~/status`
 
 import math
 
-from hypothesis import given, HealthCheck, settings, strategies as st
+from fuzz_cases import (
+    DOCUMENTS, FUZZ, JOINT_STATES, PLAN_TONES, PLANS, raw, refused_or_fine, TONES, TRAJECTORIES)
+from hypothesis import given
 import pytest
 from rclpy.qos import QoSProfile
-from rclpy.serialization import serialize_message
 from ros_harness import GraphDriver, RosHarness
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
-from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+from trajectory_msgs.msg import JointTrajectory
 
 from vts_control.nodes.cdr import decode_joint_state
 from vts_control.nodes.link_controller import LinkControllerNode
@@ -25,72 +26,7 @@ from vts_control.nodes.stiffness_controller import StiffnessControllerNode
 from vts_control.nodes.tone_estimator import ToneEstimatorNode
 from vts_sim_node.node import VtsSimNode
 
-EXAMPLES = 1000
 QOS = QoSProfile(depth=1000)
-FLOATS = st.floats(allow_nan=True, allow_infinity=True) | st.sampled_from(
-    [0.0, 0.2, -1e308, 1e308, 5e-324])
-NAMES = st.lists(st.sampled_from(['link', 'drive', 'bearing', '', 'elbow', 'drive ']) |
-                 st.text(max_size=6), max_size=5)
-STAMPS = st.tuples(st.integers(-2 ** 31, 2 ** 31 - 1), st.integers(0, 999_999_999))
-
-
-def joint_state(names, position, velocity, effort, stamp):
-    msg = JointState(name=names, position=position, velocity=velocity, effort=effort)
-    msg.header.stamp.sec, msg.header.stamp.nanosec = stamp
-    return msg
-
-
-JOINT_STATES = st.builds(joint_state, NAMES, st.lists(FLOATS, max_size=4),
-                         st.lists(FLOATS, max_size=4), st.lists(FLOATS, max_size=4), STAMPS)
-TONES = st.builds(joint_state, st.lists(st.sampled_from(
-    ['frequency', 'amplitude', 'phase', 'power_share', 'confidence', 'valid', 'x']),
-    max_size=7), st.lists(FLOATS, max_size=7), st.just([]), st.just([]), STAMPS)
-DOCUMENTS = st.builds(String, data=st.text(max_size=200) | st.sampled_from([
-    '[' * 5000, '{"components": [{"amplitude_deg": 1e400, "frequency": 1}]}',
-    '{"components": [{"amplitude_deg": ' + '9' * 400 + ', "frequency": 1.6}]}',
-    'components: [{amplitude_deg: .nan, frequency: 1.6}]', '{"stop": "yes"}',
-    '{"components": [{"amplitude_deg": 5, "frequency": 1.6}], "start": -1}']))
-
-
-def trajectory(names, times, positions):
-    msg = JointTrajectory(joint_names=names)
-    for t, p in zip(times, positions):
-        point = JointTrajectoryPoint(positions=p)
-        point.time_from_start.sec = t % 100
-        msg.points.append(point)
-    return msg
-
-
-TRAJECTORIES = st.builds(trajectory, NAMES, st.lists(st.integers(0, 10 ** 6), max_size=6),
-                         st.lists(st.lists(FLOATS, max_size=2), max_size=6))
-
-
-def plan(names, times, positions, stamp):
-    msg = trajectory(names, times, positions)
-    msg.header.stamp.sec, msg.header.stamp.nanosec = stamp
-    return msg
-
-
-#: the link controller's preview, ``link_plan``: its points, and a multisine's exact tones
-PLANS = st.builds(plan, st.just(['link']) | NAMES,
-                  st.lists(st.integers(0, 10 ** 6), max_size=8) | st.just(list(range(8))),
-                  st.lists(st.lists(FLOATS, min_size=1, max_size=2), max_size=8), STAMPS)
-PLAN_TONES = st.builds(joint_state, st.lists(st.sampled_from(
-    ['tone_0', 'tone_1', 'ramp', 'duration', 'x']), max_size=5) | st.just(
-    ['tone_0', 'ramp', 'duration']), st.lists(FLOATS, max_size=5), st.lists(FLOATS, max_size=5),
-    st.lists(FLOATS, max_size=5), STAMPS)
-
-
-def raw(messages):
-    """Raw bytes: random, or a valid serialized message with a few bytes flipped."""
-    def flip(message, data):
-        blob = bytearray(serialize_message(message))
-        for position, value in data:
-            if blob:
-                blob[position % len(blob)] = value
-        return bytes(blob)
-    return st.binary(max_size=300) | st.builds(flip, messages, st.lists(
-        st.tuples(st.integers(0, 10 ** 6), st.integers(0, 255)), min_size=1, max_size=6))
 
 
 class Graph(GraphDriver):
@@ -177,63 +113,53 @@ def graph():
         yield Graph(harness)
 
 
-FUZZ = settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=[
-    HealthCheck.function_scoped_fixture, HealthCheck.too_slow, HealthCheck.data_too_large])
-
-
-def _refused_or_fine(lines):
-    return all(line.startswith(('rejected', 'clamped', 'more than one publisher', 'accepted',
-                                'FAULT', 'tone ', 'adapting', 'estimate', 'stiffness: '))
-               for line in lines)
-
-
 @FUZZ
 @given(JOINT_STATES | raw(JOINT_STATES))
 def test_joint_states_to_the_controllers(graph, message):
     lines = graph.fuzz('/vts/joint_states', JointState, message, 'link_controller')
-    assert _refused_or_fine(lines), lines
+    assert refused_or_fine(lines), lines
 
 
 @FUZZ
 @given(JOINT_STATES | raw(JOINT_STATES))
 def test_drive_commands_to_the_sim(graph, message):
     lines = graph.fuzz('/vts/drive/command', JointState, message, 'vts_sim_node')
-    assert _refused_or_fine(lines), lines
+    assert refused_or_fine(lines), lines
 
 
 @FUZZ
 @given(JOINT_STATES | raw(JOINT_STATES))
 def test_bearing_commands_to_the_sim(graph, message):
     lines = graph.fuzz('/vts/bearing/command', JointState, message, 'vts_sim_node')
-    assert _refused_or_fine(lines), lines
+    assert refused_or_fine(lines), lines
 
 
 @FUZZ
 @given(DOCUMENTS | raw(DOCUMENTS))
 def test_multisine_documents_to_the_link_controller(graph, message):
     lines = graph.fuzz('/vts/trajectory/multisine', String, message, 'link_controller')
-    assert lines and _refused_or_fine(lines), lines
+    assert lines and refused_or_fine(lines), lines
 
 
 @FUZZ
 @given(TRAJECTORIES | raw(TRAJECTORIES))
 def test_sampled_trajectories_to_the_link_controller(graph, message):
     lines = graph.fuzz('/vts/trajectory', JointTrajectory, message, 'link_controller')
-    assert lines and _refused_or_fine(lines), lines
+    assert lines and refused_or_fine(lines), lines
 
 
 @FUZZ
 @given(JOINT_STATES | raw(JOINT_STATES))
 def test_link_reference_to_the_tone_estimator(graph, message):
     lines = graph.fuzz('/vts/link_reference', JointState, message, 'tone_estimator')
-    assert _refused_or_fine(lines), lines
+    assert refused_or_fine(lines), lines
 
 
 @FUZZ
 @given(TONES | raw(TONES))
 def test_dominant_tones_to_the_stiffness_controller(graph, message):
     lines = graph.fuzz('/vts/dominant_tone', JointState, message, 'stiffness_controller')
-    assert _refused_or_fine(lines), lines
+    assert refused_or_fine(lines), lines
 
 
 def fuzz_preview(graph, topic, kind, messages):
@@ -242,7 +168,7 @@ def fuzz_preview(graph, topic, kind, messages):
     @given(messages | raw(messages))
     def fuzz(message):
         lines = graph.fuzz(topic, kind, message, 'stiffness_controller')
-        assert _refused_or_fine(lines), lines
+        assert refused_or_fine(lines), lines
     fuzz()
     stiffness = next(n for n in graph.nodes if n.get_name() == 'stiffness_controller')
     assert stiffness.guard.rejected.get(topic, 0) > 0, stiffness.guard.rejected

@@ -21,6 +21,7 @@ an empty sample after the fuzz, answered last, proves nothing is still on its wa
 
 import math
 
+from fuzz_cases import DOCUMENTS, EXAMPLES, FUZZ, raw, refused_or_fine, TRAJECTORIES
 from hypothesis import given, settings
 from hypothesis import strategies as st
 import pytest
@@ -28,7 +29,6 @@ from rclpy.qos import QoSProfile
 from ros_harness import RosHarness
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
-from test_fuzz_inputs import _refused_or_fine, DOCUMENTS, EXAMPLES, FUZZ, raw, TRAJECTORIES
 from trajectory_msgs.msg import JointTrajectory
 
 from vts_control.nodes.cdr import decode_joint_state
@@ -99,14 +99,14 @@ def batches(messages):
 @given(batches(DOCUMENTS | raw(DOCUMENTS).filter(len)))
 def test_multisine_documents_to_the_intake_process(intake, messages):
     lines = intake.fuzz('/vts/trajectory/multisine', String, messages)
-    assert _refused_or_fine(lines), lines
+    assert refused_or_fine(lines), lines
 
 
 @settings(FUZZ, max_examples=EXAMPLES // BATCH)
 @given(batches(TRAJECTORIES | raw(TRAJECTORIES).filter(len)))
 def test_sampled_trajectories_to_the_intake_process(intake, messages):
     lines = intake.fuzz('/vts/trajectory', JointTrajectory, messages)
-    assert _refused_or_fine(lines), lines
+    assert refused_or_fine(lines), lines
 
 
 def test_the_intake_process_lives_on_after_the_fuzz(intake):

@@ -5,43 +5,11 @@ import math
 from hypothesis import given, HealthCheck, settings, strategies as st
 import numpy as np
 import pytest
-from ros_harness import GraphDriver, stamp_ms
+from rigs import Rig
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
-from vts_control.nodes.hold_controller import HoldController
 from vts_control.nodes.link_controller import LinkControllerNode
-from vts_sim_node.node import VtsSimNode
-
-
-stamp = stamp_ms
-
-
-class Rig(GraphDriver):
-    """Sim + link controller + bearing hold in one harness, with probes."""
-
-    def __init__(self, harness, stiffness=70.8, plant=None, link=None):
-        """Start the graph with the bearing at the stiffness's length (K_s = 15 / q_s)."""
-        self.harness = harness
-        bearing = 15.0 / stiffness
-        self.sim = harness.add(VtsSimNode, **{'initial.bearing_position': bearing,
-                                              **(plant or {})})
-        self.link = harness.add(LinkControllerNode, **(link or {}))
-        self.hold = harness.add(HoldController, axes=['bearing'],
-                                **{'bearing.target': bearing})
-        self.reference = harness.probe(JointState, '/vts/link_reference')
-        self.attach(harness)
-
-    def errors_deg(self, start, end):
-        """Tracking error (reference - true link angle) in degrees between sim times."""
-        truth = {stamp(m): m.position[0] for m in self.truth.messages}
-        return np.degrees([m.position[0] - truth[stamp(m)] for m in self.reference.messages
-                           if start * 1000 <= stamp(m) < end * 1000 and stamp(m) in truth])
-
-    def torques(self, start, end):
-        """Return the true drive torque (N*m) between sim times."""
-        return np.array([m.effort[1] for m in self.truth.messages
-                         if start * 1000 <= stamp(m) < end * 1000])
 
 
 SINE = {'components': [{'amplitude_deg': 10, 'frequency': 1.6}], 'ramp': 1.0}

@@ -12,9 +12,9 @@ with 13 % of the states lost the dominant tone stays within 0.5 % of the command
 
 import numpy as np
 import pytest
+from rigs import FaultRig, inject
 from ros_harness import RosHarness, stamp_ms
 from sensor_msgs.msg import JointState
-from test_faults import FaultRig, inject
 
 START, END = 6.0, 11.625                    # nine periods of 1.6 Hz
 

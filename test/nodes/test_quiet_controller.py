@@ -14,9 +14,9 @@ from dataclasses import fields
 
 import numpy as np
 import pytest
+from rigs import Rig
 from ros_harness import stamp_ms
 from sensor_msgs.msg import JointState
-from test_link_controller import Rig
 
 from vts_control.analysis.harmonics import harmonic_residual
 from vts_control.core.gains import CLASSIC_GAINS, LinkControlGains
