@@ -1,5 +1,6 @@
 """Back onto a trajectory after a gap: the settled correction, alone and in closed loop."""
 
+import functools
 import math
 
 from closed_loop import controller_for, reference_for, run, Scenario
@@ -48,6 +49,13 @@ MOTIONS = {'Figure 7': ((math.radians(10.0), 1.6), (math.radians(5.0), 0.8)),
            'dual sine 1.6 + 2.4 Hz': TONES}
 
 
+@functools.lru_cache(maxsize=None)
+def steady_peak(name):
+    """Return the drive torque peak (N*m) of the motion undisturbed, after 4.5 s."""
+    return run(Scenario(tones=MOTIONS[name], seconds=7.0, settle=4.5),
+               controller_for(LinkControlGains())).peak_torque
+
+
 @pytest.mark.parametrize('name, at, missing, before', [
     ('Figure 7', 5.0, 100, 3.00), ('Figure 7', 5.938, 100, 1.70),
     ('dual sine 1.6 + 2.4 Hz', 5.417, 50, 1.39), ('dual sine 1.6 + 2.4 Hz', 5.469, 50, 1.23)])
@@ -55,9 +63,7 @@ def test_a_gap_in_a_motion_of_several_tones_re_enters_within_the_bound(
         name, at, missing, before):
     # the worst phases of 12 (bench/bench_restarts.py --events gap) with the re-entry before
     # the correction: ``before`` x the steady peak; issue 11's bound is 1.2x
-    tones = MOTIONS[name]
-    steady = run(Scenario(tones=tones, seconds=7.0, settle=4.5),
-                 controller_for(LinkControlGains())).peak_torque
+    tones, steady = MOTIONS[name], steady_peak(name)
     scenario = Scenario(tones=tones, seconds=at + 3.0, settle=4.5, gaps=((at, missing),))
     result = run(scenario, controller_for(LinkControlGains()))
     assert result.series['reentered'], 'the gap was not long enough to re-enter'
