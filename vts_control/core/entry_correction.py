@@ -29,7 +29,7 @@ from vts_control.core.reference import (
     Blend, derivative_coefficients, evaluate, falling, ORDERS, positions)
 from vts_control.core.trajectory_commands import CommandLimits
 
-#: durations tried, as fractions of the longest: halvings of sqrt(2), down to 1/45
+#: durations tried, as fractions of the longest: steps of 1/sqrt(2), down to 1/45
 SETTLING_FRACTIONS = tuple(2.0 ** (-k / 2.0) for k in range(12))
 #: s^-2: what the correction's largest excursion from the target weighs, per rad, beside
 #: the peak torque over I_l + I_a (1 deg as 3.6 N*m at Table 1). Eq. (6) asks almost no
