@@ -79,11 +79,12 @@ def outcome(tones, event, rejoin, bridge, span, steady):
         at = round(float(at), 3)
         controller = controller_for(replace(LinkControlGains(), bridge_limit=bridge))
         controller.span_limit = span
-        result = run(scenario(tones, event, at, rejoin), controller)
+        case = scenario(tones, event, at, rejoin)
+        result = run(case, controller)
         t = np.array(result.series['t'])
         after = t >= at - HELD * 1e-3
         torque = np.abs(np.array(result.series['torque']))[after]
-        commanded = positions(reference_for(scenario(tones, event, at, rejoin), piece=True), t)
+        commanded = positions(reference_for(case, piece=True), t)
         deviation = np.array(result.series['link']) - commanded
         peaks.append(torque.max() / steady)
         error = max(error, float(np.degrees(np.abs(deviation[after]).max())))

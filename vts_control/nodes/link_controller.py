@@ -35,6 +35,7 @@ from vts_control.core.link_control import LinkController
 from vts_control.core.measurement import check_joint_state, StateRejected
 from vts_control.core.parameters import MODEL_SPEC, ModelParameters, ROD_SPEC, RodParameters
 from vts_control.core.reference_generator import ReferenceGenerator
+from vts_control.core.rod import stiffness_from_length
 from vts_control.core.supervisor import FAULT, LIMIT_SPEC, Supervisor, SupervisorLimits
 from vts_control.core.trajectory_commands import CommandLimits
 from vts_control.nodes import topics
@@ -176,7 +177,7 @@ class LinkControllerNode(LinkHealth, Node):
             motion = self.controller.entry_motion(t, measured)
             self.entry = None if reference.started else EntryWindow(t, measured)
             if reference.started:
-                stiffness = self.rod.torsional_rigidity / measured.bearing
+                stiffness = float(stiffness_from_length(measured.bearing, self.rod))
                 reference.reenter(motion, t, stop_weights(self.model, self.rod, stiffness))
             else:
                 reference.start(motion, t)
