@@ -5,7 +5,8 @@ Used by :func:`closed_loop.run` for ``Scenario.restart``.
 """
 
 from vts_control.core.entry_window import EntryWindow
-from vts_control.core.link_control import link_motion_estimate, LinkController
+from vts_control.core.link_control import LinkController
+from vts_control.core.motion_estimate import link_motion_estimate
 from vts_control.core.reference_generator import ReferenceGenerator
 
 

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 from vts_control.core.entry_window import ENTRY_TIME, EntryWindow, fitted_velocity
 from vts_control.core.friction import link_friction
-from vts_control.core.link_control import link_motion_estimate, Measurement
+from vts_control.core.link_control import Measurement
+from vts_control.core.motion_estimate import link_motion_estimate
 from vts_control.core.parameters import ModelParameters, RodParameters
 from vts_sim_node.sensors import EncoderConfig, Encoders
 

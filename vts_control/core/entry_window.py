@@ -13,7 +13,7 @@ velocity, 8 % from one state), and the reference starts again from that motion
 (:meth:`~vts_control.core.reference_generator.ReferenceGenerator.restart`).
 """
 
-from vts_control.core.link_control import link_motion_estimate
+from vts_control.core.motion_estimate import link_motion_estimate
 
 #: s after a start over which its velocity is fitted (20 states at 1 kHz; by time, so a
 #: slower driver's window spans no more of the motion: the curvature terms would not hold)

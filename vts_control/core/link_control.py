@@ -30,13 +30,13 @@ from typing import NamedTuple
 from vts_control.core.classic_control import ClassicLaw
 from vts_control.core.damped_hold import DampedHold
 from vts_control.core.feed_forward import feed_forward
-from vts_control.core.friction import drive_friction, link_friction
 from vts_control.core.friction_hold import held_torque, stillness
 from vts_control.core.gain_check import validate_gains
 from vts_control.core.gains import GAIN_SPEC, LinkControlGains  # noqa: F401  (the node's import)
 from vts_control.core.gap_span import SPAN_LIMIT, spanned_velocities
 from vts_control.core.harmonic_feedforward import HarmonicFeedForward
 from vts_control.core.measurement import Measurement  # noqa: F401  (one definition)
+from vts_control.core.motion_estimate import link_motion_estimate
 from vts_control.core.observer import JointObserver
 
 #: after a (re)start of the observer the feedback fades in over this time (s): its first
@@ -54,38 +54,6 @@ class ControlOutput(NamedTuple):
     tracking_error: float
     stiffness: float
     reentered: bool = False       # the observer was re-initialised after a gap
-
-
-def link_motion_estimate(measured, model, rod, smoothing=0.05):
-    """
-    Estimate the link's (q, qdot, qdd, q3, q4) from one measurement, via eq. (1).
-
-    The upper row gives the link acceleration from the spring, ``qdd = (K_s (q_a - q_l) -
-    m g l sin q_l - tau_f,l s(qdot_l)) / I_l``; the lower row with the measured drive torque
-    (from the motor current) gives the drive acceleration, and differentiating the upper
-    row (friction constant) gives jerk and snap. A bumpless start needs all of them: eq. (6)
-    contains the 4th derivative of the reference. A drive slower than ``smoothing`` (rad/s)
-    is at rest, held by static friction up to the Coulomb level of eq. (4).
-    """
-    stiffness = rod.torsional_rigidity / measured.bearing
-    c = model.gravity_stiffness
-    measured = Measurement(*(float(x) for x in measured))
-    q, v = measured.link, measured.link_velocity
-    spring = stiffness * (measured.drive - q)
-    acceleration = (spring - c * math.sin(q)
-                    - link_friction(v, model, smoothing)) / model.link_inertia
-    net = measured.drive_torque - spring
-    if abs(measured.drive_velocity) <= smoothing:
-        # a drive at rest stays there while its static friction holds the net torque (the
-        # friction hold leans on it): only the excess beyond the Coulomb level accelerates
-        net = math.copysign(max(0.0, abs(net) - model.drive_coulomb_friction), net)
-    else:
-        net -= drive_friction(measured.drive_velocity, model, smoothing)
-    drive_acceleration = net / model.actuator_inertia
-    jerk = (stiffness * (measured.drive_velocity - v) - c * math.cos(q) * v) / model.link_inertia
-    snap = (stiffness * (drive_acceleration - acceleration)
-            - c * (math.cos(q) * acceleration - math.sin(q) * v ** 2)) / model.link_inertia
-    return q, v, acceleration, jerk, snap
 
 
 def _usable(measured):
