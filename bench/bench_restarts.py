@@ -24,7 +24,8 @@ settles the measured state's offset from the trajectory
 median peak drive torque after the event over the steady peak, and the link's largest
 distance from its commanded trajectory (deg; the re-entry's own reference may leave it).
 Bound (issue 11): the steady peak + 20 %. ``--events gap`` runs only the events whose name
-starts so.
+starts so. The drive's watchdog zeroes its current 50 ms into a gap, as the simulator's
+does; ``--driver-holds``: a driver that holds the last command however long the gap.
 """
 
 import argparse
@@ -61,14 +62,20 @@ VARIANTS = (('no rejoin, no bridge', False, 1e-4, 0.0), ('rejoin, no bridge', Tr
             ('no span', True, BRIDGE, 0.0), ('now', True, BRIDGE, SPAN_LIMIT))
 
 
+#: the driver's watchdog in every scenario (s; None: it holds the last command)
+WATCHDOG = [Scenario().watchdog]
+
+
 def scenario(tones, event, at, rejoin):
     """Return the Scenario of one event at ``at`` s."""
     missed = EVENTS[event]
     if missed is None:
         return Scenario(tones=tones, seconds=at + 3.0, settle=4.5, restart=(at, 0.0),
-                        gaps=((round(at - HELD * 1e-3, 3), HELD),), rejoin=rejoin)
+                        gaps=((round(at - HELD * 1e-3, 3), HELD),), rejoin=rejoin,
+                        watchdog=WATCHDOG[0])
     gaps = burst_gaps(at) if missed is BURSTS else ((at, missed),)
-    return Scenario(tones=tones, seconds=at + 3.0, settle=4.5, gaps=gaps, rejoin=rejoin)
+    return Scenario(tones=tones, seconds=at + 3.0, settle=4.5, gaps=gaps, rejoin=rejoin,
+                    watchdog=WATCHDOG[0])
 
 
 def outcome(tones, event, rejoin, bridge, span, steady):
@@ -96,11 +103,16 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
     parser.add_argument('--events', default='', help='only the events starting so (gap, ...)')
     parser.add_argument('--variant', default='', help='only this variant (now, ...)')
+    parser.add_argument('--driver-holds', action='store_true',
+                        help='the drive holds the last command through a gap (no watchdog)')
     args = parser.parse_args(argv)
+    WATCHDOG[0] = None if args.driver_holds else Scenario().watchdog
     chosen = [e for e in EVENTS if e.startswith(args.events)]
     variants = [v for v in VARIANTS if v[0] == args.variant] if args.variant else VARIANTS
     print(f'restarts and gaps, {PHASES} phases each; peak torque after the event / steady '
-          f'peak (worst, median), the largest distance of the link off its commanded trajectory')
+          f'peak (worst, median), the largest distance of the link off its commanded trajectory; '
+          + ('the driver holds the last command' if WATCHDOG[0] is None else
+             f'the driver zeroes the drive {1e3 * WATCHDOG[0]:g} ms into a gap'))
     print(f'{"motion":<40} {"event":<10} ' + ' '.join(f'{v[0]:>24}' for v in variants))
     for name, tones in MOTIONS.items():
         steady = run(Scenario(tones=tones, seconds=7.0, settle=4.5),

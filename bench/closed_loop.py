@@ -22,7 +22,8 @@ from restarted import Restarted
 from vts_control.analysis.harmonics import harmonic_residual
 from vts_control.core.energy_map import compute_energy_map
 from vts_control.core.entry_pieces import stop_weights
-from vts_control.core.link_control import link_motion_estimate, LinkController, Measurement
+from vts_control.core.link_control import LinkController, Measurement
+from vts_control.core.motion_estimate import link_motion_estimate
 from vts_control.core.parameters import ModelParameters, RodParameters
 from vts_control.core.reference import Blend, Hold, Shifted
 from vts_control.core.reference_generator import ReferenceGenerator, REJOIN_ACCELERATION
@@ -109,7 +110,8 @@ def run(scenario, controller, harmonics=True, probe=None):
     ``scenario.stalls``: the controller's process is stopped for that many periods while the
     states queue up (no gap in the stamps), then answers the backlog ``catch_up`` states per
     period; each late command takes effect at the tick after it was computed, as real time
-    latches it (the plant holds the last command meanwhile).
+    latches it (the plant holds the last command meanwhile, up to ``scenario.watchdog``;
+    beyond it the drive's current is zero, as the simulator's watchdog makes it).
     """
     rod = RodParameters()
     bearing = rod.torsional_rigidity / scenario.stiffness
@@ -135,6 +137,7 @@ def run(scenario, controller, harmonics=True, probe=None):
                                  'reentered', 'output', 'measured')}
     result = Result()
     ledger0 = None
+    fed = 0.0                        # when the drive's watchdog was last fed (s)
     inertia = plant.config.model.link_inertia
     for k in range(steps):
         t = k * PERIOD
@@ -167,6 +170,7 @@ def run(scenario, controller, harmonics=True, probe=None):
             late = j < k             # latched at the next tick after it was computed
             schedule.push(max(tj + scenario.delay, t + PERIOD) if late else tj + scenario.delay,
                           command.torque)
+            fed = t
             if getattr(command, 'reentered', False):
                 out['reentered'].append(tj)
                 if scenario.reenter:
@@ -191,8 +195,10 @@ def run(scenario, controller, harmonics=True, probe=None):
             target = rod.torsional_rigidity / scenario.retune[1]
             bearing += max(-4e-4, min(4e-4, target - bearing))
         hold = bearing_hold(bearing, position, velocity)
+        fresh = scenario.watchdog is None or t - fed <= scenario.watchdog + 1e-12
         for count, torque in schedule.runs(t, substeps, scenario.physics_step):
-            plant.step(plant.current_for_torque(torque), plant.current_for_force(hold), count)
+            plant.step(plant.current_for_torque(torque) if fresh else 0.0,
+                       plant.current_for_force(hold), count)
         out['angle'].append(plant.state.q_l)
     energy = [(getattr(plant.state.energy, n) - e0) / periods for n, e0 in zip(LEDGER, ledger0)]
     result.mechanical, result.electrical, result.copper = energy

@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 import math
 from typing import Callable, Optional, Tuple
 
+from vts_sim_node.commands import WATCHDOG_TIMEOUT
 from vts_sim_node.sensors import EncoderConfig
 
 PERIOD, PHYSICS_STEP = 1e-3, 1e-4
@@ -41,6 +42,9 @@ class Scenario:
     retune: Optional[Tuple[float, float]] = None      # (time s, new K_s): the bearing moves
     restart: Optional[Tuple[float, float]] = None     # (time s, resend after s), see run()
     rejoin: bool = True      # a restart or re-entry may rejoin the trajectory (False: never)
+    #: s: the drive's current is zeroed while its last command is older (the simulator's
+    #: watchdog, ``watchdog.timeout``); None: a driver that holds the last command for ever
+    watchdog: Optional[float] = WATCHDOG_TIMEOUT
 
     @property
     def fundamental(self):

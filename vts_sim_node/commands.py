@@ -13,6 +13,9 @@ from typing import NamedTuple
 
 from vts_control.core.errors import VtsError
 
+#: s: the default age of an axis' last command beyond which its watchdog zeroes the current
+WATCHDOG_TIMEOUT = 0.05
+
 
 class CommandError(VtsError):
     """A command that cannot be applied; the message names the field and the value."""

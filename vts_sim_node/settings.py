@@ -8,6 +8,7 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange
 from vts_control.core.parameters import MODEL_SPEC, ModelParameters, ROD_SPEC, RodParameters
 from vts_control.nodes.ros_params import build, declare
 from vts_control.nodes.topics import normalize_namespace
+from vts_sim_node.commands import WATCHDOG_TIMEOUT
 from vts_sim_node.faults import fault_plan
 from vts_sim_node.plant_config import AXIS_SPEC, BearingAxis, DRIVE_SPEC, DriveLimits, PlantConfig
 from vts_sim_node.sensors import ENCODER_SPEC, EncoderConfig
@@ -71,7 +72,7 @@ def declare_settings(node):
         priority=declare(node, 'realtime.priority', 0, 'SCHED_FIFO priority of the real-time '
                          'stepping thread (0: normal scheduling; 1-99 needs rtprio rights)',
                          integer_range=[IntegerRange(from_value=0, to_value=99)]),
-        watchdog_timeout=_positive(node, 'watchdog.timeout', 0.05,
+        watchdog_timeout=_positive(node, 'watchdog.timeout', WATCHDOG_TIMEOUT,
                                    'command age after which the current is zeroed [s]',
                                    1e-4, 10.0, read_only=False),
         diagnostics_period=_positive(node, 'diagnostics_period', 1.0,

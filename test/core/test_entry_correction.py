@@ -62,9 +62,11 @@ def steady_peak(name):
 def test_a_gap_in_a_motion_of_several_tones_re_enters_within_the_bound(
         name, at, missing, before):
     # the worst phases of 12 (bench/bench_restarts.py --events gap) with the re-entry before
-    # the correction: ``before`` x the steady peak; issue 11's bound is 1.2x
+    # the correction: ``before`` x the steady peak; issue 11's bound is 1.2x. A driver that
+    # holds the last command through the gap (no watchdog): the correction may step q4
     tones, steady = MOTIONS[name], steady_peak(name)
-    scenario = Scenario(tones=tones, seconds=at + 3.0, settle=4.5, gaps=((at, missing),))
+    scenario = Scenario(tones=tones, seconds=at + 3.0, settle=4.5, gaps=((at, missing),),
+                        watchdog=None)
     result = run(scenario, controller_for(LinkControlGains()))
     assert result.series['reentered'], 'the gap was not long enough to re-enter'
     t = np.array(result.series['t'])
