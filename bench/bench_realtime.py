@@ -42,7 +42,18 @@ def realtime_row(values):
             f'p50 {values.get("command_latency_p50_total_ms")} p99 '
             f'{values.get("command_latency_p99_total_ms")} max '
             f'{values.get("command_latency_max_ms")} ms, watchdog trips '
-            f'{values.get("watchdog_trips")}, host steal {values.get("host_steal_ms", 0):.0f} ms')
+            f'{values.get("watchdog_trips")}, host steal {values.get("host_steal_ms", 0):.0f} ms'
+            + split_row(values.get('steal_split')))
+
+
+def split_row(split):
+    """Say how many of the misses fell in seconds the host stole CPU, and the rest's share."""
+    if not split:
+        return ''
+    (stolen, stolen_periods), (calm, calm_periods) = split
+    return (f'\n      deadline misses in the {stolen_periods / 1000:.0f} s the host stole CPU: '
+            f'{stolen}; in the other {calm_periods / 1000:.0f} s: {calm} (on time '
+            f'{100 * (1 - calm / max(1, calm_periods)):.2f} %)')
 
 
 def figures(result):

@@ -7,6 +7,7 @@ import time
 import rclpy
 from rclpy.experimental import EventsExecutor
 from rclpy.task import Future
+from realtime_runs import host_steal_ms
 from std_msgs.msg import String
 from std_srvs.srv import SetBool
 from vts_control.nodes.runner import spin_until
@@ -28,6 +29,7 @@ class Driver:
         self.executor = EventsExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.answers, self.diagnostics, self.history = [], {}, []
+        self.sim_timeline = []          # (periods, deadline misses, host steal ms) per report
         self.node.create_subscription(String, f'{NAMESPACE}/link_controller/status',
                                       lambda msg: self.answers.append(msg.data), 10)
         self.node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics, 50)
@@ -40,6 +42,10 @@ class Driver:
         for status in msg.status:
             self.diagnostics[status.name] = {kv.key: kv.value for kv in status.values}
             self.history.append((status.name, self.diagnostics[status.name]))
+            if status.name == f'{NAMESPACE}/vts_sim_node':
+                values = self.diagnostics[status.name]
+                self.sim_timeline.append((int(values.get('periods', 0)),
+                                          int(values.get('deadline_misses', 0)), host_steal_ms()))
 
     def wait(self, condition, timeout, what):
         """Spin until ``condition()`` holds; raise with ``what`` after ``timeout`` s."""

@@ -42,6 +42,22 @@ def host_steal_ms():
         return float('nan')
 
 
+def steal_split(timeline):
+    """
+    Split the deadline misses by whether the host stole CPU in their reporting interval.
+
+    ``timeline``: the simulator's reports, (periods, misses, host steal ms) cumulative, about
+    1 s apart. Return (misses, periods) in the intervals whose steal grew and (misses,
+    periods) in the others: the host's share of the misses beside the graph's own.
+    """
+    stolen, calm = [0, 0], [0, 0]
+    for (p0, m0, s0), (p1, m1, s1) in zip(timeline, timeline[1:]):
+        part = stolen if s1 > s0 else calm
+        part[0] += m1 - m0
+        part[1] += p1 - p0
+    return tuple(stolen), tuple(calm)
+
+
 def env(domain):
     """Environment of every child: this checkout, its own domain, DDS on loopback."""
     return {**os.environ, 'PYTHONPATH': ROOT, 'ROS_DOMAIN_ID': str(domain),
@@ -122,7 +138,8 @@ class RealtimeRun:
             driver.spin(duration - ENABLE_AT)
             recorder.send_signal(signal.SIGINT)
             recorder.wait(timeout=60)
-            values = {**driver.sim_values(), 'host_steal_ms': host_steal_ms() - steal}
+            values = {**driver.sim_values(), 'host_steal_ms': host_steal_ms() - steal,
+                      'steal_split': steal_split(driver.sim_timeline)}
             return self.bag, values, enabled_at
         finally:
             driver.close()
