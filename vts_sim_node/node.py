@@ -23,12 +23,11 @@ from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParam
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
-from std_msgs.msg import Header
 from std_srvs.srv import Trigger
 from vts_control.nodes import topics
 from vts_control.nodes.guard import CallbackGuard
 from vts_control.nodes.messages import (
-    diagnostic_status, NANOSECONDS, stamp_from_ns, subscribe_joint_states)
+    diagnostics_bytes, NANOSECONDS, subscribe_joint_states)
 from vts_control.nodes.ros_params import declare
 from vts_control.nodes.runner import run_node
 from vts_sim_node.actuator import AXES, SimulatedActuator
@@ -192,9 +191,7 @@ class VtsSimNode(CommandInput, Node):
     def publish_diagnostics(self):
         """Publish rates, misses, latency, watchdog and saturation on /diagnostics."""
         level, message, values = sim_diagnostics(self)
-        self.diag_pub.publish(DiagnosticArray(
-            header=Header(stamp=stamp_from_ns(self.stamp_ns())),
-            status=[diagnostic_status(self, level, message, values)]))
+        self.diag_pub.publish(diagnostics_bytes(self, self.stamp_ns(), level, message, values))
 
     # --- parameters ---------------------------------------------------------------------
     def on_parameters(self, parameters):

@@ -6,12 +6,11 @@ states/s, deadline misses, command latency p50/p99, the share of states whose co
 applied at the next tick, watchdog trips; and from the controllers' statuses (faults).
 """
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.clock import Clock, ClockType
 from vts_control.nodes import topics
-
-LEVEL_NAMES = {DiagnosticStatus.OK: 'OK', DiagnosticStatus.WARN: 'WARN',
-               DiagnosticStatus.ERROR: 'ERROR', DiagnosticStatus.STALE: 'STALE'}
+from vts_control.nodes.cdr import CdrError
+from vts_control.nodes.diagnostics_cdr import decode_diagnostics
 
 
 class HealthMonitor:
@@ -23,18 +22,25 @@ class HealthMonitor:
         self.sims = {topics.resolve(ns, 'vts_sim_node'): ns for ns in self.namespaces}
         self.latest = {}              # namespace -> {key: value} of its simulator
         self.levels = {}              # status name -> (level, message) of every node
-        node.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, self.on_diagnostics, 50)
+        # taken as bytes and read in plain Python: in a composed graph rclpy's conversion
+        # of each message would hold the GIL beside the 1 kHz thread
+        node.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, self.on_diagnostics, 50,
+                                 raw=True)
         if every > 0:
             node.create_timer(every, self.print_line,
                               clock=Clock(clock_type=ClockType.STEADY_TIME))
 
-    def on_diagnostics(self, msg):
+    def on_diagnostics(self, data):
         """Keep the newest status of every node; the simulators' values by namespace."""
-        for status in msg.status:
-            self.levels[status.name] = (LEVEL_NAMES.get(status.level, '?'), status.message)
+        try:
+            statuses = decode_diagnostics(data)[1]
+        except CdrError:             # not ours to judge: another publisher's broken message
+            return
+        for status in statuses:
+            self.levels[status.name] = (status.level, status.message)
             namespace = self.sims.get(status.name)
             if namespace is not None:
-                self.latest[namespace] = {kv.key: kv.value for kv in status.values}
+                self.latest[namespace] = status.values
 
     def describe(self, namespace, total=False):
         """Return the figures of one actuator as one line (``total``: since the start)."""

@@ -8,11 +8,9 @@ node file reads as the path of one state.
 
 import time
 
-from diagnostic_msgs.msg import DiagnosticArray
-from std_msgs.msg import Header
 from vts_control.core.supervisor import FAULT
 from vts_control.nodes import topics
-from vts_control.nodes.messages import diagnostic_status, NANOSECONDS, stamp_from_ns
+from vts_control.nodes.messages import diagnostics_bytes, NANOSECONDS
 from vts_control.nodes.source import other_publishers
 
 
@@ -95,7 +93,5 @@ class LinkHealth:
                   'compute_max_ms': f'{1e3 * self.compute_max:.3f}',
                   'command_intake_max_ms': f'{1e3 * self.intake.take_path_max():.3f}'}
         self.compute_max, stamp = 0.0, self.last_stamp
-        # 0.3 ms median, up to 1.5 ms, for rclpy to build and convert it (measured)
-        self.guard.outbox.post(lambda: self.diag_pub.publish(DiagnosticArray(
-            header=Header(stamp=stamp_from_ns(stamp)),
-            status=[diagnostic_status(self, level, message, values)])))
+        self.guard.outbox.post(lambda: self.diag_pub.publish(
+            diagnostics_bytes(self, stamp, level, message, values)))

@@ -1,15 +1,12 @@
 """Small message helpers shared by the nodes: stamps, JointState topics, diagnostics."""
 
 from builtin_interfaces.msg import Time
-from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from sensor_msgs.msg import JointState
 from vts_control.nodes.cdr import CdrError, JointStateDecoder, JointStateEncoder
+from vts_control.nodes.diagnostics_cdr import encode_diagnostics, StatusData
 from vts_control.nodes.fast_path import FastPath
 
 NANOSECONDS = 1_000_000_000
-
-LEVELS = {'OK': DiagnosticStatus.OK, 'WARN': DiagnosticStatus.WARN,
-          'ERROR': DiagnosticStatus.ERROR, 'STALE': DiagnosticStatus.STALE}
 
 
 def stamp_from_ns(nanoseconds):
@@ -22,17 +19,18 @@ def stamp_to_ns(stamp):
     return stamp.sec * NANOSECONDS + stamp.nanosec
 
 
-def diagnostic_status(node, level, message, values):
+def diagnostics_bytes(node, stamp_ns, level, message, values):
     """
-    Build the DiagnosticStatus of ``node`` from a level name and a {key: value} mapping.
+    Return the serialized DiagnosticArray of ``node``'s one status, stamped ``stamp_ns``.
 
     The status is named by the node's fully qualified name and its hardware id is the
     node's namespace (the actuator), so several actuators on one ``/diagnostics`` stay apart.
+    Built in plain Python (:mod:`.diagnostics_cdr`): rclpy's conversion of the message held
+    the GIL 0.3-1.5 ms beside a composed graph's 1 kHz thread.
     """
-    return DiagnosticStatus(
-        level=LEVELS[level], name=node.get_fully_qualified_name(),
-        hardware_id=node.get_namespace(), message=message,
-        values=[KeyValue(key=str(k), value=str(v)) for k, v in values.items()])
+    return encode_diagnostics(stamp_ns, [StatusData(
+        level, node.get_fully_qualified_name(), message, node.get_namespace(),
+        {str(k): str(v) for k, v in values.items()})])
 
 
 class JointStatePublisher:
