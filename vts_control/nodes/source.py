@@ -88,7 +88,15 @@ class StateSource:
 
 
 def other_publishers(node, topic):
-    """Return the publishers (node names) on ``topic`` if there is more than one, else []."""
+    """
+    Return the publishers (node names) on ``topic`` if there is more than one, else [].
+
+    Counted first: the endpoints' infos (QoS and all) are built, holding the GIL, only when
+    there is more than one (0.5 ms at the median, up to 2.5 ms, twice a second in the
+    simulator beside a composed graph's 1 kHz thread, measured).
+    """
+    if node.count_publishers(topic) <= 1:
+        return []
     names = sorted(f'{info.node_namespace.rstrip("/")}/{info.node_name}'
                    for info in node.get_publishers_info_by_topic(topic))
     return names if len(names) > 1 else []
