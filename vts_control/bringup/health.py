@@ -22,6 +22,7 @@ class HealthMonitor:
         self.sims = {topics.resolve(ns, 'vts_sim_node'): ns for ns in self.namespaces}
         self.latest = {}              # namespace -> {key: value} of its simulator
         self.levels = {}              # status name -> (level, message) of every node
+        self.refused = 0              # messages on /diagnostics that did not decode
         # taken as bytes and read in plain Python: in a composed graph rclpy's conversion
         # of each message would hold the GIL beside the 1 kHz thread
         node.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, self.on_diagnostics, 50,
@@ -34,7 +35,10 @@ class HealthMonitor:
         """Keep the newest status of every node; the simulators' values by namespace."""
         try:
             statuses = decode_diagnostics(data)[1]
-        except CdrError:             # not ours to judge: another publisher's broken message
+        except CdrError as error:    # another publisher's broken message: said once, counted
+            self.refused += 1
+            if self.refused == 1 and self.log is not None:
+                self.log(f'/diagnostics: a message that does not decode is ignored ({error})')
             return
         for status in statuses:
             self.levels[status.name] = (status.level, status.message)
