@@ -52,9 +52,11 @@ demo: $(STAMP)
 	$(VENV)/bin/vts demo --out $(OUT)
 
 # Two workers (the 2 cores): each test has its own context and domain, so two run at once;
-# the few that read machine-wide state (marker `exclusive`) run alone after them.
+# the few that read machine-wide state (marker `exclusive`) run alone after them. A module
+# whose tests share one graph and end with a check "after" the others marks them
+# `xdist_group`: they run on one worker, in order (`--dist loadgroup`).
 test: $(STAMP)
-	$(PY) -m pytest test -q -ra -n 2 -m "not exclusive"; parallel=$$?; \
+	$(PY) -m pytest test -q -ra -n 2 --dist loadgroup -m "not exclusive"; parallel=$$?; \
 	$(PY) -m pytest test -q -ra -m exclusive; alone=$$?; \
 	exit $$(( parallel || alone ))
 

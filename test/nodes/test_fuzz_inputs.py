@@ -27,6 +27,8 @@ from vts_control.nodes.tone_estimator import ToneEstimatorNode
 from vts_sim_node.node import VtsSimNode
 
 QOS = QoSProfile(depth=1000)
+#: one graph for the module, and a last test that checks it after the fuzz: one worker
+pytestmark = pytest.mark.xdist_group('fuzz_inputs')
 
 
 class Graph(GraphDriver):

@@ -39,6 +39,8 @@ from vts_sim_node.node import VtsSimNode
 QOS = QoSProfile(depth=1000)
 BATCH = 10
 ANSWERS = ('accepted', 'rejected')
+#: one graph for the module, and a last test that checks it after the fuzz: one worker
+pytestmark = pytest.mark.xdist_group('fuzz_intake')
 
 
 class Intake:
@@ -110,7 +112,9 @@ def test_sampled_trajectories_to_the_intake_process(intake, messages):
 
 
 def test_the_intake_process_lives_on_after_the_fuzz(intake):
-    worker = intake.link.intake.worker.result()
+    # the process starts at the controller's first state (this test may also run alone)
+    assert intake.states.wait_for(lambda m: intake.link.intake.worker is not None, 30.0)
+    worker = intake.link.intake.worker.result(timeout=30.0)
     assert worker.submit(int).result(timeout=10.0) == 0
     assert intake.link.guard.errors == 0
     # one answer per message: the last one sent on each topic is answered last there
