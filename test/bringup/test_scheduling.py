@@ -16,9 +16,11 @@ HEALTH = 'states/s'
 
 def _up(*args):
     env = {**os.environ, 'ROS_DOMAIN_ID': str(next_domain_id()), 'PYTHONPATH': ROOT}
-    return subprocess.Popen([sys.executable, '-m', 'vts_control.cli.main', 'up', '--processes',
-                             '--health-every', '0.5', *args], env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True)
+    child = subprocess.Popen([sys.executable, '-m', 'vts_control.cli.main', 'up', '--processes',
+                              '--health-every', '0.5', *args], env=env, stdout=subprocess.PIPE,
+                             stderr=subprocess.STDOUT, text=True)
+    child.env = env             # for the tools run against it
+    return child
 
 
 def _stop(up, lines):
@@ -85,3 +87,21 @@ def test_on_fifo_the_nodes_are_real_time_and_the_parsing_worker_and_its_tracker_
         assert link_policy == os.SCHED_FIFO
     # the resource tracker and the worker: a Python start-up on SCHED_FIFO stalls the graph
     assert len(helpers) == 2 and set(helpers.values()) == {os.SCHED_OTHER}, helpers
+
+
+@pytest.mark.exclusive
+def test_vts_send_gets_its_answer_from_a_real_time_graph_on_fifo():
+    # seen on 2026-12-24: under SCHED_FIFO the intake matched vts send's command first, the
+    # controller accepted it, and its answer went out before it had matched vts send
+    up, lines = _up('--rt-priority', '50'), []
+    try:
+        assert read_until(up.stdout, 'clock started', lines, most=200), ''.join(lines)
+        for amplitude in (5, 4, 3):
+            sent = subprocess.run(
+                [sys.executable, '-m', 'vts_control.cli.main', 'send', 'sine', '--amplitude-deg',
+                 str(amplitude), '--frequency', '1.6'], env=up.env, capture_output=True,
+                text=True, timeout=60.0)
+            assert sent.returncode == 0 and sent.stdout.startswith('accepted'), (
+                sent.stdout + sent.stderr)
+    finally:
+        _stop(up, lines)

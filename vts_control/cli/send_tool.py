@@ -106,8 +106,9 @@ def run(args):
     executor = EventsExecutor(context=context)
     executor.add_node(node)
     answer = Future()
-    node.create_subscription(String, topics.private(namespace, 'link_controller', 'status'),
-                             lambda msg: answer.done() or answer.set_result(msg.data), 10)
+    status = node.create_subscription(
+        String, topics.private(namespace, 'link_controller', 'status'),
+        lambda msg: answer.done() or answer.set_result(msg.data), 10)
     qos = QoSProfile(depth=1)
     try:
         if kind == 'sampled':
@@ -126,11 +127,14 @@ def run(args):
         topic = publisher.topic_name
 
         def check_matched():
-            # every known subscriber (the recorder too) matched, the controller among them
+            # every known subscriber (the recorder too) matched, the controller among them,
+            # and the answer's topic matched too: the answer of a controller that has not
+            # matched this node yet is lost (seen in real time under SCHED_FIFO: the intake
+            # matched first, the command was accepted, and vts send said "no answer")
             infos = node.get_subscriptions_info_by_topic(topic)
             if (any(i.node_name in LISTENERS and i.node_namespace == namespace for i in infos)
                     and publisher.get_subscription_count() >= len(infos)
-                    and not matched.done()):
+                    and status.get_publisher_count() > 0 and not matched.done()):
                 matched.set_result(True)
         node.create_timer(0.02, check_matched)
         if not spin_until(executor, matched, args.timeout):
