@@ -1,0 +1,67 @@
+"""
+``vts adapt on|off``: switch the stiffness adaptation through the enable service.
+
+The same as ``ros2 service call NS/stiffness_controller/enable std_srvs/srv/SetBool``, for
+a venv without the ``ros2`` CLI, and like every ``vts`` tool with the project's transport
+profile (:mod:`vts_control.nodes.transport`): a plain rclpy process joining a composed
+real-time graph once stalled its 1 kHz tick for 338 ms (2026-12-24; docs/realtime.md,
+Transports).
+"""
+
+import os
+
+import rclpy
+from rclpy.experimental import EventsExecutor
+from std_srvs.srv import SetBool
+from vts_control.cli.common import finite_float
+from vts_control.cli.up_tool import add_namespace_arguments, namespaces_from
+from vts_control.nodes import topics
+from vts_control.nodes.runner import spin_until
+
+REPLY_TIMEOUT_S = 10.0
+
+
+def add_parser(subparsers):
+    """Register ``vts adapt``."""
+    parser = subparsers.add_parser(
+        'adapt', help='switch the stiffness adaptation on or off',
+        description='Call NS/stiffness_controller/enable (std_srvs/SetBool; NS = /vts by '
+                    "default) and print the controller's answer. The live parameter "
+                    '`enabled` follows it.')
+    parser.add_argument('state', choices=('on', 'off'))
+    add_namespace_arguments(parser, several=True)
+    parser.add_argument('--timeout', type=finite_float, default=REPLY_TIMEOUT_S,
+                        help='seconds to wait for the service and for its answer')
+    parser.set_defaults(run=run)
+    return parser
+
+
+def run(args):
+    """Call the enable service of every namespace given; 0 if each said success."""
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    node = rclpy.create_node(f'vts_adapt_{os.getpid()}', context=context)
+    executor = EventsExecutor(context=context)
+    executor.add_node(node)
+    status = 0
+    try:
+        for namespace in namespaces_from(args):
+            name = topics.private(namespace, 'stiffness_controller', 'enable')
+            client = node.create_client(SetBool, name)
+            if not client.wait_for_service(timeout_sec=args.timeout):
+                print(f'vts adapt: {name} is not available (is the graph up?)')
+                status = 1
+                continue
+            reply = client.call_async(SetBool.Request(data=args.state == 'on'))
+            if not spin_until(executor, reply, args.timeout):
+                print(f'vts adapt: no answer from {name} within {args.timeout:g} s')
+                status = 1
+                continue
+            result = reply.result()
+            print(f'{namespace}: {result.message}')
+            status = status or (0 if result.success else 3)
+        return status
+    finally:
+        executor.shutdown(timeout_sec=2.0)
+        node.destroy_node()
+        context.try_shutdown()
