@@ -2,11 +2,9 @@
 
 from builtin_interfaces.msg import Time
 from sensor_msgs.msg import JointState
-from vts_control.nodes.cdr import CdrError, JointStateDecoder, JointStateEncoder
+from vts_control.nodes.cdr import CdrError, JointStateDecoder, JointStateEncoder, NANOSECONDS
 from vts_control.nodes.diagnostics_cdr import encode_diagnostics, StatusData
 from vts_control.nodes.fast_path import FastPath
-
-NANOSECONDS = 1_000_000_000
 
 
 def stamp_from_ns(nanoseconds):
