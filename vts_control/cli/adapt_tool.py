@@ -8,12 +8,8 @@ real-time graph once stalled its 1 kHz tick for 338 ms (2026-12-24; docs/realtim
 Transports).
 """
 
-import os
-
-import rclpy
-from rclpy.experimental import EventsExecutor
 from std_srvs.srv import SetBool
-from vts_control.cli.common import finite_float
+from vts_control.cli.common import finite_float, tool_node
 from vts_control.cli.up_tool import add_namespace_arguments, namespaces_from
 from vts_control.nodes import topics
 from vts_control.nodes.runner import spin_until
@@ -38,13 +34,8 @@ def add_parser(subparsers):
 
 def run(args):
     """Call the enable service of every namespace given; 0 if each said success."""
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    node = rclpy.create_node(f'vts_adapt_{os.getpid()}', context=context)
-    executor = EventsExecutor(context=context)
-    executor.add_node(node)
     status = 0
-    try:
+    with tool_node('vts_adapt') as (node, executor):
         for namespace in namespaces_from(args):
             name = topics.private(namespace, 'stiffness_controller', 'enable')
             client = node.create_client(SetBool, name)
@@ -60,8 +51,4 @@ def run(args):
             result = reply.result()
             print(f'{namespace}: {result.message}')
             status = status or (0 if result.success else 3)
-        return status
-    finally:
-        executor.shutdown(timeout_sec=2.0)
-        node.destroy_node()
-        context.try_shutdown()
+    return status

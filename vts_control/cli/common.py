@@ -1,6 +1,7 @@
 """Helpers shared by the ``vts`` subcommands: argument checks, progress, output files."""
 
 import argparse
+import contextlib
 import json
 import math
 import os
@@ -111,3 +112,26 @@ class Progress:
             self._last_decile = int(10 * fraction)
             self.stream.write(line + '\n')
         self.stream.flush()
+
+
+@contextlib.contextmanager
+def tool_node(prefix):
+    """
+    Yield ``(node, executor)`` of a tool's own context, node ``PREFIX_<pid>`` on it.
+
+    Shut down after the block however it ends. rclpy is imported here, not by this module:
+    the tools without ROS (maps, sweeps) do not load it.
+    """
+    import rclpy
+    from rclpy.experimental import EventsExecutor
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    node = rclpy.create_node(f'{prefix}_{os.getpid()}', context=context)
+    executor = EventsExecutor(context=context)
+    executor.add_node(node)
+    try:
+        yield node, executor
+    finally:
+        executor.shutdown(timeout_sec=2.0)
+        node.destroy_node()
+        context.try_shutdown()

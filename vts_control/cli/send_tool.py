@@ -2,16 +2,13 @@
 
 import json
 import math
-import os
 
 from builtin_interfaces.msg import Duration
-import rclpy
-from rclpy.experimental import EventsExecutor
 from rclpy.qos import QoSProfile
 from rclpy.task import Future
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
-from vts_control.cli.common import finite_float, UsageError
+from vts_control.cli.common import finite_float, tool_node, UsageError
 from vts_control.cli.up_tool import add_namespace_arguments, namespaces_from
 from vts_control.nodes import topics
 from vts_control.nodes.runner import spin_until
@@ -100,54 +97,49 @@ def run(args):
     """Publish the command and wait for the answer on NS/link_controller/status."""
     kind, payload = build_document(args)
     namespace = namespaces_from(args)[0]
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    node = rclpy.create_node(f'vts_send_{os.getpid()}', context=context)
-    executor = EventsExecutor(context=context)
-    executor.add_node(node)
+    with tool_node('vts_send') as (node, executor):
+        return _send(node, executor, kind, payload, namespace, args.timeout)
+
+
+def _send(node, executor, kind, payload, namespace, timeout):
     answer = Future()
     status = node.create_subscription(
         String, topics.private(namespace, 'link_controller', 'status'),
         lambda msg: answer.done() or answer.set_result(msg.data), 10)
     qos = QoSProfile(depth=1)
-    try:
-        if kind == 'sampled':
-            publisher = node.create_publisher(
-                JointTrajectory, topics.resolve(namespace, topics.TRAJECTORY), qos)
-            message = JointTrajectory(joint_names=['link'])
-            for t, p in zip(payload.get('times_s', []), payload.get('positions_deg', [])):
-                message.points.append(JointTrajectoryPoint(
-                    positions=[math.radians(float(p))],
-                    time_from_start=Duration(sec=int(t), nanosec=int((t % 1) * 1e9))))
-        else:
-            publisher = node.create_publisher(
-                String, topics.resolve(namespace, topics.MULTISINE), qos)
-            message = String(data=payload if isinstance(payload, str) else json.dumps(payload))
-        matched = Future()
-        topic = publisher.topic_name
+    if kind == 'sampled':
+        publisher = node.create_publisher(
+            JointTrajectory, topics.resolve(namespace, topics.TRAJECTORY), qos)
+        message = JointTrajectory(joint_names=['link'])
+        for t, p in zip(payload.get('times_s', []), payload.get('positions_deg', [])):
+            message.points.append(JointTrajectoryPoint(
+                positions=[math.radians(float(p))],
+                time_from_start=Duration(sec=int(t), nanosec=int((t % 1) * 1e9))))
+    else:
+        publisher = node.create_publisher(
+            String, topics.resolve(namespace, topics.MULTISINE), qos)
+        message = String(data=payload if isinstance(payload, str) else json.dumps(payload))
+    matched = Future()
+    topic = publisher.topic_name
 
-        def check_matched():
-            # every known subscriber (the recorder too) matched, the controller among them,
-            # and the answer's topic matched too: the answer of a controller that has not
-            # matched this node yet is lost (seen in real time under SCHED_FIFO: the intake
-            # matched first, the command was accepted, and vts send said "no answer")
-            infos = node.get_subscriptions_info_by_topic(topic)
-            if (any(i.node_name in LISTENERS and i.node_namespace == namespace for i in infos)
-                    and publisher.get_subscription_count() >= len(infos)
-                    and status.get_publisher_count() > 0 and not matched.done()):
-                matched.set_result(True)
-        node.create_timer(0.02, check_matched)
-        if not spin_until(executor, matched, args.timeout):
-            print(f'vts send: no link controller is listening in {namespace} (is the graph '
-                  f'up?)')
-            return 1
-        publisher.publish(message)
-        if not spin_until(executor, answer, args.timeout):
-            print(f'vts send: no answer within {args.timeout:g} s')
-            return 1
-        print(answer.result())
-        return 0 if answer.result().startswith('accepted') else 3
-    finally:
-        executor.shutdown(timeout_sec=2.0)
-        node.destroy_node()
-        context.try_shutdown()
+    def check_matched():
+        # every known subscriber (the recorder too) matched, the controller among them,
+        # and the answer's topic matched too: the answer of a controller that has not
+        # matched this node yet is lost (seen in real time under SCHED_FIFO: the intake
+        # matched first, the command was accepted, and vts send said "no answer")
+        infos = node.get_subscriptions_info_by_topic(topic)
+        if (any(i.node_name in LISTENERS and i.node_namespace == namespace for i in infos)
+                and publisher.get_subscription_count() >= len(infos)
+                and status.get_publisher_count() > 0 and not matched.done()):
+            matched.set_result(True)
+    node.create_timer(0.02, check_matched)
+    if not spin_until(executor, matched, timeout):
+        print(f'vts send: no link controller is listening in {namespace} (is the graph '
+              f'up?)')
+        return 1
+    publisher.publish(message)
+    if not spin_until(executor, answer, timeout):
+        print(f'vts send: no answer within {timeout:g} s')
+        return 1
+    print(answer.result())
+    return 0 if answer.result().startswith('accepted') else 3
