@@ -62,23 +62,18 @@ VARIANTS = (('no rejoin, no bridge', False, 1e-4, 0.0), ('rejoin, no bridge', Tr
             ('no span', True, BRIDGE, 0.0), ('now', True, BRIDGE, SPAN_LIMIT))
 
 
-#: the driver's watchdog in every scenario (s; None: it holds the last command)
-WATCHDOG = [Scenario().watchdog]
-
-
-def scenario(tones, event, at, rejoin):
-    """Return the Scenario of one event at ``at`` s."""
+def scenario(tones, event, at, rejoin, watchdog):
+    """Return the Scenario of one event at ``at`` s (``watchdog``: s, None: the drive holds)."""
     missed = EVENTS[event]
+    common = {'tones': tones, 'seconds': at + 3.0, 'settle': 4.5, 'rejoin': rejoin,
+              'watchdog': watchdog}
     if missed is None:
-        return Scenario(tones=tones, seconds=at + 3.0, settle=4.5, restart=(at, 0.0),
-                        gaps=((round(at - HELD * 1e-3, 3), HELD),), rejoin=rejoin,
-                        watchdog=WATCHDOG[0])
+        return Scenario(restart=(at, 0.0), gaps=((round(at - HELD * 1e-3, 3), HELD),), **common)
     gaps = burst_gaps(at) if missed is BURSTS else ((at, missed),)
-    return Scenario(tones=tones, seconds=at + 3.0, settle=4.5, gaps=gaps, rejoin=rejoin,
-                    watchdog=WATCHDOG[0])
+    return Scenario(gaps=gaps, **common)
 
 
-def outcome(tones, event, rejoin, bridge, span, steady):
+def outcome(tones, event, rejoin, bridge, span, steady, watchdog):
     """Return (worst, median) peak torque over ``steady``, the largest distance off (deg)."""
     period = 1.0 / min(f for _, f in tones)
     peaks, error = [], 0.0
@@ -86,7 +81,7 @@ def outcome(tones, event, rejoin, bridge, span, steady):
         at = round(float(at), 3)
         controller = controller_for(replace(LinkControlGains(), bridge_limit=bridge))
         controller.span_limit = span
-        case = scenario(tones, event, at, rejoin)
+        case = scenario(tones, event, at, rejoin, watchdog)
         result = run(case, controller)
         t = np.array(result.series['t'])
         after = t >= at - HELD * 1e-3
@@ -106,13 +101,13 @@ def main(argv=None):
     parser.add_argument('--driver-holds', action='store_true',
                         help='the drive holds the last command through a gap (no watchdog)')
     args = parser.parse_args(argv)
-    WATCHDOG[0] = None if args.driver_holds else Scenario().watchdog
+    watchdog = None if args.driver_holds else Scenario().watchdog
     chosen = [e for e in EVENTS if e.startswith(args.events)]
     variants = [v for v in VARIANTS if v[0] == args.variant] if args.variant else VARIANTS
     print(f'restarts and gaps, {PHASES} phases each; peak torque after the event / steady '
           f'peak (worst, median), the largest distance of the link off its commanded trajectory; '
-          + ('the driver holds the last command' if WATCHDOG[0] is None else
-             f'the driver zeroes the drive {1e3 * WATCHDOG[0]:g} ms into a gap'))
+          + ('the driver holds the last command' if watchdog is None else
+             f'the driver zeroes the drive {1e3 * watchdog:g} ms into a gap'))
     print(f'{"motion":<40} {"event":<10} ' + ' '.join(f'{v[0]:>24}' for v in variants))
     for name, tones in MOTIONS.items():
         steady = run(Scenario(tones=tones, seconds=7.0, settle=4.5),
@@ -120,7 +115,8 @@ def main(argv=None):
         for event in chosen:
             cells = []
             for _, rejoin, bridge, span in variants:
-                worst, median, error = outcome(tones, event, rejoin, bridge, span, steady)
+                worst, median, error = outcome(tones, event, rejoin, bridge, span, steady,
+                                               watchdog)
                 cells.append(f'{worst:5.2f}x {median:5.2f}x {error:8.3f} deg')
             print(f'{name:<40} {event:<10} ' + ' '.join(f'{c:>24}' for c in cells), flush=True)
     print('bound (issue 11): 1.20x; the span acts on gaps beyond gains.bridge_limit up to '
