@@ -9,6 +9,8 @@ whose answer was in hand at the next tick. ``vts up`` prints the same figures li
 
 import time
 
+from vts_control.nodes.fast_path import FastPath
+
 
 def _ms(seconds):
     return f'{1e3 * seconds:.3f}'
@@ -66,4 +68,9 @@ def sim_diagnostics(node):
                        'command_delay_ms': _ms(node.settings.command_delay)})
     elif node.started:
         values.update(realtime_values(node.clock, elapsed))
+    outbox = FastPath.outbox_of(node)
+    if outbox is not None:              # a composed graph: its DDS writes, off the tick
+        values.update({'dds_write_max_ms': _ms(outbox.write_max),
+                       'dds_outbox_dropped': outbox.dropped,
+                       'dds_write_errors': outbox.failed})
     return level, message, values

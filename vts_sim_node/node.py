@@ -25,6 +25,7 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from std_srvs.srv import Trigger
 from vts_control.nodes import topics
+from vts_control.nodes.fast_path import FastPath
 from vts_control.nodes.guard import CallbackGuard
 from vts_control.nodes.messages import (
     diagnostics_bytes, NANOSECONDS, subscribe_joint_states)
@@ -191,7 +192,8 @@ class VtsSimNode(CommandInput, Node):
     def publish_diagnostics(self):
         """Publish rates, misses, latency, watchdog and saturation on /diagnostics."""
         level, message, values = sim_diagnostics(self)
-        self.diag_pub.publish(diagnostics_bytes(self, self.stamp_ns(), level, message, values))
+        FastPath.publish(self, self.diag_pub,
+                         diagnostics_bytes(self, self.stamp_ns(), level, message, values))
 
     # --- parameters ---------------------------------------------------------------------
     def on_parameters(self, parameters):

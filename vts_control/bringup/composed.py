@@ -210,6 +210,8 @@ class ComposedGraph:
         for executor in (self.executor, self.side_executor):
             if executor is not None:
                 executor.shutdown(timeout_sec=5.0)
+        if self.fast is not None:
+            self.fast.outbox.close()          # its writes end before their publishers go
         for nodes in self.actuators.values():
             for node in nodes.values():
                 destroy(node)

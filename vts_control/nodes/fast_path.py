@@ -20,7 +20,9 @@ Lock-step does not use it: there the clock answers messages, and a direct call w
 
 import threading
 
+from rclpy.serialization import serialize_message
 from vts_control.nodes.cdr import JointStateData
+from vts_control.nodes.dds_outbox import DdsOutbox
 
 
 class FastPath:
@@ -35,6 +37,7 @@ class FastPath:
         self.subscribers = {name: [] for name in self.names}
         self.publishers = dict.fromkeys(self.names, 0)
         self.skipped = dict.fromkeys(self.names, 0)       # states a busy subscriber skipped
+        self.outbox = DdsOutbox()         # every DDS write of the process (:mod:`.dds_outbox`)
 
     @classmethod
     def enable(cls, context, names):
@@ -47,7 +50,31 @@ class FastPath:
     def disable(cls, context):
         """Forget the routes of ``context``."""
         with cls._lock:
-            cls._routes.pop(id(context), None)
+            path = cls._routes.pop(id(context), None)
+        if path is not None:
+            path.outbox.close()
+
+    @classmethod
+    def outbox_of(cls, node):
+        """Return the DDS outbox of ``node``'s process on a composed graph (None: none)."""
+        path = cls._routes.get(id(node.context))
+        return path.outbox if path is not None else None
+
+    @classmethod
+    def publish(cls, node, publisher, message):
+        """
+        Publish ``message`` (a message or CDR bytes) from ``node``.
+
+        On a composed real-time graph the write goes through the process's DDS outbox, so
+        that no thread of the process waits in a DDS write holding the GIL; elsewhere it is
+        ``publisher.publish(message)``.
+        """
+        outbox = cls.outbox_of(node)
+        if outbox is None:
+            publisher.publish(message)
+            return
+        data = message if isinstance(message, bytes) else serialize_message(message)
+        outbox.post(publisher, data)
 
     @classmethod
     def of(cls, node, topic):

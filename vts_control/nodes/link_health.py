@@ -10,6 +10,7 @@ import time
 
 from vts_control.core.supervisor import FAULT
 from vts_control.nodes import topics
+from vts_control.nodes.fast_path import FastPath
 from vts_control.nodes.messages import diagnostics_bytes, NANOSECONDS
 from vts_control.nodes.source import other_publishers
 
@@ -93,5 +94,5 @@ class LinkHealth:
                   'compute_max_ms': f'{1e3 * self.compute_max:.3f}',
                   'command_intake_max_ms': f'{1e3 * self.intake.take_path_max():.3f}'}
         self.compute_max, stamp = 0.0, self.last_stamp
-        self.guard.outbox.post(lambda: self.diag_pub.publish(
-            diagnostics_bytes(self, stamp, level, message, values)))
+        self.guard.outbox.post(lambda: FastPath.publish(
+            self, self.diag_pub, diagnostics_bytes(self, stamp, level, message, values)))

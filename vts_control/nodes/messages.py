@@ -39,7 +39,8 @@ class JointStatePublisher:
     subscribers see an ordinary ``sensor_msgs/JointState``. For optional 1 kHz topics,
     ``if pub.listened(): pub.publish(...)`` skips the work while nobody subscribes. On a
     fast path (:mod:`.fast_path`) the subscribers in this process get the values directly and
-    DDS carries the message only to listeners elsewhere.
+    DDS carries the message only to listeners elsewhere, written by the process's DDS outbox
+    (:mod:`.dds_outbox`), which also counts those listeners: the caller makes no DDS call.
     """
 
     LISTENER_CHECK_EVERY = 100      # calls of listened() between two graph queries
@@ -51,9 +52,10 @@ class JointStatePublisher:
         self.names = tuple(names)
         self.calls, self.has_listeners = 0, True
         self.fast = FastPath.of(node, self.publisher.topic_name)
-        self.remote_calls, self.has_remote = 0, True
+        self.remote = None
         if self.fast is not None:
             self.fast.advertise(self.publisher.topic_name)
+            self.remote = self.fast.outbox.watch(self.publisher)
 
     def listened(self):
         """Tell whether anyone subscribes (asked on the first call, then every 100 calls)."""
@@ -64,20 +66,20 @@ class JointStatePublisher:
 
     def publish(self, stamp_ns, position=(), velocity=(), effort=()):
         """Publish one state stamped ``stamp_ns`` (integer ns)."""
-        if self.fast is not None:
-            self.fast.deliver(self.publisher.topic_name, stamp_ns, self.names, position,
-                              velocity, effort)
-            if self.remote_calls % self.LISTENER_CHECK_EVERY == 0:
-                self.has_remote = self.publisher.get_subscription_count() > 0
-            self.remote_calls += 1
-            if not self.has_remote:
-                return
-        self.publisher.publish(self.encoder.encode(stamp_ns, position, velocity, effort))
+        if self.fast is None:
+            self.publisher.publish(self.encoder.encode(stamp_ns, position, velocity, effort))
+            return
+        self.fast.deliver(self.publisher.topic_name, stamp_ns, self.names, position,
+                          velocity, effort)
+        if self.remote.count:                # listeners elsewhere: the copy leaves by DDS
+            self.fast.outbox.post(self.publisher,
+                                  self.encoder.encode(stamp_ns, position, velocity, effort))
 
     def get_subscription_count(self):
         """Return the number of matched subscriptions (those on the fast path included)."""
-        local = len(self.fast.subscribers[self.publisher.topic_name]) if self.fast else 0
-        return self.publisher.get_subscription_count() + local
+        if self.fast is None:
+            return self.publisher.get_subscription_count()
+        return self.remote.count + len(self.fast.subscribers[self.publisher.topic_name])
 
 
 def subscribe_joint_states(node, topic, callback, qos, skip_when_busy=False):

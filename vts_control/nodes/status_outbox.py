@@ -20,6 +20,7 @@ import time
 from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.impl.logging_severity import LoggingSeverity
 from std_msgs.msg import String
+from vts_control.nodes.fast_path import FastPath
 from vts_control.nodes.scheduling import normal_scheduling
 
 THROTTLE_S = 1.0
@@ -49,7 +50,7 @@ class StatusOutbox:
 
     def __init__(self, node):
         """Create ``node``'s ``~/status`` publisher and start the thread."""
-        self.logger = node.get_logger()
+        self.logger, self.node = node.get_logger(), node
         self.publisher = node.create_publisher(String, '~/status', 10)
         self.lines = collections.deque()
         self.ready = threading.Condition()
@@ -132,7 +133,7 @@ class StatusOutbox:
             return True
         try:
             if publish:
-                self.publisher.publish(String(data=text))
+                FastPath.publish(self.node, self.publisher, String(data=text))
             self._log(severity, text)
         except Exception:   # noqa: B902 - the node is being destroyed: nothing to tell
             return False
