@@ -12,9 +12,11 @@ project's Fast DDS profile (*plain*: they announce shared-memory locators,
 docs/realtime.md#transports), half with it exported. The variants take turns, repeated, so
 the comparison comes from the same graph in the same minutes. Printed per variant: the
 simulator's deadline misses per join (from ``/diagnostics``, over the joiner's life and
-1.5 s after), the median and the worst, and the joins with 100 or more (a stall of about
-0.1 s or longer); the graph's watchdog trips, the longest DDS write of the composed
-process (:mod:`vts_control.nodes.dds_outbox`) and the CPU time the host stole meanwhile.
+1.5 s after), the median and the worst, the joins with 100 or more, and the tick's longest
+lateness first reached during one of them (a stall shows as a lateness of 0.1 s or more;
+many late ticks as misses without it); the graph's watchdog trips, the longest DDS write of
+the composed process (:mod:`vts_control.nodes.dds_outbox`) and the CPU time the host stole
+meanwhile.
 
 Usage: ``python bench/bench_join_stall.py [--processes] [--joins 6]`` (about 15 s per join).
 """
@@ -65,8 +67,14 @@ def joiner_env(domain, plain):
 
 
 def one_join(driver, domain, plain, call, clean):
-    """Start one joiner, listen until it ends and 1.5 s more; return its deadline misses."""
-    before = int(driver.sim_values()['deadline_misses'])
+    """
+    Start one joiner, listen until it ends and 1.5 s more.
+
+    Return its deadline misses and the tick's longest lateness if it grew meanwhile (ms,
+    else 0: the tick was never later than before the join).
+    """
+    values = driver.sim_values()
+    before, latest = int(values['deadline_misses']), float(values['max_lateness_ms'])
     joiner = subprocess.Popen([sys.executable, '-c', JOINER.format(call=call, clean=clean)],
                               env=joiner_env(domain, plain == 'plain'))
     try:
@@ -80,11 +88,13 @@ def one_join(driver, domain, plain, call, clean):
     driver.spin(1.5)                       # the simulator reports once a second
     if joiner.returncode != 0:
         raise RuntimeError(f'bench: a {plain} joiner ended with {joiner.returncode}')
-    return int(driver.sim_values()['deadline_misses']) - before
+    values = driver.sim_values()
+    lateness = float(values['max_lateness_ms'])
+    return int(values['deadline_misses']) - before, lateness if lateness > latest else 0.0
 
 
 def session(processes, joins, domain):
-    """Run the graph and the joins; return {variant: [misses per join]}, the sim's values."""
+    """Run the graph and the joins; return {variant: [(misses, lateness)]}, the sim's values."""
     from driver import Driver
     run = RealtimeRun('figure9', domain, processes, priority=50)
     run._start(vts('up', '--processes' if processes else '--composed', '--rt-priority', '50'))
@@ -123,9 +133,11 @@ def main(argv=None):
     for (plain, call, clean), misses in results.items():
         what = ('calls enable' if call else 'discovery only') + (
             ', leaves cleanly' if clean else ', exits (os._exit)')
+        counts = [count for count, _ in misses]
         print(f'  {plain:7s} {what:33s}: deadline misses per join median '
-              f'{statistics.median(misses):.0f}, worst {max(misses)}, joins with >= {STALL}: '
-              f'{sum(m >= STALL for m in misses)} of {len(misses)}  {misses}')
+              f'{statistics.median(counts):.0f}, worst {max(counts)}, joins with >= {STALL}: '
+              f"{sum(c >= STALL for c in counts)} of {len(counts)}  {counts}; the tick's "
+              f'longest lateness reached in them {max(late for _, late in misses):.1f} ms')
     print(f'  watchdog trips: {values.get("watchdog_trips")}; the longest DDS write '
           f'{values.get("dds_write_max_ms", "-")} ms (composed: off the tick); the host stole '
           f'{steal:.0f} ms of CPU in the session')
