@@ -14,9 +14,10 @@ the comparison comes from the same graph in the same minutes. Printed per varian
 simulator's deadline misses per join (from ``/diagnostics``, over the joiner's life and
 1.5 s after), the median and the worst, the joins with 100 or more, and the tick's longest
 lateness first reached during one of them (a stall shows as a lateness of 0.1 s or more;
-many late ticks as misses without it); the graph's watchdog trips, the longest DDS write of
-the composed process (:mod:`vts_control.nodes.dds_outbox`) and the CPU time the host stole
-meanwhile.
+many late ticks as misses without it), and each join in which the tick first stood 50 ms or
+more with the CPU time the host stole during it; the graph's watchdog trips, the longest DDS
+write of the composed process (:mod:`vts_control.nodes.dds_outbox`) and the CPU time the
+host stole in the whole session.
 
 Usage: ``python bench/bench_join_stall.py [--processes] [--joins 6]`` (about 15 s per join).
 """
@@ -33,7 +34,8 @@ from domains import bench_domain
 from realtime_runs import env, host_steal_ms, RealtimeRun, vts
 from vts_control.nodes.transport import PROFILE_VARIABLES
 
-STALL = 100             # deadline misses in one join that count as a stall (>= 0.1 s)
+STALL = 100             # deadline misses in one join counted apart
+STALL_LATENESS_MS = 50  # a tick this late stood still: its join is listed with the steal
 JOINER = """
 import rclpy
 from std_srvs.srv import SetBool
@@ -70,10 +72,11 @@ def one_join(driver, domain, plain, call, clean):
     """
     Start one joiner, listen until it ends and 1.5 s more.
 
-    Return its deadline misses and the tick's longest lateness if it grew meanwhile (ms,
-    else 0: the tick was never later than before the join).
+    Return its deadline misses, the tick's longest lateness if it grew meanwhile (ms, else
+    0: the tick was never later than before the join) and the CPU time the host stole
+    meanwhile (ms, all CPUs).
     """
-    values = driver.sim_values()
+    values, steal = driver.sim_values(), host_steal_ms()
     before, latest = int(values['deadline_misses']), float(values['max_lateness_ms'])
     joiner = subprocess.Popen([sys.executable, '-c', JOINER.format(call=call, clean=clean)],
                               env=joiner_env(domain, plain == 'plain'))
@@ -90,11 +93,12 @@ def one_join(driver, domain, plain, call, clean):
         raise RuntimeError(f'bench: a {plain} joiner ended with {joiner.returncode}')
     values = driver.sim_values()
     lateness = float(values['max_lateness_ms'])
-    return int(values['deadline_misses']) - before, lateness if lateness > latest else 0.0
+    return (int(values['deadline_misses']) - before, lateness if lateness > latest else 0.0,
+            host_steal_ms() - steal)
 
 
 def session(processes, joins, domain):
-    """Run the graph and the joins; return {variant: [(misses, lateness)]}, the sim's values."""
+    """Run the graph and the joins; return {variant: [(misses, lateness, steal)]}, values."""
     from driver import Driver
     run = RealtimeRun('figure9', domain, processes, priority=50)
     run._start(vts('up', '--processes' if processes else '--composed', '--rt-priority', '50'))
@@ -133,11 +137,16 @@ def main(argv=None):
     for (plain, call, clean), misses in results.items():
         what = ('calls enable' if call else 'discovery only') + (
             ', leaves cleanly' if clean else ', exits (os._exit)')
-        counts = [count for count, _ in misses]
+        counts = [count for count, _, _ in misses]
         print(f'  {plain:7s} {what:33s}: deadline misses per join median '
               f'{statistics.median(counts):.0f}, worst {max(counts)}, joins with >= {STALL}: '
               f"{sum(c >= STALL for c in counts)} of {len(counts)}  {counts}; the tick's "
-              f'longest lateness reached in them {max(late for _, late in misses):.1f} ms')
+              f'longest lateness reached in them {max(late for _, late, _ in misses):.1f} ms')
+    stalls = [(late, steal) for joins in results.values() for _, late, steal in joins
+              if late >= STALL_LATENESS_MS]
+    print(f'  joins in which the tick first stood {STALL_LATENESS_MS:g} ms or more: '
+          + (', '.join(f'{late:.0f} ms late with {steal:.0f} ms stolen by the host'
+                       for late, steal in stalls) or 'none'))
     print(f'  watchdog trips: {values.get("watchdog_trips")}; the longest DDS write '
           f'{values.get("dds_write_max_ms", "-")} ms (composed: off the tick); the host stole '
           f'{steal:.0f} ms of CPU in the session')
