@@ -122,6 +122,12 @@ def session(processes, joins, domain):
         run.stop()
 
 
+def describe(plain, call, clean):
+    """Name a variant: profile or plain, what it does, how it leaves."""
+    return (f'{plain:7s} ' + ('calls enable' if call else 'discovery only')
+            + (', leaves cleanly' if clean else ', exits (os._exit)'))
+
+
 def main(argv=None):
     """Run one session and print the misses per join, variant beside variant."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
@@ -134,19 +140,18 @@ def main(argv=None):
     steal = host_steal_ms() - steal
     mode = 'processes' if args.processes else 'composed'
     print(f'join stall, {mode}, SCHED_FIFO 50, recorder on ({args.joins} joins per variant):')
-    for (plain, call, clean), misses in results.items():
-        what = ('calls enable' if call else 'discovery only') + (
-            ', leaves cleanly' if clean else ', exits (os._exit)')
+    for variant, misses in results.items():
         counts = [count for count, _, _ in misses]
-        print(f'  {plain:7s} {what:33s}: deadline misses per join median '
+        print(f'  {describe(*variant):41s}: deadline misses per join median '
               f'{statistics.median(counts):.0f}, worst {max(counts)}, joins with >= {STALL}: '
               f"{sum(c >= STALL for c in counts)} of {len(counts)}  {counts}; the tick's "
               f'longest lateness reached in them {max(late for _, late, _ in misses):.1f} ms')
-    stalls = [(late, steal) for joins in results.values() for _, late, steal in joins
-              if late >= STALL_LATENESS_MS]
+    stalls = [(variant, late, steal) for variant, joins in results.items()
+              for _, late, steal in joins if late >= STALL_LATENESS_MS]
     print(f'  joins in which the tick first stood {STALL_LATENESS_MS:g} ms or more: '
-          + (', '.join(f'{late:.0f} ms late with {steal:.0f} ms stolen by the host'
-                       for late, steal in stalls) or 'none'))
+          + ('; '.join(f'{late:.0f} ms late with {steal:.0f} ms stolen by the host '
+                       f'({describe(*variant)})' for variant, late, steal in stalls)
+             or 'none'))
     print(f'  watchdog trips: {values.get("watchdog_trips")}; the longest DDS write '
           f'{values.get("dds_write_max_ms", "-")} ms (composed: off the tick); the host stole '
           f'{steal:.0f} ms of CPU in the session')
