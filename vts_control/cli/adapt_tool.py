@@ -3,9 +3,9 @@
 
 The same as ``ros2 service call NS/stiffness_controller/enable std_srvs/srv/SetBool``, for
 a venv without the ``ros2`` CLI, and like every ``vts`` tool with the project's transport
-profile (:mod:`vts_control.nodes.transport`): a plain rclpy process joining a composed
-real-time graph once stalled its 1 kHz tick for 338 ms (2026-12-24; docs/realtime.md,
-Transports).
+profile (:mod:`vts_control.nodes.transport`): it listens on no shared-memory port. Joining a
+real-time graph costs it some late ticks all the same, with or without the profile
+(``bench/bench_join_stall.py``; docs/realtime.md, Transports).
 """
 
 from std_srvs.srv import SetBool

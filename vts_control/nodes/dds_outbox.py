@@ -7,9 +7,7 @@ participant that announces shared-memory locators joins (any ROS 2 process witho
 project's profile: ``ros2 service call``, rqt), Fast DDS opens its ports while holding the
 participant's send-resources mutex, and a port's health check can wait up to a third of a
 second in there. Every write of the participant waits on that mutex, and rclpy's
-``Publisher.publish`` holds the GIL all the while: the whole process stood still. Measured
-with ``vts up --composed --rt-priority 50``, the recorder and twelve such callers of the
-enable service: 1,863-2,715 deadline misses, lateness p99 224-316 ms (docs/realtime.md).
+``Publisher.publish`` holds the GIL all the while: the whole process stands still with it.
 
 So on a composed graph's fast path the tick hands each DDS copy (the CDR bytes for the
 listeners outside the process) to :class:`DdsOutbox`, whose thread writes it with
@@ -19,6 +17,11 @@ process (:mod:`.fast_path`) and the copies follow, in order, once the write retu
 tick makes no DDS call at all: the outbox thread also counts each watched publisher's
 subscriptions (``rcl_publisher_get_subscription_count``, GIL released) every
 :data:`REFRESH_S`, and the tick reads the last count (:meth:`DdsOutbox.watch`).
+
+What it does not carry: rclpy's own writes (a service's response, ``/parameter_events``,
+``/rosout``), which still hold the GIL through such a wait. Beside joining processes
+(``bench/bench_join_stall.py``) the outbox's writes waited up to 393 ms off the tick, and the
+tick still stood 333 ms once (docs/realtime.md, Transports).
 """
 
 import ctypes
