@@ -1,12 +1,18 @@
-"""The DDS outbox: writes in order from its own thread, without the GIL; counts listeners."""
+"""The DDS outbox: writes in order from its own thread, without the GIL; counts listeners.
+
+On a composed graph every JointState topic of the project leaves by it (the fast path's or not).
+"""
 
 import threading
 
 import rclpy
 from rclpy.serialization import serialize_message
 from ros_harness import RosHarness
+from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from vts_control.nodes.dds_outbox import DdsOutbox, REFRESH_S
+from vts_control.nodes.fast_path import FastPath
+from vts_control.nodes.messages import JointStatePublisher
 
 
 def test_the_outbox_writes_every_message_in_order_and_drains_on_close():
@@ -59,3 +65,22 @@ def test_a_full_outbox_drops_and_counts_instead_of_blocking_the_caller():
     for _ in range(5):
         outbox.post(None, b'')
     assert outbox.queue.qsize() == 3 and outbox.dropped == 2
+
+
+def test_on_a_composed_graph_a_topic_off_the_fast_path_leaves_by_the_outbox_too():
+    with RosHarness() as harness:
+        node = harness.add(lambda **kw: rclpy.create_node('writer', **kw))
+        path = FastPath.enable(node.context, ['/vts/joint_states'])
+        try:
+            publisher = JointStatePublisher(node, 'motor_state', ['drive'], 100)
+            probe = harness.probe(JointState, '/vts/motor_state')
+            assert harness.wait_until(lambda: publisher.get_subscription_count() == 1,
+                                      timeout=10.0 + REFRESH_S)
+            for step in range(1, 101):
+                publisher.publish(step * 1_000_000, (0.001 * step,))
+            assert probe.wait_count(100, timeout=20.0)
+            assert [m.position[0] for m in probe.messages] == [
+                0.001 * step for step in range(1, 101)]
+            assert path.outbox.written == 100 and path.outbox.failed == 0
+        finally:
+            FastPath.disable(node.context)

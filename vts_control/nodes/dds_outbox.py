@@ -18,10 +18,13 @@ tick makes no DDS call at all: the outbox thread also counts each watched publis
 subscriptions (``rcl_publisher_get_subscription_count``, GIL released) every
 :data:`REFRESH_S`, and the tick reads the last count (:meth:`DdsOutbox.watch`).
 
+On a composed graph every topic the project's code writes leaves this way, on the fast path
+or not (:class:`~vts_control.nodes.messages.JointStatePublisher`,
+:meth:`~vts_control.nodes.fast_path.FastPath.publish`): the tick stood 333 ms in rclpy's
+write of ``link_reference``, a topic the fast path does not carry, until it did too (timed
+beside joining processes, ``bench/bench_join_stall.py``; docs/realtime.md, Transports).
 What it does not carry: rclpy's own writes (a service's response, ``/parameter_events``,
-``/rosout``), which still hold the GIL through such a wait. Beside joining processes
-(``bench/bench_join_stall.py``) the outbox's writes waited up to 393 ms off the tick, and the
-tick still stood 333 ms once (docs/realtime.md, Transports).
+``/rosout``), which still hold the GIL through such a wait.
 """
 
 import ctypes
@@ -95,7 +98,7 @@ class DdsOutbox:
         """Prepare the outbox; :meth:`post` starts its thread on first use."""
         self.name, self.capacity = name, capacity
         self.queue = queue.SimpleQueue()
-        self.dropped = self.failed = 0
+        self.dropped = self.failed = self.written = 0
         self.last_error = ''
         self.write_max = 0.0                  # s: the longest write (what the tick was spared)
         self.watched = []
@@ -178,6 +181,7 @@ class DdsOutbox:
                                      ctypes.byref(message), None)
             if code != 0:
                 raise RuntimeError(f'rcl_publish_serialized_message returned {code}')
+        self.written += 1
         self.write_max = max(self.write_max, time.perf_counter() - started)
 
     def close(self, timeout=5.0):

@@ -77,6 +77,17 @@ class FastPath:
         outbox.post(publisher, data)
 
     @classmethod
+    def watch(cls, node, publisher):
+        """
+        Return what counts ``publisher``'s DDS subscriptions: its ``count``.
+
+        On a composed real-time graph the outbox's count (no DDS call by the caller);
+        elsewhere the publisher is asked each time.
+        """
+        outbox = cls.outbox_of(node)
+        return outbox.watch(publisher) if outbox is not None else _AskEachTime(publisher)
+
+    @classmethod
     def of(cls, node, topic):
         """Return the fast path that carries ``topic`` for ``node`` (None: DDS)."""
         path = cls._routes.get(id(node.context))
@@ -117,3 +128,15 @@ class _Route:
     def get_publisher_count(self):
         """Return the publishers of the topic in this process."""
         return self.path.publishers[self.topic]
+
+
+class _AskEachTime:
+    """A publisher's DDS subscriptions, asked at each read (no outbox in the process)."""
+
+    def __init__(self, publisher):
+        self.publisher = publisher
+
+    @property
+    def count(self):
+        """Return the publisher's matched subscriptions now."""
+        return self.publisher.get_subscription_count()

@@ -38,9 +38,10 @@ class JointStatePublisher:
     ``publish(stamp_ns, position, velocity, effort)`` takes plain sequences of floats; the
     subscribers see an ordinary ``sensor_msgs/JointState``. For optional 1 kHz topics,
     ``if pub.listened(): pub.publish(...)`` skips the work while nobody subscribes. On a
-    fast path (:mod:`.fast_path`) the subscribers in this process get the values directly and
-    DDS carries the message only to listeners elsewhere, written by the process's DDS outbox
-    (:mod:`.dds_outbox`), which also counts those listeners: the caller makes no DDS call.
+    composed real-time graph every DDS write leaves by the process's DDS outbox
+    (:mod:`.dds_outbox`), which also counts the DDS listeners, so the caller makes no DDS
+    call; on its fast path (:mod:`.fast_path`) the subscribers in this process get the
+    values directly, and DDS carries the message only to listeners elsewhere.
     """
 
     LISTENER_CHECK_EVERY = 100      # calls of listened() between two graph queries
@@ -52,10 +53,10 @@ class JointStatePublisher:
         self.names = tuple(names)
         self.calls, self.has_listeners = 0, True
         self.fast = FastPath.of(node, self.publisher.topic_name)
-        self.remote = None
         if self.fast is not None:
             self.fast.advertise(self.publisher.topic_name)
-            self.remote = self.fast.outbox.watch(self.publisher)
+        self.outbox = FastPath.outbox_of(node)
+        self.dds = FastPath.watch(node, self.publisher)
 
     def listened(self):
         """Tell whether anyone subscribes (asked on the first call, then every 100 calls)."""
@@ -66,20 +67,19 @@ class JointStatePublisher:
 
     def publish(self, stamp_ns, position=(), velocity=(), effort=()):
         """Publish one state stamped ``stamp_ns`` (integer ns)."""
-        if self.fast is None:
+        if self.fast is not None:
+            self.fast.deliver(self.publisher.topic_name, stamp_ns, self.names, position,
+                              velocity, effort)
+        if self.outbox is None:
             self.publisher.publish(self.encoder.encode(stamp_ns, position, velocity, effort))
-            return
-        self.fast.deliver(self.publisher.topic_name, stamp_ns, self.names, position,
-                          velocity, effort)
-        if self.remote.count:                # listeners elsewhere: the copy leaves by DDS
-            self.fast.outbox.post(self.publisher,
-                                  self.encoder.encode(stamp_ns, position, velocity, effort))
+        elif self.dds.count:                 # DDS listeners: the copy leaves by the outbox
+            self.outbox.post(self.publisher,
+                             self.encoder.encode(stamp_ns, position, velocity, effort))
 
     def get_subscription_count(self):
         """Return the number of matched subscriptions (those on the fast path included)."""
-        if self.fast is None:
-            return self.publisher.get_subscription_count()
-        return self.remote.count + len(self.fast.subscribers[self.publisher.topic_name])
+        inside = len(self.fast.subscribers[self.publisher.topic_name]) if self.fast else 0
+        return self.dds.count + inside
 
 
 def subscribe_joint_states(node, topic, callback, qos, skip_when_busy=False):

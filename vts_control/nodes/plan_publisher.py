@@ -13,7 +13,8 @@ The link controller's preview: what it is about to execute (issue 13, beyond the
 The stiffness controller schedules the counter bearing from them so that it arrives when the
 new motion takes over. Points are evaluated on the reference's present piece (which a later
 command does not change) on the intake's worker in real time, and published as bytes
-(:mod:`.plan_cdr`), so the 1 kHz path never waits.
+(:mod:`.plan_cdr`), so the 1 kHz path never waits; on a composed real-time graph they leave
+by the process's DDS outbox (:mod:`.dds_outbox`).
 """
 
 import math
@@ -24,6 +25,7 @@ from trajectory_msgs.msg import JointTrajectory
 from vts_control.core.reference import positions
 from vts_control.core.trajectory_commands import MultisineCommand, SplineCommand
 from vts_control.nodes import topics
+from vts_control.nodes.fast_path import FastPath
 from vts_control.nodes.messages import NANOSECONDS, stamp_from_ns
 from vts_control.nodes.plan_cdr import encode_plan
 
@@ -59,6 +61,9 @@ class PlanPublisher:
         """``submit(function)`` runs work off the 1 kHz path (or inline in lock-step)."""
         self.points_pub = node.create_publisher(JointTrajectory, topics.LINK_PLAN, 10)
         self.tones_pub = node.create_publisher(JointState, topics.LINK_PLAN_TONES, 10)
+        self.node = node
+        self.points_listeners = FastPath.watch(node, self.points_pub)
+        self.tones_listeners = FastPath.watch(node, self.tones_pub)
         self.submit, self.horizon, self.every = submit, horizon, every
         self.refresh_at = math.inf           # next refresh of a running sampled trajectory
 
@@ -66,8 +71,9 @@ class PlanPublisher:
         """Announce a command accepted at ``now`` (its motion began at ``start``)."""
         if isinstance(command, MultisineCommand):
             self.refresh_at = math.inf
-            if self.tones_pub.get_subscription_count():
-                self.tones_pub.publish(tones_message(command, max(start, now)))
+            if self.tones_listeners.count:
+                FastPath.publish(self.node, self.tones_pub,
+                                 tones_message(command, max(start, now)))
             return
         self.refresh_at = now + self.every if isinstance(command, SplineCommand) else math.inf
         self._points(piece, now)
@@ -79,6 +85,7 @@ class PlanPublisher:
             self._points(piece, now)
 
     def _points(self, piece, now):
-        if self.points_pub.get_subscription_count():
-            publish, horizon = self.points_pub.publish, self.horizon
-            self.submit(lambda: publish(plan_bytes(piece, now, horizon)))
+        if self.points_listeners.count:
+            node, publisher, horizon = self.node, self.points_pub, self.horizon
+            self.submit(lambda: FastPath.publish(node, publisher,
+                                                 plan_bytes(piece, now, horizon)))

@@ -26,6 +26,7 @@ from vts_control.core.trajectory_commands import (
 from vts_control.nodes import topics
 from vts_control.nodes.command_bytes import (
     echo_document, parse_multisine_bytes, parse_trajectory_bytes, stamped)
+from vts_control.nodes.fast_path import FastPath
 from vts_control.nodes.intake_worker import (
     LATCHED, MAX_TRAJECTORY_BYTES, publish_echo, receive_pieces, set_limits, start_worker,
     stop_worker)
@@ -179,9 +180,11 @@ class TrajectoryIntake:
     def echo(self, command, start):
         """Publish what restores ``command`` after a restart (``~/accepted*``, latched)."""
         if isinstance(command, MultisineCommand):
-            self.accepted_pub.publish(String(data=echo_document(command, start)))
+            FastPath.publish(self.node, self.accepted_pub,
+                             String(data=echo_document(command, start)))
         elif isinstance(command, StopCommand):
-            self.accepted_pub.publish(String(data=json.dumps({'stop': True, 'ramp': 0.0})))
+            FastPath.publish(self.node, self.accepted_pub,
+                             String(data=json.dumps({'stop': True, 'ramp': 0.0})))
         elif isinstance(command, SplineCommand) and command.echo is not None:
             self._echo_trajectory(command.echo, start)
 
