@@ -1,4 +1,5 @@
-"""The DDS outbox: writes in order from its own thread, without the GIL; counts listeners.
+"""
+The DDS outbox: writes in order from its own thread, without the GIL; counts listeners.
 
 On a composed graph every JointState topic of the project leaves by it (the fast path's or not).
 """
