@@ -2,9 +2,12 @@
 
 import threading
 
+from rcl_interfaces.msg import Log
 import rclpy
 from std_msgs.msg import String
 
+from vts_control.nodes.fast_path import FastPath
+from vts_control.nodes.rosout import ROSOUT_QOS
 from vts_control.nodes.status_outbox import StatusOutbox
 
 
@@ -71,3 +74,24 @@ def test_a_failing_job_is_said_and_the_lines_after_it_still_go_out(ros, capfd):
         outbox.close()
     assert [m.data for m in status.messages] == ['still here']
     assert 'a job failed: ZeroDivisionError' in capfd.readouterr().err
+
+
+def test_on_a_composed_real_time_graph_the_lines_reach_rosout_by_the_dds_outbox(ros):
+    node = ros.add(lambda **kw: rclpy.create_node('talker', enable_rosout=False, **kw))
+    path = FastPath.enable(node.context, [])
+    rosout = ros.probe(Log, '/rosout', ROSOUT_QOS)
+    try:
+        outbox = StatusOutbox(node)
+        assert outbox.rosout is not None
+        assert ros.wait_until(lambda: outbox.rosout.publisher.get_subscription_count() > 0)
+        outbox.put('info', 'one')
+        outbox.put('error', 'bad')
+        assert outbox.flush()
+        assert rosout.wait_for(lambda lines: len([m for m in lines
+                                                  if m.name == 'vts.talker']) >= 2)
+        lines = [(m.level, m.msg) for m in rosout.messages if m.name == 'vts.talker']
+        assert lines == [(Log.INFO, 'one'), (Log.ERROR, 'bad')]
+        assert path.outbox.written == 4     # two ~/status lines, two /rosout lines
+        outbox.close()
+    finally:
+        FastPath.disable(node.context)

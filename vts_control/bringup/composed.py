@@ -84,6 +84,7 @@ class ComposedGraph:
                           **overrides.get(topics.resolve(namespace, spec.name), {})}
                 extra = (actuator_params or {}).get(namespace)
                 node = spec.load()(context=self.context, namespace=namespace,
+                                   enable_rosout=lockstep,     # real time: nodes/rosout.py
                                    cli_args=params_arguments([extra]),
                                    parameter_overrides=[Parameter(k, value=v)
                                                         for k, v in values.items()])

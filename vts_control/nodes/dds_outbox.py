@@ -23,8 +23,9 @@ or not (:class:`~vts_control.nodes.messages.JointStatePublisher`,
 :meth:`~vts_control.nodes.fast_path.FastPath.publish`): the tick stood 333 ms in rclpy's
 write of ``link_reference``, a topic the fast path does not carry, until it did too (timed
 beside joining processes, ``bench/bench_join_stall.py``; docs/realtime.md, Transports).
-What it does not carry: rclpy's own writes (a service's response, ``/parameter_events``,
-``/rosout``), which still hold the GIL through such a wait.
+The ``/rosout`` lines take it too (:mod:`.rosout`). What it does not carry: rclpy's own
+writes of a service's response and of ``/parameter_events``, which still hold the GIL
+through such a wait.
 """
 
 import ctypes

@@ -8,7 +8,9 @@ lines are logged without that search (:func:`log`), and the guard hands each lin
 outbox and returns; a helper thread (normal scheduling) publishes the lines on ``~/status``
 in order, and logs them: every info line, warnings and errors at most once per
 :data:`THROTTLE_S` per kind (the status topic has them all; the log says how many it
-skipped). Diagnostics are built and published there too (:meth:`StatusOutbox.post`). In
+skipped); on a composed real-time graph their ``/rosout`` lines leave by the process's DDS
+outbox (:mod:`.rosout`). Diagnostics are built and published there too
+(:meth:`StatusOutbox.post`). In
 lock-step (:meth:`StatusOutbox.set_inline`) they go out in the caller's thread instead: no
 deadline to keep, and a recorded run repeats bit for bit.
 """
@@ -21,6 +23,7 @@ from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.impl.logging_severity import LoggingSeverity
 from std_msgs.msg import String
 from vts_control.nodes.fast_path import FastPath
+from vts_control.nodes.rosout import RosoutWriter
 from vts_control.nodes.scheduling import normal_scheduling
 
 THROTTLE_S = 1.0
@@ -52,6 +55,7 @@ class StatusOutbox:
         """Create ``node``'s ``~/status`` publisher and start the thread."""
         self.logger, self.node = node.get_logger(), node
         self.publisher = node.create_publisher(String, '~/status', 10)
+        self.rosout = RosoutWriter.of(node)     # composed real time: /rosout by the outbox
         self.lines = collections.deque()
         self.ready = threading.Condition()
         self.dropped = 0
@@ -141,9 +145,15 @@ class StatusOutbox:
 
     def _log(self, severity, text):
         if severity in ('info', 'trace'):
-            log(self.logger, SEVERITIES[severity], text)
+            self._emit(SEVERITIES[severity], text)
         elif self._due(severity):
-            log(self.logger, SEVERITIES[severity], text + self._skipped(severity))
+            self._emit(SEVERITIES[severity], text + self._skipped(severity))
+
+    def _emit(self, severity, text):
+        """Log one line; on a composed real-time graph write its ``/rosout`` line too."""
+        log(self.logger, severity, text)
+        if self.rosout is not None and self.logger.is_enabled_for(severity):
+            self.rosout.write(severity, text)
 
     def _due(self, severity):
         """Tell whether a ``severity`` line may be logged now (once per THROTTLE_S)."""
