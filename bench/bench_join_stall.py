@@ -31,7 +31,7 @@ import sys
 import time
 
 from domains import bench_domain
-from realtime_runs import env, host_steal_ms, RealtimeRun, vts
+from realtime_runs import env, host_steal_ms, RealtimeRun
 from vts_control.nodes.transport import PROFILE_VARIABLES
 
 STALL = 100             # deadline misses in one join counted apart
@@ -101,13 +101,10 @@ def session(processes, joins, domain):
     """Run the graph and the joins; return {variant: [(misses, lateness, steal)]}, values."""
     from driver import Driver
     run = RealtimeRun('figure9', domain, processes, priority=50)
-    run._start(vts('up', '--processes' if processes else '--composed', '--rt-priority', '50'))
     driver = Driver(domain)
     results = {variant: [] for variant in VARIANTS}
     try:
-        driver.wait_for_graph()
-        recorder = run._start(vts('record', run.bag))
-        driver.wait_for_recorder()
+        recorder = run.bring_up(driver, detuned=False)
         driver.send([{'amplitude_deg': 5, 'frequency': 1.6}])
         driver.enable()
         driver.spin(3.0)

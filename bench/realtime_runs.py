@@ -106,32 +106,46 @@ class RealtimeRun:
         self.bag = os.path.join(self.directory, 'bag')
         self.children = []
 
-    def _start(self, argv, **kwargs):
+    def start(self, argv, **kwargs):
+        """Start a child of the run (its output piped); :meth:`stop` ends it by its PID."""
         child = subprocess.Popen(argv, env=env(self.domain), stdout=subprocess.PIPE,
                                  stderr=subprocess.STDOUT, text=True, **kwargs)
         self.children.append(child)
         return child
 
+    def bring_up(self, driver, detuned=True):
+        """
+        Start the hog (if asked), ``vts up`` and ``vts record``; return the recorder.
+
+        ``detuned``: the bearing starts at 15 mm, as in lock-step (else at its default).
+        Returns once ``driver`` sees the graph and the recorder.
+        """
+        if self.hog:              # a busy loop pinned to core 0
+            self.start([sys.executable, '-c', 'while True: pass'],
+                       preexec_fn=lambda: os.sched_setaffinity(0, {0}))
+        up = vts('up', '--processes' if self.processes else '--composed')
+        if detuned:
+            params = os.path.join(self.directory, 'start.yaml')
+            with open(params, 'w', encoding='utf-8') as stream:
+                stream.write('/vts/vts_sim_node:\n  ros__parameters:\n    initial:\n'
+                             f'      bearing_position: {15.0 / 56.3!r}\n')
+            up += ['--params', params]
+        if self.priority:
+            up += ['--rt-priority', str(self.priority)]
+        self.start(up)
+        driver.wait_for_graph()
+        recorder = self.start(vts('record', self.bag))
+        driver.wait_for_recorder()
+        return recorder
+
     def run(self, duration=ENABLE_AT + SETTLE + SPAN + 2.0):
         """Run; return (bag, the sim's last diagnostics + host_steal_ms, enabled at)."""
         from driver import Driver
-        if self.hog:              # a busy loop pinned to core 0
-            self._start([sys.executable, '-c', 'while True: pass'],
-                        preexec_fn=lambda: os.sched_setaffinity(0, {0}))
-        params = os.path.join(self.directory, 'start.yaml')
-        with open(params, 'w', encoding='utf-8') as stream:     # detuned, as in lock-step
-            stream.write('/vts/vts_sim_node:\n  ros__parameters:\n    initial:\n'
-                         f'      bearing_position: {15.0 / 56.3!r}\n')
         steal = host_steal_ms()
-        up = vts('up', '--processes' if self.processes else '--composed', '--params', params)
-        if self.priority:
-            up += ['--rt-priority', str(self.priority)]
-        self._start(up)
-        driver = Driver(self.domain)
+        driver = None
         try:
-            driver.wait_for_graph()
-            recorder = self._start(vts('record', self.bag))
-            driver.wait_for_recorder()
+            driver = Driver(self.domain)
+            recorder = self.bring_up(driver)
             driver.send(SCENARIOS[self.name])
             driver.spin(ENABLE_AT)
             enabled_at = driver.enable()
@@ -142,7 +156,8 @@ class RealtimeRun:
                       'steal_split': steal_split(driver.sim_timeline)}
             return self.bag, values, enabled_at
         finally:
-            driver.close()
+            if driver is not None:
+                driver.close()
             self.stop()
 
     def stop(self):
