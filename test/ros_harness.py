@@ -115,6 +115,19 @@ class RosHarness:
             self._wait = None
         return future.done() or condition()
 
+    def wait_for_graph(self, condition, timeout=10.0):
+        """
+        Like :meth:`wait_until`, for a condition no message signals (a match, a count).
+
+        The condition is checked every 20 ms while the executor spins, not only when a
+        probe takes a message.
+        """
+        ticker = self.probe_node.create_timer(0.02, self.check_waits)
+        try:
+            return self.wait_until(condition, timeout)
+        finally:
+            self.probe_node.destroy_timer(ticker)
+
     def result(self, future, timeout=10.0):
         """Spin until a service or parameter-client ``future`` is done; return its result."""
         future.add_done_callback(lambda _: self.check_waits())

@@ -21,7 +21,7 @@ def test_the_outbox_writes_every_message_in_order_and_drains_on_close():
         node = harness.add(lambda **kw: rclpy.create_node('writer', **kw))
         publisher = node.create_publisher(String, 'outbox_out', 1000)
         probe = harness.probe(String, '/vts/outbox_out')
-        assert harness.wait_until(lambda: publisher.get_subscription_count() == 1)
+        assert harness.wait_for_graph(lambda: publisher.get_subscription_count() == 1)
         outbox = DdsOutbox()
         for index in range(500):
             outbox.post(publisher, serialize_message(String(data=str(index))))
@@ -40,7 +40,7 @@ def test_a_watched_publishers_count_follows_a_new_listener():
         watched = outbox.watch(publisher)
         assert watched.count == 0
         harness.probe(String, '/vts/outbox_watched')
-        assert harness.wait_until(lambda: watched.count == 1, timeout=10.0 + REFRESH_S)
+        assert harness.wait_for_graph(lambda: watched.count == 1, timeout=10.0 + REFRESH_S)
         assert outbox.close()
 
 
@@ -50,7 +50,7 @@ def test_a_write_that_fails_is_counted_and_the_thread_lives_on():
         gone = node.create_publisher(String, 'outbox_gone', 10)
         alive = node.create_publisher(String, 'outbox_alive', 10)
         probe = harness.probe(String, '/vts/outbox_alive')
-        assert harness.wait_until(lambda: alive.get_subscription_count() == 1)
+        assert harness.wait_for_graph(lambda: alive.get_subscription_count() == 1)
         node.destroy_publisher(gone)          # its handle now refuses every call
         outbox = DdsOutbox()
         outbox.post(gone, serialize_message(String(data='lost')))
@@ -75,13 +75,21 @@ def test_on_a_composed_graph_a_topic_off_the_fast_path_leaves_by_the_outbox_too(
         try:
             publisher = JointStatePublisher(node, 'motor_state', ['drive'], 100)
             probe = harness.probe(JointState, '/vts/motor_state')
-            assert harness.wait_until(lambda: publisher.get_subscription_count() == 1,
-                                      timeout=10.0 + REFRESH_S)
+            assert harness.wait_for_graph(lambda: publisher.get_subscription_count() == 1,
+                                          timeout=10.0 + REFRESH_S)
             for step in range(1, 101):
                 publisher.publish(step * 1_000_000, (0.001 * step,))
             assert probe.wait_count(100, timeout=20.0)
             assert [m.position[0] for m in probe.messages] == [
                 0.001 * step for step in range(1, 101)]
+            assert path.outbox.close()           # drained: every write counted
             assert path.outbox.written == 100 and path.outbox.failed == 0
         finally:
             FastPath.disable(node.context)
+
+
+def test_a_post_after_close_is_counted_as_dropped_not_queued():
+    outbox = DdsOutbox()
+    assert outbox.close()
+    outbox.post(None, b'')
+    assert outbox.dropped == 1 and outbox.thread is None and outbox.queue.qsize() == 0

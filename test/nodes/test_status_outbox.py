@@ -15,7 +15,7 @@ def _run(ros, inline):
     node = ros.add(lambda **kw: rclpy.create_node('talker', **kw))
     status = ros.probe(String, '/vts/talker/status')
     outbox = StatusOutbox(node)
-    assert ros.wait_until(lambda: outbox.publisher.get_subscription_count() > 0)
+    assert ros.wait_for_graph(lambda: outbox.publisher.get_subscription_count() > 0)
     outbox.set_inline(inline)
     threads = []
 
@@ -65,7 +65,7 @@ def test_a_failing_job_is_said_and_the_lines_after_it_still_go_out(ros, capfd):
     node = ros.add(lambda **kw: rclpy.create_node('talker', **kw))
     status = ros.probe(String, '/vts/talker/status')
     outbox = StatusOutbox(node)
-    assert ros.wait_until(lambda: outbox.publisher.get_subscription_count() > 0)
+    assert ros.wait_for_graph(lambda: outbox.publisher.get_subscription_count() > 0)
     try:
         outbox.post(lambda: 1 / 0)
         outbox.put('info', 'still here')
@@ -80,18 +80,20 @@ def test_on_a_composed_real_time_graph_the_lines_reach_rosout_by_the_dds_outbox(
     node = ros.add(lambda **kw: rclpy.create_node('talker', enable_rosout=False, **kw))
     path = FastPath.enable(node.context, [])
     rosout = ros.probe(Log, '/rosout', ROSOUT_QOS)
+    outbox = StatusOutbox(node)
     try:
-        outbox = StatusOutbox(node)
         assert outbox.rosout is not None
-        assert ros.wait_until(lambda: outbox.rosout.publisher.get_subscription_count() > 0)
+        assert ros.wait_for_graph(lambda: outbox.rosout.publisher.get_subscription_count() > 0)
         outbox.put('info', 'one')
         outbox.put('error', 'bad')
         assert outbox.flush()
         assert rosout.wait_for(lambda lines: len([m for m in lines
                                                   if m.name == 'vts.talker']) >= 2)
-        lines = [(m.level, m.msg) for m in rosout.messages if m.name == 'vts.talker']
-        assert lines == [(Log.INFO, 'one'), (Log.ERROR, 'bad')]
+        lines = [(m.level, m.msg, m.function) for m in rosout.messages
+                 if m.name == 'vts.talker']
+        assert lines == [(Log.INFO, 'one', 'log'), (Log.ERROR, 'bad', 'log')]
+        assert path.outbox.close()          # drained: every write counted
         assert path.outbox.written == 4     # two ~/status lines, two /rosout lines
-        outbox.close()
     finally:
+        outbox.close()
         FastPath.disable(node.context)

@@ -211,8 +211,13 @@ class ComposedGraph:
         for executor in (self.executor, self.side_executor):
             if executor is not None:
                 executor.shutdown(timeout_sec=5.0)
-        if self.fast is not None:
-            self.fast.outbox.close()          # its writes end before their publishers go
+        if self.fast is not None:             # real time: the ticks stop and the status
+            for sim in self.sims():           # lines go out while the outbox still writes,
+                sim.clock.stop()              # and its writes end before their publishers
+            for nodes in self.actuators.values():
+                for node in nodes.values():
+                    node.guard.close()
+            self.fast.outbox.close()
         for nodes in self.actuators.values():
             for node in nodes.values():
                 destroy(node)

@@ -10,7 +10,7 @@ second in there. Every write of the participant waits on that mutex, and rclpy's
 ``Publisher.publish`` holds the GIL all the while: the whole process stands still with it.
 
 So on a composed graph's fast path the tick hands each DDS copy (the CDR bytes for the
-listeners outside the process) to :class:`DdsOutbox`, whose thread writes it with
+DDS subscribers) to :class:`DdsOutbox`, whose thread writes it with
 ``rcl_publish_serialized_message`` called through :mod:`ctypes`, which releases the GIL for
 the call. A write that waits then holds up that thread alone: the loop closes inside the
 process (:mod:`.fast_path`) and the copies follow, in order, once the write returns. The
@@ -18,11 +18,12 @@ tick makes no DDS call at all: the outbox thread also counts each watched publis
 subscriptions (``rcl_publisher_get_subscription_count``, GIL released) every
 :data:`REFRESH_S`, and the tick reads the last count (:meth:`DdsOutbox.watch`).
 
-On a composed graph every topic the project's code writes leaves this way, on the fast path
-or not (:class:`~vts_control.nodes.messages.JointStatePublisher`,
-:meth:`~vts_control.nodes.fast_path.FastPath.publish`): the tick stood 333 ms in rclpy's
-write of ``link_reference``, a topic the fast path does not carry, until it did too (timed
-beside joining processes, ``bench/bench_join_stall.py``; docs/realtime.md, Transports).
+In a composed graph's process every topic the project's code writes leaves this way, on the
+fast path or not (:class:`~vts_control.nodes.messages.JointStatePublisher`,
+:meth:`~vts_control.nodes.fast_path.FastPath.publish`). Before, the topics off the fast path
+were written by the tick itself, and it stood 333 ms once in rclpy's write of
+``link_reference`` (timed beside joining processes, ``bench/bench_join_stall.py``;
+docs/realtime.md, Transports).
 The ``/rosout`` lines take it too (:mod:`.rosout`). What it does not carry: rclpy's own
 writes of a service's response and of ``/parameter_events``, which still hold the GIL
 through such a wait.
@@ -83,13 +84,14 @@ class Watched:
 
 
 def _what(args):
-    """Name what failed: a write's topic (if its publisher still has one), or the counting."""
-    if not args:
-        return 'counting the listeners'
+    """Name what failed: a write to a topic, or counting a topic's listeners."""
+    doing, publisher = 'writing to', args[0]
+    if isinstance(publisher, Watched):
+        doing, publisher = 'counting the listeners of', publisher.publisher
     try:
-        return f'writing to {args[0].topic_name}'
+        return f'{doing} {publisher.topic_name}'
     except Exception:                          # noqa: B902 - a destroyed publisher
-        return 'writing to a destroyed publisher'
+        return f'{doing} a destroyed publisher'
 
 
 class DdsOutbox:
@@ -100,6 +102,7 @@ class DdsOutbox:
         self.name, self.capacity = name, capacity
         self.queue = queue.SimpleQueue()
         self.dropped = self.failed = self.written = 0
+        self.closed = False
         self.last_error = ''
         self.write_max = 0.0                  # s: the longest write (what the tick was spared)
         self.watched = []
@@ -118,6 +121,9 @@ class DdsOutbox:
 
     def post(self, publisher, data):
         """Queue ``data`` (CDR bytes) for ``publisher`` (an rclpy Publisher); never blocks."""
+        if self.closed:                      # its publishers may be gone: counted, not sent
+            self.dropped += 1
+            return
         if self.thread is None:
             self._start()
         if self.queue.qsize() >= self.capacity:
@@ -148,7 +154,7 @@ class DdsOutbox:
                 return
             if time.monotonic() - counted >= REFRESH_S:
                 counted = time.monotonic()
-                self._guarded(self._count)
+                self._count()
             if item:
                 self._guarded(self._write, *item)
 
@@ -162,14 +168,17 @@ class DdsOutbox:
     def _count(self):
         with self._lock:
             watched = list(self.watched)
-        for entry in watched:
-            if self._rcl is None:
-                entry.count = entry.publisher.get_subscription_count()
-                continue
-            count = ctypes.c_size_t(0)
-            if self._rcl.count(ctypes.c_void_p(entry.publisher.handle.pointer),
-                               ctypes.byref(count)) == 0:
-                entry.count = count.value
+        for entry in watched:            # one destroyed publisher: the others still count
+            self._guarded(self._count_one, entry)
+
+    def _count_one(self, entry):
+        if self._rcl is None:
+            entry.count = entry.publisher.get_subscription_count()
+            return
+        count = ctypes.c_size_t(0)
+        if self._rcl.count(ctypes.c_void_p(entry.publisher.handle.pointer),
+                           ctypes.byref(count)) == 0:
+            entry.count = count.value
 
     def _write(self, publisher, data):
         started = time.perf_counter()
@@ -187,6 +196,7 @@ class DdsOutbox:
 
     def close(self, timeout=5.0):
         """Write what is queued, then end the thread (before its publishers are destroyed)."""
+        self.closed = True
         if self.thread is None:
             return True
         self.queue.put(None)

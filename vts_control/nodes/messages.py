@@ -44,7 +44,7 @@ class JointStatePublisher:
     values directly, and DDS carries the message only to listeners elsewhere.
     """
 
-    LISTENER_CHECK_EVERY = 100      # calls of listened() between two graph queries
+    LISTENER_CHECK_EVERY = 100      # calls of listened() between two looks at the count
 
     def __init__(self, node, topic, names, qos):
         """Create the publisher on ``node``."""

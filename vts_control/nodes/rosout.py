@@ -33,7 +33,13 @@ class RosoutWriter:
 
     @classmethod
     def of(cls, node):
-        """Return a writer for ``node`` if it runs in a composed real-time graph, else None."""
+        """
+        Return a writer for ``node`` if it runs in a composed real-time graph, else None.
+
+        The composed bring-up makes every node of a real-time graph without rcl's rosout; a
+        node with a status outbox added beside them must be made so too, or its lines
+        reach ``/rosout`` twice.
+        """
         return cls(node) if FastPath.outbox_of(node) is not None else None
 
     def __init__(self, node):
@@ -41,9 +47,14 @@ class RosoutWriter:
         self.node, self.name = node, node.get_logger().name
         self.publisher = node.create_publisher(Log, '/rosout', ROSOUT_QOS)
 
-    def write(self, severity, text):
-        """Write one line of ``severity`` (a LoggingSeverity: the Log levels are the same)."""
-        line = Log(level=int(severity), name=self.name, msg=text, file=__file__,
-                   function='write', line=self.write.__code__.co_firstlineno)
+    def write(self, severity, text, location):
+        """
+        Write one line of ``severity`` (a LoggingSeverity: the Log levels are the same).
+
+        ``location``: (file, function, line) of the line, as its console log names them.
+        """
+        file, function, number = location
+        line = Log(level=int(severity), name=self.name, msg=text, file=file,
+                   function=function, line=number)
         line.stamp = stamp_from_ns(time.time_ns())      # rcl stamps with the system clock
         FastPath.publish(self.node, self.publisher, line)

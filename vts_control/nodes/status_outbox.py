@@ -10,9 +10,10 @@ in order, and logs them: every info line, warnings and errors at most once per
 :data:`THROTTLE_S` per kind (the status topic has them all; the log says how many it
 skipped); on a composed real-time graph their ``/rosout`` lines leave by the process's DDS
 outbox (:mod:`.rosout`). Diagnostics are built and published there too
-(:meth:`StatusOutbox.post`). In
-lock-step (:meth:`StatusOutbox.set_inline`) they go out in the caller's thread instead: no
-deadline to keep, and a recorded run repeats bit for bit.
+(:meth:`StatusOutbox.post`).
+
+In lock-step (:meth:`StatusOutbox.set_inline`) they go out in the caller's thread instead:
+no deadline to keep, and a recorded run repeats bit for bit.
 """
 
 import collections
@@ -45,7 +46,12 @@ def log(logger, severity, text):
     if _RCUTILS_LOG is None:                    # an rclpy without it: its own way
         logger.log(text, severity)
     elif logger.is_enabled_for(severity):
-        _RCUTILS_LOG(severity, logger.name, text, 'log', __file__, log.__code__.co_firstlineno)
+        file, function, line = LOCATION
+        _RCUTILS_LOG(severity, logger.name, text, function, file, line)
+
+
+#: (file, function, line) that :func:`log` gives its lines
+LOCATION = (__file__, 'log', log.__code__.co_firstlineno)
 
 
 class StatusOutbox:
@@ -132,8 +138,7 @@ class StatusOutbox:
             try:
                 text()
             except Exception as error:   # noqa: B902 - said; the lines after it still go
-                log(self.logger, LoggingSeverity.ERROR, f'status outbox: a job failed: '
-                    f'{error!r}')
+                self._emit(LoggingSeverity.ERROR, f'status outbox: a job failed: {error!r}')
             return True
         try:
             if publish:
@@ -153,7 +158,7 @@ class StatusOutbox:
         """Log one line; on a composed real-time graph write its ``/rosout`` line too."""
         log(self.logger, severity, text)
         if self.rosout is not None and self.logger.is_enabled_for(severity):
-            self.rosout.write(severity, text)
+            self.rosout.write(severity, text, LOCATION)
 
     def _due(self, severity):
         """Tell whether a ``severity`` line may be logged now (once per THROTTLE_S)."""

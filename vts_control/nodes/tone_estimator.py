@@ -94,7 +94,7 @@ class ToneEstimatorNode(Node):
             following.frequency if following else nan,
             following.amplitude if following else nan,
             estimate.next_time - stamp_ns * 1e-9 if following else nan]
-        FastPath.publish(self, self.tone_pub, self.msg)    # composed: by the DDS outbox
+        FastPath.publish(self, self.tone_pub, self.msg)
         if estimate.changed:
             self.guard.say(f'estimate: {estimate.status}')
 
