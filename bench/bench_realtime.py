@@ -13,7 +13,7 @@ tracking RMS over 8 s after the stiffness settled, each ratio to lock-step next 
 target. ``--soak MINUTES`` adds the long real-time run (processes, recorder on): memory of
 every process, watchdog trips, a gapless bag, ``vts energy`` against the live figure.
 
-    python bench/bench_realtime.py [--quick] [--soak 10]
+    python bench/bench_realtime.py [--quick] [--soak 10 [--soak-composed] [--soak-only]]
 """
 
 import argparse
@@ -81,10 +81,13 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--quick', action='store_true', help='Figure 9 only, no CPU hog')
     parser.add_argument('--soak', type=float, default=0.0, metavar='MINUTES')
+    parser.add_argument('--soak-composed', action='store_true',
+                        help='the soak in one process (default: processes, as ros2 run)')
+    parser.add_argument('--soak-only', action='store_true', help='the soak alone')
     args = parser.parse_args()
     scenarios = ['figure9'] if args.quick else ['figure9', 'figure10']
     variants = ['rt', 'normal'] if args.quick else ['rt', 'normal', 'hog']
-    for name in scenarios:
+    for name in [] if args.soak_only else scenarios:
         print(f'== {name} ==', flush=True)
         reference = analyse_bag(lockstep_run(name, DOMAIN)[0])
         print(f'  lock-step composed, latency model 1 ms: {figures(reference)}', flush=True)
@@ -106,12 +109,13 @@ def main():
                       f'      {compare(result, reference, variant)}', flush=True)
     from realtime_documents import big_documents
     from realtime_soak import soak, stall
-    print('== big documents while tracking (real time, SCHED_FIFO 50) ==', flush=True)
-    big_documents(DOMAIN)
-    print('== a stalled link controller (real time, processes) ==', flush=True)
-    stall(DOMAIN)
+    if not args.soak_only:
+        print('== big documents while tracking (real time, SCHED_FIFO 50) ==', flush=True)
+        big_documents(DOMAIN)
+        print('== a stalled link controller (real time, processes) ==', flush=True)
+        stall(DOMAIN)
     if args.soak:
-        soak(args.soak, DOMAIN)
+        soak(args.soak, DOMAIN, args.soak_composed)
 
 
 if __name__ == '__main__':

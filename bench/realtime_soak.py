@@ -1,10 +1,12 @@
 """
 The long real-time runs of bench_realtime: the soak and a stalled controller.
 
-- soak: ``vts up --processes`` in real time with ``vts record`` for MINUTES, 5 deg at 1.6 Hz
-  with adaptation on: watchdog trips and faults (none allowed), the memory (RSS) of every
-  process after the first minute and at the end (growth <= 10 %), the bag gapless, and
-  ``vts energy`` on it against the live figure this process integrated from the ground truth;
+- soak: ``vts up --processes`` (or ``--composed``) in real time with ``vts record`` for
+  MINUTES, 5 deg at 1.6 Hz with adaptation on: watchdog trips and faults (none allowed), the
+  memory (RSS) of every process after the first minute and at the end (growth <= 10 %), the
+  bag gapless (the states, and the motor states, which a composed graph's tick hands to its
+  DDS outbox), and ``vts energy`` on it against the live figure this process integrated from
+  the ground truth;
 - stall: the link controller is stopped (SIGSTOP) for 0.5 s and continued: peak torque, link
   excursion, and whether the sine is tracked again.
 Big documents while tracking are in ``realtime_documents.py``. Every process started here is
@@ -46,18 +48,19 @@ def children(pid):
 
 
 class Soak:
-    """``vts up --processes`` + ``vts record`` + a driver that integrates the true energy."""
+    """``vts up`` + ``vts record`` + a driver that integrates the true energy."""
 
-    def __init__(self, domain):
+    def __init__(self, domain, composed=False):
         """Start nothing yet."""
-        self.domain = domain
+        self.domain, self.composed = domain, composed
         self.directory = tempfile.mkdtemp(prefix='bench_soak_')
         self.bag = os.path.join(self.directory, 'bag')
         self.up = self.recorder = None
 
     def start(self, driver):
         """Bring the graph up, start recording, send the sine, switch the adaptation on."""
-        self.up = subprocess.Popen(vts('up', '--processes', '--rt-priority', '50'),
+        mode = '--composed' if self.composed else '--processes'
+        self.up = subprocess.Popen(vts('up', mode, '--rt-priority', '50'),
                                    env=env(self.domain), stdout=subprocess.DEVNULL,
                                    stderr=subprocess.DEVNULL)
         driver.wait_for_graph()
@@ -80,11 +83,11 @@ class Soak:
                     child.wait()
 
 
-def soak(minutes, domain):
+def soak(minutes, domain, composed=False):
     """Run the soak and print its figures."""
     from driver import Driver
     from truth_meter import TruthMeter
-    run, driver = Soak(domain), Driver(domain)
+    run, driver = Soak(domain, composed), Driver(domain)
     meter = TruthMeter(driver.node)
     steal_before = host_steal_ms()
     try:
@@ -97,6 +100,8 @@ def soak(minutes, domain):
             driver.spin(1.0)
             if second == 59:             # memory and energy are measured from the first minute
                 processes = {**children(run.up.pid), run.recorder.pid: 'vts record'}
+                if composed:
+                    processes[run.up.pid] = 'vts up --composed (the graph)'
                 first = {pid: rss_kb(pid) for pid in processes}
                 meter.reset()
             sim = driver.sim_values()
@@ -113,7 +118,8 @@ def soak(minutes, domain):
     finally:
         run.stop()
         driver.close()
-    print(f'== soak: {minutes:g} min real time, processes, SCHED_FIFO 50, recorder on ==')
+    print(f'== soak: {minutes:g} min real time, {"composed" if composed else "processes"}, '
+          'SCHED_FIFO 50, recorder on ==')
     for pid, name in processes.items():
         growth = last[pid] / max(first[pid], 1) - 1.0
         print(f'  {name:40s} RSS {first[pid] / 1024:6.1f} -> {last[pid] / 1024:6.1f} MiB '
@@ -144,10 +150,14 @@ def gapless_and_energy(bag, meter):
     from vts_control.analysis.bag_energy import analyse
     from vts_control.bag.reader import read_joint_topics
     data = read_joint_topics(bag)
-    stamps = np.round(data['joint_states'][0] * 1000).astype(np.int64)
-    gaps = np.diff(stamps) - 1
-    print(f'  bag: {stamps.size} states, {int(np.sum(gaps))} missing (target 0) in '
-          f'{int(np.count_nonzero(gaps))} gaps, longest {int(gaps.max(initial=0))} ms')
+    for topic in ('joint_states', 'motor_state'):    # motor_state: one per 10 ms of stamps
+        stamps = np.round(data[topic][0] * 1000).astype(np.int64) if topic in data else []
+        steps = np.diff(stamps)
+        every = int(np.median(steps)) if steps.size else 1
+        missing = np.maximum(np.round(steps / every).astype(np.int64) - 1, 0)
+        print(f'  bag {topic}: {len(stamps)} messages {every} ms apart, {int(missing.sum())} '
+              f'missing (target 0) in {int(np.count_nonzero(missing))} gaps, longest step '
+              f'{int(steps.max(initial=0))} ms')
     report = analyse(data, period=0.625)
     live = meter.energy_per_oscillation(0.625)
     span = np.array([o.true_mechanical for o in report.oscillations
