@@ -15,9 +15,9 @@ simulator's deadline misses per join (from ``/diagnostics``, over the joiner's l
 1.5 s after), the median and the worst, the joins with 100 or more, and the tick's longest
 lateness first reached during one of them (a stall shows as a lateness of 0.1 s or more;
 many late ticks as misses without it), and each join in which the tick first stood 50 ms or
-more with the CPU time the host stole during it; the graph's watchdog trips, the longest DDS
-write of the composed process (:mod:`vts_control.nodes.dds_outbox`) and the CPU time the
-host stole in the whole session.
+more with the CPU time the host stole during it; the graph's watchdog trips (per variant,
+and in the whole session, start-up included), the longest DDS write of the composed process
+(:mod:`vts_control.nodes.dds_outbox`) and the CPU time the host stole in the whole session.
 
 Usage: ``python bench/bench_join_stall.py [--processes] [--joins 6]`` (about 15 s per join).
 """
@@ -29,6 +29,7 @@ import statistics
 import subprocess
 import sys
 import time
+from typing import NamedTuple
 
 from domains import bench_domain
 from realtime_runs import env, host_steal_ms, RealtimeRun
@@ -68,16 +69,20 @@ def joiner_env(domain, plain):
     return environment
 
 
-def one_join(driver, domain, plain, call, clean):
-    """
-    Start one joiner, listen until it ends and 1.5 s more.
+class Join(NamedTuple):
+    """What one join cost the graph."""
 
-    Return its deadline misses, the tick's longest lateness if it grew meanwhile (ms, else
-    0: the tick was never later than before the join) and the CPU time the host stole
-    meanwhile (ms, all CPUs).
-    """
+    misses: int         # the simulator's deadline misses
+    lateness: float     # ms: the tick's longest lateness if it grew meanwhile (else 0)
+    steal: float        # ms: CPU time the host stole meanwhile (all CPUs)
+    trips: int          # the drive's and bearing's watchdog trips
+
+
+def one_join(driver, domain, plain, call, clean):
+    """Start one joiner, listen until it ends and 1.5 s more; return its :class:`Join`."""
     values, steal = driver.sim_values(), host_steal_ms()
     before, latest = int(values['deadline_misses']), float(values['max_lateness_ms'])
+    trips = int(values.get('watchdog_trips', 0))
     joiner = subprocess.Popen([sys.executable, '-c', JOINER.format(call=call, clean=clean)],
                               env=joiner_env(domain, plain == 'plain'))
     try:
@@ -93,12 +98,12 @@ def one_join(driver, domain, plain, call, clean):
         raise RuntimeError(f'bench: a {plain} joiner ended with {joiner.returncode}')
     values = driver.sim_values()
     lateness = float(values['max_lateness_ms'])
-    return (int(values['deadline_misses']) - before, lateness if lateness > latest else 0.0,
-            host_steal_ms() - steal)
+    return Join(int(values['deadline_misses']) - before, lateness if lateness > latest else 0.0,
+                host_steal_ms() - steal, int(values.get('watchdog_trips', 0)) - trips)
 
 
 def session(processes, joins, domain):
-    """Run the graph and the joins; return {variant: [(misses, lateness, steal)]}, values."""
+    """Run the graph and the joins; return {variant: [Join]}, the sim's last values."""
     from driver import Driver
     run = RealtimeRun('figure9', domain, processes, priority=50)
     driver = Driver(domain)
@@ -137,21 +142,23 @@ def main(argv=None):
     steal = host_steal_ms() - steal
     mode = 'processes' if args.processes else 'composed'
     print(f'join stall, {mode}, SCHED_FIFO 50, recorder on ({args.joins} joins per variant):')
-    for variant, misses in results.items():
-        counts = [count for count, _, _ in misses]
+    for variant, joins in results.items():
+        counts = [join.misses for join in joins]
         print(f'  {describe(*variant):41s}: deadline misses per join median '
               f'{statistics.median(counts):.0f}, worst {max(counts)}, joins with >= {STALL}: '
               f"{sum(c >= STALL for c in counts)} of {len(counts)}  {counts}; the tick's "
-              f'longest lateness reached in them {max(late for _, late, _ in misses):.1f} ms')
-    stalls = [(variant, late, steal) for variant, joins in results.items()
-              for _, late, steal in joins if late >= STALL_LATENESS_MS]
+              f'longest lateness reached in them {max(j.lateness for j in joins):.1f} ms; '
+              f'watchdog trips {sum(j.trips for j in joins)}')
+    stalls = [(variant, join.lateness, join.steal) for variant, joins in results.items()
+              for join in joins if join.lateness >= STALL_LATENESS_MS]
     print(f'  joins in which the tick first stood {STALL_LATENESS_MS:g} ms or more: '
           + ('; '.join(f'{late:.0f} ms late with {steal:.0f} ms stolen by the host '
                        f'({describe(*variant)})' for variant, late, steal in stalls)
              or 'none'))
-    print(f'  watchdog trips: {values.get("watchdog_trips")}; the longest DDS write '
-          f'{values.get("dds_write_max_ms", "-")} ms (composed: off the tick); the host stole '
-          f'{steal:.0f} ms of CPU in the session')
+    in_joins = sum(join.trips for joins in results.values() for join in joins)
+    print(f'  watchdog trips: {values.get("watchdog_trips")} ({in_joins} in the joins); the '
+          f'longest DDS write {values.get("dds_write_max_ms", "-")} ms (composed: off the '
+          f'tick); the host stole {steal:.0f} ms of CPU in the session')
 
 
 if __name__ == '__main__':
