@@ -217,11 +217,10 @@ class ComposedGraph:
             for nodes in self.actuators.values():
                 for node in nodes.values():
                     node.guard.close()
-            self.fast.outbox.close()
+            FastPath.disable(self.context)    # closes the outbox: its writes are out
         for nodes in self.actuators.values():
             for node in nodes.values():
                 destroy(node)
-        FastPath.disable(self.context)
         self.context.try_shutdown()
         for child in self.children:       # the processes this graph started, by PID
             if child.poll() is None:

@@ -23,7 +23,6 @@ from vts_control.core.tone_message import TONE_FIELDS
 from vts_control.core.tone_trackers import make_tracker, METHODS
 from vts_control.core.tone_tracking import TRACKER_SPEC, TrackerSettings
 from vts_control.nodes import topics
-from vts_control.nodes.fast_path import FastPath
 from vts_control.nodes.guard import CallbackGuard
 from vts_control.nodes.messages import stamp_from_ns, subscribe_joint_states
 from vts_control.nodes.ros_params import declare, LiveParameters
@@ -94,7 +93,7 @@ class ToneEstimatorNode(Node):
             following.frequency if following else nan,
             following.amplitude if following else nan,
             estimate.next_time - stamp_ns * 1e-9 if following else nan]
-        FastPath.publish(self, self.tone_pub, self.msg)
+        self.tone_pub.publish(self.msg)
         if estimate.changed:
             self.guard.say(f'estimate: {estimate.status}')
 
