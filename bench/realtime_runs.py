@@ -107,9 +107,16 @@ class RealtimeRun:
         self.children = []
 
     def start(self, argv, **kwargs):
-        """Start a child of the run (its output piped); :meth:`stop` ends it by its PID."""
-        child = subprocess.Popen(argv, env=env(self.domain), stdout=subprocess.PIPE,
-                                 stderr=subprocess.STDOUT, text=True, **kwargs)
+        """
+        Start a child of the run; :meth:`stop` ends it by its PID.
+
+        Its output goes to ``child_N.log`` in the run's directory: a pipe nobody reads fills
+        after some minutes of ``vts up``'s live lines, and then the child waits on it.
+        """
+        log = os.path.join(self.directory, f'child_{len(self.children)}.log')
+        with open(log, 'w', encoding='utf-8') as output:
+            child = subprocess.Popen(argv, env=env(self.domain), stdout=output,
+                                     stderr=subprocess.STDOUT, **kwargs)
         self.children.append(child)
         return child
 
