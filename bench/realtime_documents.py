@@ -4,16 +4,19 @@ Big documents while tracking (bench_realtime): a 10,000-point trajectory and a 1
 Sent together 5 times to ``vts up`` in real time with SCHED_FIFO, composed and in processes;
 printed per send: the time the commands kept the link controller's 1 kHz thread, its answer
 time and the command latency (maxima per second, beside the quiet seconds before each send),
-and the UDP datagrams dropped at a full receive buffer meanwhile. The parse runs off the
-1 kHz path; ``intake_costs.py`` measures each of its steps alone. Every process started here
-is ended by its PID.
+the UDP datagrams dropped at a full receive buffer meanwhile, and, for the same seconds, the
+longest wake-up lateness of a 1 kHz SCHED_FIFO loop in a process of its own (the host's
+floor, :mod:`host_probe`). The parse runs off the 1 kHz path; ``intake_costs.py`` measures
+each of its steps alone. Every process started here is ended by its PID.
 """
 
 import json
 import math
 import signal
 import subprocess
+import time
 
+from host_probe import HostProbe
 import numpy as np
 from realtime_runs import env, vts
 from realtime_soak import LINK, maxima, SIM
@@ -46,6 +49,11 @@ def udp_receive_drops():
     return int(rows[1][rows[0].index('RcvbufErrors')])
 
 
+def _ms(value):
+    """Format a probe's lateness (ms); it keeps only wake-ups later than 0.2 ms."""
+    return f'{value:.2f}' if value else '<0.2'
+
+
 def big_documents(domain, repeats=5, modes=(False, True)):
     """
     Send a 10,000-point trajectory and a 1 MB document while tracking; print the latencies.
@@ -54,7 +62,8 @@ def big_documents(domain, repeats=5, modes=(False, True)):
     beside the 3 quiet seconds just before it: the maximum of the command latency per second
     in each, per send, and the median over the sends (this machine's quiet seconds alone
     reach several milliseconds now and then). The UDP datagrams the kernel dropped at a full
-    receive buffer meanwhile (machine-wide) are counted too.
+    receive buffer meanwhile (machine-wide) are counted too, and a probe process beside the
+    graph gives the host's own floor in the same seconds (:mod:`host_probe`).
     """
     from driver import Driver
     from std_msgs.msg import String
@@ -65,25 +74,32 @@ def big_documents(domain, repeats=5, modes=(False, True)):
                                   '--rt-priority', '50'), env=env(domain),
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         driver = Driver(domain)
-        pairs, answers, drops = [], [], 0
+        pairs, answers, drops, windows = [], [], 0, []
+        probe = None
         try:
             driver.wait_for_graph()
             driver.send([{'amplitude_deg': 5, 'frequency': 1.6}])
             publisher = driver.node.create_publisher(JointTrajectory, '/vts/trajectory', 10)
             driver.wait(lambda: publisher.get_subscription_count() > 0, 10.0, 'no listener')
             driver.spin(3.0)
+            probe = HostProbe()
             for _ in range(repeats):
+                began = time.time()
                 quiet = window_maxima(driver, 3.0)
                 mark, count, dropped = len(driver.history), len(driver.answers), \
                     udp_receive_drops()
+                sent = time.time()
                 publisher.publish(trajectory)
                 driver.publisher.publish(String(data=document))
                 driver.wait(lambda: len(driver.answers) >= count + 2, 60.0, 'no answers')
                 driver.spin(2.2)        # the diagnostics second of the answers is complete
                 drops += udp_receive_drops() - dropped
                 pairs.append((quiet, driver.history[mark:]))
+                windows.append((began, sent, time.time()))
                 answers = driver.answers[count:count + 2]
         finally:
+            if probe is not None:
+                probe.stop()
             driver.close()
             up.send_signal(signal.SIGINT)
             up.wait(timeout=60)
@@ -99,6 +115,11 @@ def big_documents(domain, repeats=5, modes=(False, True)):
                   f'{" ".join(f"{x:.2f}" for x in busy)} ms (median {np.median(busy):.3f}), '
                   f'in the 3 quiet seconds before {" ".join(f"{x:.2f}" for x in quiet)} ms '
                   f'(median {np.median(quiet):.3f})', flush=True)
+        floor = [(probe.longest(s, e), probe.longest(b, s)) for b, s, e in windows]
+        print("    the host's floor (a 1 kHz SCHED_FIFO 60 loop in a process of its own, its "
+              'longest wake-up lateness), per send: with the sends '
+              f'{" ".join(_ms(busy) for busy, _ in floor)} ms, in the quiet seconds before '
+              f'{" ".join(_ms(quiet) for _, quiet in floor)} ms', flush=True)
         print(f'    UDP datagrams dropped at a full receive buffer during the sends: {drops}',
               flush=True)
         print('    (target: the sends delay no command by more than 1 ms)', flush=True)
