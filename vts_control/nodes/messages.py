@@ -49,12 +49,13 @@ class JointStatePublisher:
     def __init__(self, node, topic, names, qos):
         """Create the publisher on ``node``."""
         self.publisher = node.create_publisher(JointState, topic, qos)
+        self.topic = self.publisher.topic_name  # asked once: each ask is an rclpy call
         self.encoder = JointStateEncoder(names)
         self.names = tuple(names)
         self.calls, self.has_listeners = 0, True
-        self.fast = FastPath.of(node, self.publisher.topic_name)
+        self.fast = FastPath.of(node, self.topic)
         if self.fast is not None:
-            self.fast.advertise(self.publisher.topic_name)
+            self.fast.advertise(self.topic)
         self.outbox = FastPath.outbox_of(node)
         self.dds = FastPath.watch(node, self.publisher)
 
@@ -68,8 +69,7 @@ class JointStatePublisher:
     def publish(self, stamp_ns, position=(), velocity=(), effort=()):
         """Publish one state stamped ``stamp_ns`` (integer ns)."""
         if self.fast is not None:
-            self.fast.deliver(self.publisher.topic_name, stamp_ns, self.names, position,
-                              velocity, effort)
+            self.fast.deliver(self.topic, stamp_ns, self.names, position, velocity, effort)
         if self.outbox is None:
             self.publisher.publish(self.encoder.encode(stamp_ns, position, velocity, effort))
         elif self.dds.count:                 # DDS listeners: the copy leaves by the outbox
@@ -78,7 +78,7 @@ class JointStatePublisher:
 
     def get_subscription_count(self):
         """Return the number of matched subscriptions (those on the fast path included)."""
-        inside = len(self.fast.subscribers[self.publisher.topic_name]) if self.fast else 0
+        inside = len(self.fast.subscribers[self.topic]) if self.fast else 0
         return self.dds.count + inside
 
 
