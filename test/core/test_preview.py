@@ -134,3 +134,41 @@ def test_a_plan_that_ends_soon_after_a_blend_gives_the_motion_it_ends_in():
                         + s * np.cos(2 * math.pi * 1.3 * times))
     found = takeovers(PlannedReference(tuple(times), tuple(positions)))
     assert found[-1].tone.frequency == pytest.approx(1.3, rel=1e-4)
+
+
+def sweep_then(times, end, tail):
+    """
+    Return 0.12 rad sweeping 1.5 Hz + 0.1 Hz/s until ``end`` s, then ``tail``.
+
+    ``tail``: 'fade' (1 s, to a stop) or 'hold' (its last frequency); the phase is continuous.
+    """
+    frequency = 1.5 + 0.1 * np.minimum(times, end)
+    phase = 2 * math.pi * np.concatenate([[0.0], np.cumsum(frequency[:-1]) * 0.01])
+    envelope = np.clip(end + 1.0 - times, 0.0, 1.0) if tail == 'fade' else 1.0
+    return 0.12 * envelope * np.sin(phase)
+
+
+@pytest.mark.parametrize('last', [4.5, 3.5], ids=['ends still', 'ends inside the fade'])
+def test_a_sweep_that_fades_out_is_followed_up_to_its_fade(last):
+    times = np.arange(0.0, last + 1e-9, 0.01)
+    found = takeovers(PlannedReference(tuple(times), tuple(sweep_then(times, 3.0, 'fade'))),
+                      Tone(1.5, 0.12, math.nan, 1.0))
+    tones = [takeover for takeover in found if takeover.tone is not None]
+    # the sweep's tones up to the fade (the present tone, 1.5 Hz, would hold before)
+    assert len(tones) >= 5 and tones[-1].time >= 1.8
+    for takeover in tones:
+        assert takeover.tone.frequency == pytest.approx(1.5 + 0.1 * takeover.time, rel=2e-3)
+    if last > 4.0:
+        assert found[-1].tone is None and found[-1].time == pytest.approx(4.0, abs=0.011)
+
+
+def test_a_sweep_into_a_held_tone_is_followed_until_the_tone_holds():
+    times = np.arange(0.0, 4.0, 0.01)
+    found = takeovers(PlannedReference(tuple(times), tuple(sweep_then(times, 2.5, 'hold'))),
+                      Tone(1.5, 0.12, math.nan, 1.0))
+    assert found[-1].tone.frequency == pytest.approx(1.75, rel=1e-3)
+    assert found[-1].time == pytest.approx(2.5, abs=0.1)
+    # the sweep's tones before it (not a blend from the present tone to the held one)
+    assert len(found) >= 10
+    for takeover in found[:-1]:
+        assert takeover.tone.frequency == pytest.approx(1.5 + 0.1 * takeover.time, rel=2e-3)

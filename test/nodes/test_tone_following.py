@@ -127,9 +127,8 @@ def test_a_chirp_is_followed_within_3_percent(ros, preview):
     assert rig.answer(count, timeout=30.0).startswith('accepted')
     end = start + lead + sweep
     rig.until(end)
-    # with the preview the bearing moves ahead of the sweep's end to the final tone: the
-    # comparison with the instantaneous antiresonance stops its travel time before
-    times, k = rig.series(start + lead + 2.0, end - (2.0 if preview else 0.0))
+    # to the sweep's end, the preview's too (it follows a sweep into the held tone)
+    times, k = rig.series(start + lead + 2.0, end)
     frequency = f0 + beta * (times - start - lead)
     error = np.max(np.abs(k / antiresonance(frequency) - 1.0))
     print(f'chirp {f0} -> {f1} Hz (preview {preview}): stiffness within {100 * error:.2f} % '

@@ -7,7 +7,9 @@ the points are interpolated with a cubic spline (linear interpolation of 100 Hz 
 0.3 % off at 2.5 Hz). The plan's end: a joint fit of its last two periods; if the plan
 begins in another motion (or the present tone differs), the blend model fitted between
 them gives when the new one takes over. A plan that sweeps gives the tone at the centre of
-each two-period window, every 0.1 s.
+each two-period window, every 0.1 s; one that sweeps into a held tone, those tones and then
+the held one. A plan whose end is inside a change (a sweep fading into a stop) is read up
+to where that change begins.
 """
 
 from dataclasses import replace
@@ -27,6 +29,9 @@ from vts_control.core.tone_fit import fit_tones, predict, spectral_peaks, unstea
 EXACT_STEADY, EXACT_FLOOR = 5e-3, 1e-4
 #: A plan is still from where it stays within this fraction of its travel of its last point
 STILL = 1e-6
+#: A plan whose end is inside a change (a fade into a stop, a blend still going on at its
+#: horizon) is read without its last this many seconds, the shortest cut that reads (s)
+END_CUTS = (0.5, 1.0, 1.5, 2.0)
 
 
 class Takeover(NamedTuple):
@@ -59,7 +64,37 @@ def _steady_fit(t, x, limits, at_end, periods=2.0):
 
 
 def sampled_takeovers(plan, limits, current):
-    """Find the motion a checked plan ends in and when it takes over (module docstring)."""
+    """
+    Find the motion a checked plan ends in and when it takes over (module docstring).
+
+    A plan that neither settles nor sweeps at its end is read without that end
+    (:data:`END_CUTS`) before it is refused.
+    """
+    try:
+        return _takeovers(plan, limits, current)
+    except PreviewError:
+        for seconds in END_CUTS:
+            part = _until(plan, plan.times[-1] - seconds, limits.min_horizon)
+            if part is None:
+                break
+            try:
+                return _takeovers(part, limits, current)
+            except PreviewError:
+                continue
+        raise
+
+
+def _until(plan, end, min_horizon):
+    """Return the plan's points up to ``end`` (s); None if they span less than min_horizon."""
+    times = np.asarray(plan.times, dtype=float)
+    keep = times <= end + 1e-9
+    if times[keep][-1] - times[0] < min_horizon:
+        return None
+    return replace(plan, times=tuple(times[keep]),
+                   positions=tuple(np.asarray(plan.positions, dtype=float)[keep]))
+
+
+def _takeovers(plan, limits, current):
     times = np.asarray(plan.times, dtype=float)
     grid = np.arange(math.ceil(times[0] * limits.rate), math.floor(times[-1] * limits.rate) + 1)
     t = grid / limits.rate
@@ -95,7 +130,10 @@ def sampled_takeovers(plan, limits, current):
     if start is not None:
         old = Tone(float(start[0].frequencies[start[2]]), float(start[0].amplitudes[start[2]]),
                    math.nan, 1.0)
-    else:                        # the plan begins inside the change: the present tone
+    else:                        # the plan begins inside the change: a sweep into its end,
+        sweep = _sweep_into(t, x, limits, end)        # or from the present tone
+        if sweep is not None:
+            return sweep + [Takeover(_settled(t, x, end), tone)]
         old = current
     if old is None or abs(old.frequency / tone.frequency - 1.0) < 0.01:
         return [Takeover(float(times[0]), tone)]
@@ -105,16 +143,13 @@ def sampled_takeovers(plan, limits, current):
 
 def _before_stop(plan, limits, current, stops):
     """Return the takeovers of the part of a plan that moves (the present tone if short)."""
-    times = np.asarray(plan.times, dtype=float)
-    keep = times <= stops
-    if times[keep][-1] - times[0] >= limits.min_horizon:
-        part = replace(plan, times=tuple(times[keep]),
-                       positions=tuple(np.asarray(plan.positions)[keep]))
+    part = _until(plan, stops, limits.min_horizon)
+    if part is not None:
         try:
             return sampled_takeovers(part, limits, current)
-        except PreviewError:      # ends inside its change (a blend into the stop)
+        except PreviewError:      # inside its change up to the stop (a long blend into it)
             pass
-    return [Takeover(float(times[0]), current)] if current is not None else []
+    return [Takeover(float(plan.times[0]), current)] if current is not None else []
 
 
 def _sweep(t, x, limits, hop=0.1):
@@ -145,6 +180,29 @@ def _sweep(t, x, limits, hop=0.1):
     return out[::-1] or None
 
 
+def _settled(t, x, end):
+    """Return when the plan's end motion (``end``, a :func:`_steady_fit`) holds from on."""
+    fit, centre, k = end
+    after = np.abs(x - predict(fit, t - centre)) <= 1e-3 * float(fit.amplitudes[k])
+    return float(t[np.nonzero(~after)[0][-1]]) if np.any(~after) else float(t[0])
+
+
+def _sweep_into(t, x, limits, end, hop=0.1):
+    """
+    Return the takeovers of a plan that sweeps from its start until its end motion holds.
+
+    None if the part before the end motion is no sweep all along (a blend's last periods
+    may fit a chirp: the sweep must begin with the plan).
+    """
+    before = t <= _settled(t, x, end)
+    if before.sum() < 8:
+        return None
+    sweep = _sweep(t[before], x[before], limits, hop)
+    if sweep is None or sweep[0].time - t[0] > 1.0 / sweep[0].tone.frequency + hop + 1e-6:
+        return None
+    return sweep
+
+
 def _takeover_time(t, x, start, end, old_tone):
     """
     When the end motion takes over: from the blend model fitted between the two motions.
@@ -153,10 +211,9 @@ def _takeover_time(t, x, start, end, old_tone):
     its end; the blend model (held tones stopping or going on) refines both and weighs the
     amplitudes (:func:`~vts_control.core.tone_blend.takeover_fraction`).
     """
-    fit, centre, k = end
+    fit, _, k = end
     scale = float(fit.amplitudes[k])
-    after = np.abs(x - predict(fit, t - centre)) <= 1e-3 * scale
-    settled = float(t[np.nonzero(~after)[0][-1]]) if np.any(~after) else float(t[0])
+    settled = _settled(t, x, end)
     if old_tone is None:
         return settled
     if start is not None:
