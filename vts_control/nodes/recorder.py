@@ -24,6 +24,9 @@ from vts_control.nodes.topics import normalize_namespace
 
 #: s a stopping recorder has to write the end of its bag before its process is ended
 CLOSE_GRACE_S = 60.0
+#: messages a topic's reader holds while its callbacks are behind: 5 s of 1 kHz states, what
+#: the simulator's writers keep (a recorder stopped for seconds catches up, gapless)
+READER_DEPTH = 5000
 
 IGNORED = ('/rosout', '/parameter_events')
 
@@ -84,9 +87,9 @@ class RecorderNode(Node):
                 continue
             best_effort = any(p.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT
                               for p in publishers)
-            qos = QoSProfile(depth=1000, reliability=(ReliabilityPolicy.BEST_EFFORT
-                                                      if best_effort else
-                                                      ReliabilityPolicy.RELIABLE))
+            reliability = (ReliabilityPolicy.BEST_EFFORT if best_effort else
+                           ReliabilityPolicy.RELIABLE)
+            qos = QoSProfile(depth=READER_DEPTH, reliability=reliability)
             self.bag.add_topic(topic, types[0])
             self.subscriptions_[topic] = self.create_subscription(
                 message_class(types[0]), topic,
