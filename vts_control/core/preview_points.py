@@ -131,9 +131,10 @@ def _takeovers(plan, limits, current):
         old = Tone(float(start[0].frequencies[start[2]]), float(start[0].amplitudes[start[2]]),
                    math.nan, 1.0)
     else:                        # the plan begins inside the change: a sweep into its end,
-        sweep = _sweep_into(t, x, limits, end)        # or from the present tone
+        settled = _settled(t, x, end)                 # or from the present tone
+        sweep = _sweep_into(t, x, limits, settled)
         if sweep is not None:
-            return sweep + [Takeover(_settled(t, x, end), tone)]
+            return sweep + [Takeover(settled, tone)]
         old = current
     if old is None or abs(old.frequency / tone.frequency - 1.0) < 0.01:
         return [Takeover(float(times[0]), tone)]
@@ -187,14 +188,15 @@ def _settled(t, x, end):
     return float(t[np.nonzero(~after)[0][-1]]) if np.any(~after) else float(t[0])
 
 
-def _sweep_into(t, x, limits, end, hop=0.1):
+def _sweep_into(t, x, limits, settled, hop=0.1):
     """
     Return the takeovers of a plan that sweeps from its start until its end motion holds.
 
-    None if the part before the end motion is no sweep all along (a blend's last periods
-    may fit a chirp: the sweep must begin with the plan).
+    ``settled``: when that motion holds from on (:func:`_settled`). None if the part before
+    it is no sweep all along (a blend's last periods may fit a chirp: the sweep must begin
+    with the plan).
     """
-    before = t <= _settled(t, x, end)
+    before = t <= settled
     if before.sum() < 8:
         return None
     sweep = _sweep(t[before], x[before], limits, hop)
