@@ -12,6 +12,8 @@ spins without a timeout, see ``vts_control/nodes/runner.py``.)
 import itertools
 import math
 import os
+import subprocess
+import sys
 
 import numpy as np
 import rclpy
@@ -159,6 +161,12 @@ class RosHarness:
             destroy(node)
         self.nodes.clear()
         self.context.try_shutdown()
+
+
+def vts_child(*args, env):
+    """Start ``vts ARGS`` (this interpreter) in ``env``; its output and errors as text lines."""
+    return subprocess.Popen([sys.executable, '-m', 'vts_control.cli.main', *args], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
 
 
 def read_until(stream, needle, lines, most=None):

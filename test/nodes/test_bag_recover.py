@@ -6,17 +6,11 @@ import signal
 import subprocess
 import sys
 
-from ros_harness import next_domain_id
+from ros_harness import next_domain_id, vts_child
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import get_typestore, Stores
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-
-
-def _vts(*args, env, **kwargs):
-    return subprocess.Popen([sys.executable, '-m', 'vts_control.cli.main', *args], env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                            **kwargs)
 
 
 def _wait_line(process, needle):
@@ -33,11 +27,11 @@ def test_killed_recorder_bag_is_recovered_and_analysable(tmp_path):
            'FASTRTPS_DEFAULT_PROFILES_FILE': os.path.join(ROOT, 'test',
                                                           'udp_loopback_profile.xml')}
     bag = tmp_path / 'run'
-    up = _vts('up', '--processes', '--lockstep', env=env)
+    up = vts_child('up', '--processes', '--lockstep', env=env)
     recorder = None
     try:
         _wait_line(up, 'clock started')
-        recorder = _vts('record', str(bag), '--sim-time', '--report-every', '20000', env=env)
+        recorder = vts_child('record', str(bag), '--sim-time', '--report-every', '20000', env=env)
         sender = subprocess.run([sys.executable, '-m', 'vts_control.cli.main', 'send', 'sine',
                                  '--amplitude-deg', '5', '--frequency', '1.6'], env=env,
                                 capture_output=True, text=True, timeout=60)

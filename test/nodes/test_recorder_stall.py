@@ -2,23 +2,16 @@
 
 import os
 import signal
-import subprocess
-import sys
 
 from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
 import pytest
-from ros_harness import read_until, RosHarness
+from ros_harness import read_until, RosHarness, vts_child
 
 from vts_control.bag.reader import read_joint_topics
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SIM = '/vts/vts_sim_node'
-
-
-def _vts(*args, env):
-    return subprocess.Popen([sys.executable, '-m', 'vts_control.cli.main', *args], env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
 
 
 def _periods(messages):
@@ -46,12 +39,12 @@ def test_a_recorder_stopped_for_2500_states_loses_none(tmp_path):
         env = {**os.environ, 'ROS_DOMAIN_ID': str(ros.domain_id), 'PYTHONPATH': ROOT}
         diagnostics = ros.probe(DiagnosticArray, '/diagnostics')
         bag = tmp_path / 'run'
-        up = _vts('up', '--processes', env=env)
+        up = vts_child('up', '--processes', env=env)
         recorder = None
         lines = []
         try:
             assert read_until(up.stdout, 'clock started', lines), ''.join(lines)
-            recorder = _vts('record', str(bag), '--report-every', '1000', env=env)
+            recorder = vts_child('record', str(bag), '--report-every', '1000', env=env)
             assert read_until(recorder.stdout, 'recorded 1000 messages', lines), ''.join(lines)
             start = _wait_periods(diagnostics, 1)
             os.kill(recorder.pid, signal.SIGSTOP)
