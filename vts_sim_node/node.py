@@ -41,10 +41,8 @@ from vts_sim_node.realtime import RealtimeClock
 from vts_sim_node.settings import declare_faults, declare_settings, fault_parameter_update
 
 STATE_QOS = QoSProfile(depth=10)
-#: the outputs' writers keep 5 s of states: a reliable reader that stalled (the recorder in
-#: a collector pass or a disk flush, its machine stopped by the host) gets resent what its
-#: socket dropped meanwhile; with 1 s a recorder stopped 2.5 s lost 464 states in a row
-OUTPUT_QOS = QoSProfile(depth=5000)
+#: the outputs' writers keep what the recorder reads with (:data:`topics.RECORDED_DEPTH`)
+OUTPUT_QOS = QoSProfile(depth=topics.RECORDED_DEPTH)
 
 
 class VtsSimNode(CommandInput, Node):

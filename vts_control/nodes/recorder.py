@@ -24,9 +24,6 @@ from vts_control.nodes.topics import normalize_namespace
 
 #: s a stopping recorder has to write the end of its bag before its process is ended
 CLOSE_GRACE_S = 60.0
-#: messages a topic's reader holds while its callbacks are behind: 5 s of 1 kHz states, what
-#: the simulator's writers keep (a recorder stopped for seconds catches up, gapless)
-READER_DEPTH = 5000
 
 IGNORED = ('/rosout', '/parameter_events')
 
@@ -89,7 +86,7 @@ class RecorderNode(Node):
                               for p in publishers)
             reliability = (ReliabilityPolicy.BEST_EFFORT if best_effort else
                            ReliabilityPolicy.RELIABLE)
-            qos = QoSProfile(depth=READER_DEPTH, reliability=reliability)
+            qos = QoSProfile(depth=topics.RECORDED_DEPTH, reliability=reliability)
             self.bag.add_topic(topic, types[0])
             self.subscriptions_[topic] = self.create_subscription(
                 message_class(types[0]), topic,

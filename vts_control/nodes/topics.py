@@ -33,6 +33,11 @@ _NAME_PART = re.compile(r'[A-Za-z_][A-Za-z0-9_]*')
 #: the command topic of each actuator axis
 AXIS_COMMANDS = {'drive': DRIVE_COMMAND, 'bearing': BEARING_COMMAND}
 
+#: samples the simulator's output writers and the recorder's readers keep: 5 s of 1 kHz
+#: states, so a recorder stopped for seconds (a host that stops the VM, a disk flush) is
+#: resent what it missed; with 1 s, a recorder stopped 2.5 s lost 464 states in a row
+RECORDED_DEPTH = 5000
+
 
 def normalize_namespace(namespace):
     """Return ``namespace`` as ROS writes it: a leading ``/``, no trailing one (``/`` alone)."""
