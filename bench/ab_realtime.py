@@ -29,6 +29,9 @@ KEYS = ('on_time', 'applied', 'p50', 'p99', 'max', 'mechanical', 'electrical', '
 
 def one_run(tree, scenario, composed, priority):
     """Run one scenario with ``tree``'s code; return its figures as a dict."""
+    # every child runs ``python -m``, which puts its working directory first on its path
+    # (before PYTHONPATH): from the other checkout, B's graph ran A's code
+    os.chdir(tree)
     sys.path[:0] = [tree, os.path.join(tree, 'bench')]
     from domains import bench_domain
     from realtime_runs import analyse_bag, RealtimeRun

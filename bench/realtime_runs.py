@@ -59,7 +59,11 @@ def steal_split(timeline):
 
 
 def env(domain):
-    """Environment of every child: this checkout, its own domain, DDS on loopback."""
+    """
+    Environment of every child: this checkout, its own domain, DDS on loopback.
+
+    Start the child in ``cwd=ROOT`` too: ``python -m`` puts its working directory first.
+    """
     return {**os.environ, 'PYTHONPATH': ROOT, 'ROS_DOMAIN_ID': str(domain),
             'ROS_AUTOMATIC_DISCOVERY_RANGE': os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE',
                                                             'LOCALHOST')}
@@ -91,7 +95,8 @@ def lockstep_run(name, domain, delay=1e-3):
     directory = tempfile.mkdtemp(prefix=f'bench_rt_{name}_')
     scenario, params = scenario_file(name, directory, delay)
     command = vts('demo', '--scenario', scenario, '--out', directory, '--params', params)
-    subprocess.run(command, env=env(domain), check=True, capture_output=True, timeout=600)
+    subprocess.run(command, env=env(domain), cwd=ROOT, check=True, capture_output=True,
+                   timeout=600)
     return os.path.join(directory, 'bag'), {}, None
 
 
@@ -115,7 +120,7 @@ class RealtimeRun:
         """
         log = os.path.join(self.directory, f'child_{len(self.children)}.log')
         with open(log, 'w', encoding='utf-8') as output:
-            child = subprocess.Popen(argv, env=env(self.domain), stdout=output,
+            child = subprocess.Popen(argv, env=env(self.domain), cwd=ROOT, stdout=output,
                                      stderr=subprocess.STDOUT, **kwargs)
         self.children.append(child)
         return child
