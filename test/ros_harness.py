@@ -12,8 +12,6 @@ spins without a timeout, see ``vts_control/nodes/runner.py``.)
 import itertools
 import math
 import os
-import subprocess
-import sys
 
 import numpy as np
 import rclpy
@@ -161,28 +159,6 @@ class RosHarness:
             destroy(node)
         self.nodes.clear()
         self.context.try_shutdown()
-
-
-def vts_child(*args, env):
-    """Start ``vts ARGS`` (this interpreter) in ``env``; its output and errors as text lines."""
-    return subprocess.Popen([sys.executable, '-m', 'vts_control.cli.main', *args], env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-
-
-def read_until(stream, needle, lines, most=None):
-    """
-    Read lines of ``stream`` (a child's output) into ``lines`` until one holds ``needle``.
-
-    Returns that line, or None at the end of the stream or after ``most`` lines (None: no
-    limit).
-    """
-    for count, line in enumerate(stream, 1):
-        lines.append(line)
-        if needle in line:
-            return line
-        if most is not None and count >= most:
-            return None
-    return None
 
 
 def stamp_ms(msg):

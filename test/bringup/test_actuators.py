@@ -13,13 +13,13 @@ from rclpy.task import Future
 from ros_harness import next_domain_id
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
+from vts_children import vts_env
 
 from vts_control.bringup.composed import ComposedGraph
 from vts_control.cli.main import main as vts
 from vts_control.nodes.recorder import RecorderNode
 from vts_control.nodes.runner import spin_until
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 ACTUATORS = {'/a': (56.3, 1.6, 70.817), '/b': (100.0, 2.0, 124.252)}   # K_s0, f, K_s at f
 
 
@@ -78,7 +78,7 @@ def test_two_actuators_in_lockstep_settle_apart_and_share_one_bag(tmp_path):
 
 def test_a_node_started_under_a_namespace_talks_only_there():
     # as `ros2 run vts_control vts_sim_node --ros-args -r __ns:=/x` would start it
-    env = {**os.environ, 'ROS_DOMAIN_ID': str(next_domain_id()), 'PYTHONPATH': ROOT}
+    env = vts_env(next_domain_id())
     args = ['--ros-args', '-r', '__ns:=/x']
     children = [subprocess.Popen([sys.executable, '-m', module, *args], env=env,
                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)

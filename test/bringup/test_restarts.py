@@ -16,8 +16,6 @@ import json
 import os
 import re
 import signal
-import subprocess
-import sys
 import threading
 
 from builtin_interfaces.msg import Duration
@@ -28,9 +26,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from std_srvs.srv import SetBool
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
-
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-PROFILE = os.path.join(ROOT, 'test', 'udp_loopback_profile.xml')
+from vts_children import clean_shared_memory, UDP_PROFILE, vts_child, vts_env
 
 
 class Up:
@@ -38,12 +34,8 @@ class Up:
 
     def __init__(self, domain):
         """Start it (a process this test owns) on ``domain``."""
-        env = {**os.environ, 'ROS_DOMAIN_ID': str(domain), 'PYTHONPATH': ROOT,
-               'FASTRTPS_DEFAULT_PROFILES_FILE': PROFILE}
-        self.process = subprocess.Popen(
-            [sys.executable, '-m', 'vts_control.cli.main', 'up', '--processes', '--lockstep',
-             '--restart', '1'], env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-            text=True)
+        self.process = vts_child('up', '--processes', '--lockstep', '--restart', '1',
+                                 env=vts_env(domain, udp_only=True))
         self.lines, self.pids = [], {}
         self.reader = threading.Thread(target=self._read, daemon=True)
         self.reader.start()
@@ -108,7 +100,7 @@ def send_until_accepted(harness, publisher, message, status):
 def restarting_graph():
     """Yield (harness, up): our ``vts up --restart`` and a test harness on one domain."""
     harness = RosHarness(next_domain_id())
-    os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = PROFILE
+    os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = UDP_PROFILE
     up = Up(harness.domain_id)
     try:
         yield harness, up
@@ -116,8 +108,7 @@ def restarting_graph():
         code, output = up.stop()
         harness.close()
         os.environ.pop('FASTRTPS_DEFAULT_PROFILES_FILE', None)
-        subprocess.run([os.path.join(os.path.dirname(sys.executable), 'fastdds'), 'shm',
-                        'clean'], capture_output=True, timeout=60.0)
+        clean_shared_memory()
     assert code == 0, output
 
 

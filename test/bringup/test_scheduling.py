@@ -2,23 +2,19 @@
 
 import os
 import signal
-import subprocess
-import sys
 
 import pytest
-from ros_harness import next_domain_id, read_until
+from ros_harness import next_domain_id
+from vts_children import read_until, vts_child, vts_env, vts_run
 
 from vts_control.nodes.scheduling import probe_priority
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 HEALTH = 'states/s'
 
 
 def _up(*args):
-    env = {**os.environ, 'ROS_DOMAIN_ID': str(next_domain_id()), 'PYTHONPATH': ROOT}
-    child = subprocess.Popen([sys.executable, '-m', 'vts_control.cli.main', 'up', '--processes',
-                              '--health-every', '0.5', *args], env=env, stdout=subprocess.PIPE,
-                             stderr=subprocess.STDOUT, text=True)
+    env = vts_env(next_domain_id())
+    child = vts_child('up', '--processes', '--health-every', '0.5', *args, env=env)
     child.env = env             # for the tools run against it
     return child
 
@@ -97,10 +93,8 @@ def test_vts_send_gets_its_answer_from_a_real_time_graph_on_fifo():
     try:
         assert read_until(up.stdout, 'clock started', lines, most=200), ''.join(lines)
         for amplitude in (5, 4, 3):
-            sent = subprocess.run(
-                [sys.executable, '-m', 'vts_control.cli.main', 'send', 'sine', '--amplitude-deg',
-                 str(amplitude), '--frequency', '1.6'], env=up.env, capture_output=True,
-                text=True, timeout=60.0)
+            sent = vts_run('send', 'sine', '--amplitude-deg', str(amplitude), '--frequency',
+                           '1.6', env=up.env, timeout=60.0)
             assert sent.returncode == 0 and sent.stdout.startswith('accepted'), (
                 sent.stdout + sent.stderr)
     finally:

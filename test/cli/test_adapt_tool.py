@@ -1,19 +1,15 @@
 """``vts adapt on|off``: the enable service from the venv, through real ROS."""
 
-import os
 import subprocess
-import sys
+
+from vts_children import vts_child, vts_env, vts_run
 
 from vts_control.nodes.stiffness_controller import StiffnessControllerNode
-
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
 def adapt(ros, node, *args):
     """Run ``vts adapt ARGS`` on the test's domain while the graph spins; return it."""
-    env = {**os.environ, 'PYTHONPATH': ROOT, 'ROS_DOMAIN_ID': str(ros.domain_id)}
-    child = subprocess.Popen([sys.executable, '-m', 'vts_control.cli.main', 'adapt', *args],
-                             env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    child = vts_child('adapt', *args, env=vts_env(ros.domain_id), stderr=subprocess.PIPE)
     timer = node.create_timer(0.05, ros.check_waits)     # looks at the child while spinning
     try:
         assert ros.wait_until(lambda: child.poll() is not None, timeout=60.0)
@@ -44,8 +40,6 @@ def test_adapt_without_a_graph_says_so_in_one_line(ros):
 
 
 def test_adapt_refuses_a_state_it_does_not_know():
-    result = subprocess.run([sys.executable, '-m', 'vts_control.cli.main', 'adapt', 'maybe'],
-                            env={**os.environ, 'PYTHONPATH': ROOT}, capture_output=True,
-                            text=True, timeout=60)
+    result = vts_run('adapt', 'maybe', timeout=60)
     assert result.returncode == 2
     assert "invalid choice: 'maybe'" in result.stderr and result.stderr.count('\n') == 1

@@ -1,20 +1,10 @@
 """``vts map``, ``vts sweep`` and ``vts rod`` end to end, and their bad-input behaviour."""
 
 import json
-import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
-
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-
-
-def vts(*args, cwd=None):
-    return subprocess.run([sys.executable, '-m', 'vts_control.cli.main', *args],
-                          cwd=cwd or ROOT, capture_output=True, text=True, timeout=120,
-                          env={**os.environ, 'PYTHONPATH': ROOT})
+from vts_children import vts_run as vts
 
 
 def test_map_writes_pngs_grid_and_summary(tmp_path):

@@ -2,21 +2,16 @@
 
 import json
 import os
-import subprocess
-import sys
 
 import pytest
-
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from ros_harness import next_domain_id
+from vts_children import ROOT, vts_env, vts_run
 
 
 def test_demo_runs_records_and_reports(tmp_path):
-    from ros_harness import next_domain_id
-    env = {**os.environ, 'PYTHONPATH': ROOT, 'ROS_DOMAIN_ID': str(next_domain_id())}
-    result = subprocess.run(
-        [sys.executable, '-m', 'vts_control.cli.main', 'demo', '--out', str(tmp_path),
-         '--scenario', os.path.join(ROOT, 'config', 'scenarios', 'figure6.yaml')],
-        env=env, capture_output=True, text=True, timeout=300)
+    result = vts_run('demo', '--out', str(tmp_path), '--scenario',
+                     os.path.join(ROOT, 'config', 'scenarios', 'figure6.yaml'),
+                     env=vts_env(next_domain_id()), timeout=300)
     assert result.returncode == 0, result.stdout[-2000:] + result.stderr[-2000:]
     assert 'sim time' in result.stdout                      # progress while it runs
     for name in ('report.md', 'run.png', 'energy.json', 'bag/metadata.yaml'):
@@ -67,16 +62,12 @@ def _messages(bag):
 
 
 def test_demo_repeats_bit_for_bit_and_records_from_step_0(tmp_path):
-    from ros_harness import next_domain_id
     scenario = tmp_path / 'short.yaml'
     scenario.write_text(SHORT_SCENARIO)
     runs = []
     for name in ('first', 'second'):
-        env = {**os.environ, 'PYTHONPATH': ROOT, 'ROS_DOMAIN_ID': str(next_domain_id())}
-        result = subprocess.run(
-            [sys.executable, '-m', 'vts_control.cli.main', 'demo', '--out',
-             str(tmp_path / name), '--scenario', str(scenario)],
-            env=env, capture_output=True, text=True, timeout=300)
+        result = vts_run('demo', '--out', str(tmp_path / name), '--scenario', str(scenario),
+                         env=vts_env(next_domain_id()), timeout=300)
         assert result.returncode == 0, result.stdout[-2000:] + result.stderr[-2000:]
         runs.append(_messages(tmp_path / name / 'bag'))
     first, second = runs

@@ -1,19 +1,13 @@
 """``vts gains``: the designed gains and closed-loop poles, and its bad-input behaviour."""
 
 import json
-import os
-import subprocess
-import sys
 
 import pytest
-
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from vts_children import vts_run
 
 
 def vts(*args):
-    return subprocess.run([sys.executable, '-m', 'vts_control.cli.main', 'gains', *args],
-                          cwd=ROOT, capture_output=True, text=True, timeout=120,
-                          env={**os.environ, 'PYTHONPATH': ROOT})
+    return vts_run('gains', *args)
 
 
 def test_gains_prints_the_poles_of_the_law_and_the_hold_with_and_without_margin():

@@ -2,20 +2,19 @@
 
 import os
 import signal
-import subprocess
-import sys
 
 from diagnostic_msgs.msg import DiagnosticArray
 import pytest
 from rclpy.task import Future
-from ros_harness import next_domain_id, read_until
+from ros_harness import next_domain_id
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
+
+from vts_children import clean_shared_memory, read_until, vts_child, vts_env
 
 from vts_control.bringup.composed import ComposedGraph
 from vts_control.nodes.runner import spin_until
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 TOPICS = (('/vts/joint_states', JointState), ('/vts/motor_state', JointState),
           ('/vts/ground_truth', JointState), ('/vts/drive/command', JointState),
           ('/vts/bearing/command', JointState), ('/vts/link_reference', JointState),
@@ -25,10 +24,7 @@ TOPICS = (('/vts/joint_states', JointState), ('/vts/motor_state', JointState),
 
 def test_processes_mode_all_topics_flow_and_sigint_stops_every_node(ros):
     probes = {topic: ros.probe(kind, topic) for topic, kind in TOPICS}
-    env = {**os.environ, 'ROS_DOMAIN_ID': str(ros.domain_id), 'PYTHONPATH': ROOT}
-    up = subprocess.Popen([sys.executable, '-m', 'vts_control.cli.main', 'up', '--processes',
-                           '--lockstep'], env=env, stdout=subprocess.PIPE,
-                          stderr=subprocess.STDOUT, text=True)
+    up = vts_child('up', '--processes', '--lockstep', env=vts_env(ros.domain_id))
     try:
         assert ros.wait_until(lambda: all(len(p.messages) >= 50 for p in probes.values()
                                           if p is not probes['/diagnostics']), timeout=60.0)
@@ -69,12 +65,8 @@ def test_processes_mode_reports_a_dead_node_and_restarts_it():
     # zombie segments are removed with `fastdds shm clean` at the end, after which only
     # Fast DDS port files (which it reuses) may remain.
     before = _shm_files()
-    env = {**os.environ, 'ROS_DOMAIN_ID': str(next_domain_id()), 'PYTHONPATH': ROOT,
-           'FASTRTPS_DEFAULT_PROFILES_FILE': os.path.join(ROOT, 'test',
-                                                          'udp_loopback_profile.xml')}
-    up = subprocess.Popen([sys.executable, '-m', 'vts_control.cli.main', 'up', '--processes',
-                           '--lockstep', '--restart', '1'], env=env, stdout=subprocess.PIPE,
-                          stderr=subprocess.STDOUT, text=True)
+    up = vts_child('up', '--processes', '--lockstep', '--restart', '1',
+                   env=vts_env(next_domain_id(), udp_only=True))
     lines = []
     try:
         started = read_until(up.stdout, 'started /vts/stiffness_controller', lines)
@@ -89,8 +81,7 @@ def test_processes_mode_reports_a_dead_node_and_restarts_it():
         up.send_signal(signal.SIGINT)
         output, _ = up.communicate(timeout=30.0)
     assert up.returncode == 0, ''.join(lines) + output
-    subprocess.run([os.path.join(os.path.dirname(sys.executable), 'fastdds'), 'shm', 'clean'],
-                   capture_output=True, timeout=60.0)
+    clean_shared_memory()
     assert {f for f in _shm_files() - before if not f.startswith('fastrtps_port')} == set()
 
 

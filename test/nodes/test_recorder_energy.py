@@ -1,15 +1,13 @@
 """Recorder round trip (rosbags and mcap readers) and ``vts energy`` on a recorded run."""
 
 import json
-import os
-import subprocess
-import sys
 
 from mcap.reader import make_reader
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import get_typestore, Stores
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
+from vts_children import vts_child, vts_env, vts_run
 
 from vts_control.bag.errors import BagError
 from vts_control.bag.reader import read_joint_topics
@@ -18,8 +16,6 @@ from vts_control.nodes.recorder import RecorderNode
 from vts_control.nodes.stiffness_controller import StiffnessControllerNode
 from vts_control.nodes.tone_estimator import ToneEstimatorNode
 from vts_sim_node.node import VtsSimNode
-
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
 def stamp(msg):
@@ -98,9 +94,7 @@ def test_vts_energy_on_a_recorded_bag_agrees_with_the_ground_truth(ros, tmp_path
 
 
 def _energy(bag):
-    result = subprocess.run([sys.executable, '-m', 'vts_control.cli.main', 'energy', str(bag),
-                             '--period', '0.625', '--json'], capture_output=True, text=True,
-                            env={**os.environ, 'PYTHONPATH': ROOT}, timeout=120)
+    result = vts_run('energy', str(bag), '--period', '0.625', '--json')
     assert result.returncode == 0, result.stderr
     return json.loads(result.stdout)
 
@@ -116,9 +110,7 @@ def test_bad_bags_give_one_line_errors(tmp_path):
             raise AssertionError('no error')
     (tmp_path / 'x').mkdir()
     (tmp_path / 'x' / 'data.mcap').write_bytes(b'\x89MCAP0\r\n garbage')
-    result = subprocess.run([sys.executable, '-m', 'vts_control.cli.main', 'energy',
-                             str(tmp_path / 'x')], capture_output=True, text=True,
-                            env={**os.environ, 'PYTHONPATH': ROOT}, timeout=60)
+    result = vts_run('energy', str(tmp_path / 'x'), timeout=60)
     assert result.returncode == 2
     assert len(result.stderr.strip().splitlines()) == 1 and 'vts bag recover' in result.stderr
 
@@ -131,12 +123,9 @@ def test_vts_play_feeds_a_recorded_reference_to_the_tone_estimator(ros, tmp_path
     with RosHarness() as listener:
         listener.add(ToneEstimatorNode, window=3.0)
         tones = listener.probe(JointState, '/vts/dominant_tone')
-        player = subprocess.Popen(
-            [sys.executable, '-m', 'vts_control.cli.main', 'play', str(bag), '--topics',
-             '/vts/link_reference', '--start', '1.0', '--rate', '2',
-             '--wait-for-subscribers', '10'],
-            env={**os.environ, 'PYTHONPATH': ROOT, 'ROS_DOMAIN_ID': str(listener.domain_id)},
-            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        player = vts_child('play', str(bag), '--topics', '/vts/link_reference', '--start',
+                           '1.0', '--rate', '2', '--wait-for-subscribers', '10',
+                           env=vts_env(listener.domain_id))
         assert tones.wait_for(lambda m: any(
             dict(zip(t.name, t.position))['valid'] > 0.5 for t in m), timeout=60.0)
         output, _ = player.communicate(timeout=60)

@@ -6,11 +6,11 @@ import signal
 from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
 import pytest
-from ros_harness import read_until, RosHarness, vts_child
+from ros_harness import RosHarness
+from vts_children import read_until, vts_child, vts_env
 
 from vts_control.bag.reader import read_joint_topics
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SIM = '/vts/vts_sim_node'
 
 
@@ -36,7 +36,7 @@ def test_a_recorder_stopped_for_2500_states_loses_none(tmp_path):
     # the simulator's writers keep 5 s of states and the recorder's readers as many: with
     # 1 s each, a recorder stopped 2.5 s lost 464 states in a row
     with RosHarness() as ros:
-        env = {**os.environ, 'ROS_DOMAIN_ID': str(ros.domain_id), 'PYTHONPATH': ROOT}
+        env = vts_env(ros.domain_id)
         diagnostics = ros.probe(DiagnosticArray, '/diagnostics')
         bag = tmp_path / 'run'
         up = vts_child('up', '--processes', env=env)

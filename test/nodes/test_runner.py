@@ -5,15 +5,14 @@ A node asked to stop stops, its main thread stuck or not; a node that cannot sta
 gains) says why in one line and exits.
 """
 
-import os
 import signal
 import subprocess
 import sys
 
 import pytest
 from ros_harness import next_domain_id
+from vts_children import vts_env
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 #: a node run by ``run_node`` with a 1 s exit grace; STUCK=1 blocks its main thread for good
 NODE = """
 import os, sys, threading
@@ -33,8 +32,7 @@ run_node(Probe, exit_grace=1.0)
 
 def run_and_stop(stuck, signum):
     """Start the probe node, send ``signum`` once it is up; return (status, stderr)."""
-    env = {**os.environ, 'ROS_DOMAIN_ID': str(next_domain_id()), 'PYTHONPATH': ROOT,
-           'STUCK': '1' if stuck else '0'}
+    env = {**vts_env(next_domain_id()), 'STUCK': '1' if stuck else '0'}
     child = subprocess.Popen([sys.executable, '-c', NODE], env=env, stdout=subprocess.PIPE,
                              stderr=subprocess.PIPE, text=True)
     try:
@@ -63,7 +61,7 @@ def test_a_node_that_stops_cleanly_is_not_cut_short():
 
 def test_a_link_controller_started_with_unstable_gains_says_the_pole_and_exits():
     # as `ros2 run vts_control link_controller --ros-args -p ...` would (issue 12, bad input)
-    env = {**os.environ, 'ROS_DOMAIN_ID': str(next_domain_id()), 'PYTHONPATH': ROOT}
+    env = vts_env(next_domain_id())
     child = subprocess.run(
         [sys.executable, '-m', 'vts_control.nodes.link_controller', '--ros-args', '-p',
          'gains.mode:=classic', '-p', 'gains.drive_bandwidth:=30.0'],

@@ -13,6 +13,7 @@ from ros_harness import next_domain_id
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+from vts_children import vts_env
 
 from vts_control.nodes.guard import MAX_MESSAGE_BYTES
 from vts_control.nodes.hold_controller import HoldController
@@ -20,7 +21,6 @@ from vts_control.nodes.link_controller import LinkControllerNode
 from vts_sim_node.node import VtsSimNode
 
 ECHO = '/vts/link_controller/accepted_trajectory'
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
@@ -99,7 +99,7 @@ def start_controller(tmp_path, domain_id, *ros_args):
     script.write_text(CONTROLLER)
     controller = subprocess.Popen([sys.executable, str(script), str(domain_id), *ros_args],
                                   stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
-                                  env={**os.environ, 'PYTHONPATH': ROOT})
+                                  env=vts_env())
     assert select.select([controller.stdout], [], [], 60.0)[0], 'no intake started'
     workers = json.loads(controller.stdout.readline())
     assert len(workers) == 1
