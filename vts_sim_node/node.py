@@ -93,7 +93,8 @@ class VtsSimNode(CommandInput, Node):
                     description='lock-step: hold the clock once the sim time reaches this '
                                 'value [s]; negative: never')).value, self.period))
         else:
-            self.clock = RealtimeClock(self, self.period_ns, self.settings.priority)
+            self.clock = RealtimeClock(self, self.period_ns, self.settings.priority,
+                                       self.settings.cpu_latency)
             # read-only timers do not take the node's lock: a composed graph's tick delivers
             # the commands under it, and waited ~0.5 ms each second for these diagnostics
             self.create_timer(self.settings.diagnostics_period,

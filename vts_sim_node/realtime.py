@@ -20,10 +20,12 @@ answer was in hand at the next tick (applied one period after its sample, the no
 """
 
 import bisect
+import contextlib
 import math
 import threading
 import time
 
+from vts_control.nodes.cpu_latency import held_cpu_latency
 from vts_control.nodes.scheduling import apply_priority, short_gil_switch
 
 #: latency histogram bins (s): 10 us .. 10 s, 20 per decade
@@ -93,9 +95,15 @@ class LoopStats:
 class RealtimeClock:
     """Steps ``node.step_once()`` at the control period on a thread of its own."""
 
-    def __init__(self, node, period_ns, priority):
-        """Prepare the thread; nothing runs before :meth:`start`."""
+    def __init__(self, node, period_ns, priority, cpu_latency=-1):
+        """
+        Prepare the thread; nothing runs before :meth:`start`.
+
+        ``cpu_latency``: the CPUs' wake-up latency (us) held while it runs (-1: not held).
+        """
         self.node, self.period_ns, self.priority = node, period_ns, priority
+        self.cpu_latency = contextlib.ExitStack()
+        self.latency_us = None if cpu_latency < 0 else cpu_latency
         self.stats = LoopStats()
         self.lock = threading.RLock()
         self.stop_event = threading.Event()
@@ -109,6 +117,8 @@ class RealtimeClock:
         # the executor thread takes the commands; whoever holds the GIL gives it up within
         # this, so a tick never waits the 5 ms default behind a callback
         short_gil_switch()
+        self.cpu_latency.enter_context(held_cpu_latency(self.latency_us,
+                                                        self.node.get_logger().info))
         self.start_stamp = self.node.get_clock().now().nanoseconds
         self.start_mono = time.monotonic_ns()
         self.thread.start()
@@ -118,6 +128,7 @@ class RealtimeClock:
         self.stop_event.set()
         if self.thread.is_alive():
             self.thread.join(timeout=2.0)
+        self.cpu_latency.close()
 
     def stamp_ns(self, step):
         """Return the nominal sample time (ROS time, ns) of ``step``."""

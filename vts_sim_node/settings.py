@@ -6,6 +6,7 @@ from typing import Tuple
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange
 from vts_control.core.parameters import MODEL_SPEC, ModelParameters, ROD_SPEC, RodParameters
+from vts_control.nodes.cpu_latency import MAX_US
 from vts_control.nodes.ros_params import build, declare
 from vts_control.nodes.topics import normalize_namespace
 from vts_sim_node.commands import WATCHDOG_TIMEOUT
@@ -29,6 +30,7 @@ class SimSettings:
     clock_master: bool
     followers: Tuple[str, ...]
     priority: int
+    cpu_latency: int
     watchdog_timeout: float
     diagnostics_period: float
     autostart: bool
@@ -72,6 +74,10 @@ def declare_settings(node):
         priority=declare(node, 'realtime.priority', 0, 'SCHED_FIFO priority of the real-time '
                          'stepping thread (0: normal scheduling; 1-99 needs rtprio rights)',
                          integer_range=[IntegerRange(from_value=0, to_value=99)]),
+        cpu_latency=declare(node, 'realtime.cpu_latency', -1, "hold the CPUs' wake-up "
+                            'latency at this many us while stepping in real time (Linux PM '
+                            'QoS, root only; -1: leave it; vts up --cpu-latency holds it)',
+                            integer_range=[IntegerRange(from_value=-1, to_value=MAX_US)]),
         watchdog_timeout=_positive(node, 'watchdog.timeout', WATCHDOG_TIMEOUT,
                                    'command age after which the current is zeroed [s]',
                                    1e-4, 10.0, read_only=False),

@@ -10,6 +10,7 @@ from vts_children import read_until, vts_child, vts_env, vts_run
 from vts_control.nodes.scheduling import probe_priority
 
 HEALTH = 'states/s'
+LATENCY = '/dev/cpu_dma_latency'
 
 
 def _up(*args):
@@ -46,25 +47,36 @@ def _command(pid):
         return f.read().replace(b'\0', b' ').decode()
 
 
+def _holds(pid, path=LATENCY):
+    """Tell whether process ``pid`` holds ``path`` open."""
+    fds = f'/proc/{pid}/fd'
+    return any(os.path.realpath(os.path.join(fds, fd)) == path for fd in os.listdir(fds))
+
+
 @pytest.mark.exclusive          # real time on SCHED_FIFO: alone, after the parallel part
-def test_a_priority_out_of_range_is_one_line_and_the_graph_runs_on_normal_scheduling():
-    up, lines = _up('--rt-priority', '200'), []
+def test_a_priority_or_a_latency_out_of_range_is_one_line_and_the_graph_runs_without_it():
+    up, lines = _up('--rt-priority', '200', '--cpu-latency', '-5'), []
     try:
         assert read_until(up.stdout, HEALTH, lines, most=200), ''.join(lines)
+        held = _holds(up.pid)
     finally:
         _stop(up, lines)
     refusals = [line for line in lines if 'real-time priority 200' in line]
     assert len(refusals) == 1, ''.join(lines)
     assert 'outside the allowed range [0, 99]' in refusals[0]
     assert 'the graph runs with normal scheduling' in refusals[0]
+    refusals = [line for line in lines if 'CPU wake-up latency -5 us' in line]
+    assert len(refusals) == 1 and not held, ''.join(lines)
+    assert 'is outside [0, 2000000000]; idle CPUs sleep as the kernel chooses' in refusals[0]
 
 
 @pytest.mark.exclusive
 def test_on_fifo_the_nodes_are_real_time_and_the_parsing_worker_and_its_tracker_are_not():
     refusal = probe_priority(50)
-    up, lines = _up('--rt-priority', '50'), []
+    up, lines = _up('--rt-priority', '50', '--cpu-latency', '0'), []
     try:
         started = read_until(up.stdout, 'started /vts/link_controller', lines, most=200)
+        held = _holds(up.pid)       # vts up holds the CPUs' wake-up latency, as asked
         link = int(started.split('pid ')[1].split(')')[0])
         helpers = {}
         for _ in range(40):         # health lines, 0.5 s apart
@@ -81,6 +93,12 @@ def test_on_fifo_the_nodes_are_real_time_and_the_parsing_worker_and_its_tracker_
         assert link_policy == os.SCHED_OTHER
     else:
         assert link_policy == os.SCHED_FIFO
+    said = [line for line in lines if 'CPU wake-up latency' in line]
+    if os.access(LATENCY, os.W_OK):
+        assert held and said == [f'vts up: CPU wake-up latency held at 0 us ({LATENCY}) '
+                                 'while the graph runs\n'], ''.join(lines)
+    else:           # not root: said once, and not held
+        assert not held and len(said) == 1 and 'not held' in said[0], ''.join(lines)
     # the resource tracker and the worker: a Python start-up on SCHED_FIFO stalls the graph
     assert len(helpers) == 2 and set(helpers.values()) == {os.SCHED_OTHER}, helpers
 
@@ -92,6 +110,7 @@ def test_vts_send_gets_its_answer_from_a_real_time_graph_on_fifo():
     up, lines = _up('--rt-priority', '50'), []
     try:
         assert read_until(up.stdout, 'clock started', lines, most=200), ''.join(lines)
+        assert not _holds(up.pid)   # the wake-up latency is the kernel's unless asked
         for amplitude in (5, 4, 3):
             sent = vts_run('send', 'sine', '--amplitude-deg', str(amplitude), '--frequency',
                            '1.6', env=up.env, timeout=60.0)

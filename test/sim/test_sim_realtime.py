@@ -1,5 +1,7 @@
 """The simulator in real-time mode: wall-clock stepping with a zero-order hold."""
 
+import os
+
 from diagnostic_msgs.msg import DiagnosticArray
 from sensor_msgs.msg import JointState
 
@@ -20,3 +22,20 @@ def test_realtime_mode_steps_on_the_wall_clock(ros):
     assert 'deadline_misses' in values and int(values['deadline_misses']) >= 0
     stamps = [m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in states.messages]
     assert all(b > a for a, b in zip(stamps, stamps[1:]))
+
+
+def _held_here(path='/dev/cpu_dma_latency'):
+    fds = '/proc/self/fd'
+    return any(os.path.realpath(os.path.join(fds, fd)) == path for fd in os.listdir(fds))
+
+
+def test_a_simulator_asked_for_a_cpu_latency_holds_it_while_it_steps_and_lets_go_after(ros):
+    # as `ros2 run vts_control vts_sim_node --ros-args -p realtime.cpu_latency:=0` would
+    sim = ros.add(VtsSimNode, mode='realtime', **{'realtime.cpu_latency': 0})
+    ros.add(HoldController)
+    states = ros.probe(JointState, '/vts/joint_states')
+    assert states.wait_count(100, timeout=20.0)
+    held = _held_here()
+    ros.remove(sim)
+    assert held == os.access('/dev/cpu_dma_latency', os.W_OK)   # root may write it
+    assert not _held_here()

@@ -1,5 +1,6 @@
 """``vts up``: start the node set without launch, composed or as one process per node."""
 
+import argparse
 import os
 
 from vts_control.cli.common import positive_float, UsageError
@@ -29,6 +30,11 @@ def add_parser(subparsers):
     parser.add_argument('--rt-priority', type=int, default=0, metavar='N',
                         help='SCHED_FIFO priority 1-99 for the 1 kHz path where the OS grants '
                              'it (0: normal scheduling)')
+    parser.add_argument('--cpu-latency', type=latency, default=None, metavar='US',
+                        help="with --rt-priority in real time: hold the CPUs' wake-up latency "
+                             'at US microseconds while the graph runs (Linux PM QoS, '
+                             '/dev/cpu_dma_latency, root only; 0: idle CPUs poll instead of '
+                             'sleeping; off, the default: the kernel chooses)')
     parser.add_argument('--health-every', type=positive_float, default=2.0, metavar='S',
                         help='period of the live health line in real time (2 s)')
     parser.set_defaults(run=run)
@@ -61,6 +67,16 @@ def namespaces_from(args):
     return tuple(result)
 
 
+def latency(text):
+    """Parse ``--cpu-latency``: whole microseconds, or ``off`` (None)."""
+    if text == 'off':
+        return None
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'{text!r} is neither whole microseconds nor off')
+
+
 def _params(args, namespaces):
     shared, own = None, {}
     from vts_control.nodes.topics import normalize_namespace
@@ -84,6 +100,7 @@ def _params(args, namespaces):
 def run(args):
     """Bring the graph up in the chosen mode."""
     from vts_control.bringup.launcher import run_composed, run_processes, UpOptions
+    from vts_control.nodes.cpu_latency import held_cpu_latency
     if args.restart < 0:
         raise UsageError(f'restart {args.restart} must be >= 0')
     namespaces = namespaces_from(args)
@@ -93,4 +110,6 @@ def run(args):
 
     def log(text):
         print(f'vts up: {text}', flush=True)
-    return (run_processes if args.processes else run_composed)(options, log)
+    real_time = args.rt_priority and not args.lockstep
+    with held_cpu_latency(args.cpu_latency if real_time else None, log):
+        return (run_processes if args.processes else run_composed)(options, log)
