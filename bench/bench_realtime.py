@@ -4,7 +4,8 @@ Real time that holds (issue 10): the closed loop at 1 kHz against lock-step, in 
 For the Figure 9 scenario (5 deg at 1.6 Hz from K_s 56.3, adaptation on after 4 s) and the
 Figure 10 dual sine, each of: lock-step composed (with the command-latency model, and
 without it for comparison), real time composed and real time processes, with SCHED_FIFO
-(``--rt-priority 50``), without it (normal user rights), and without it beside a CPU hog on
+(``--rt-priority 50``; in processes also with ``--rt-cpu 1``, the simulator and the link
+controller on one CPU), without it (normal user rights), and without it beside a CPU hog on
 one core; the recorder runs in every case and every figure comes from its bag (measured
 energies, the simulator's truth next to them). Printed per run: the simulator's periods on
 time, the share of states whose command was applied at the next tick, the command latency
@@ -27,8 +28,11 @@ from domains import bench_domain  # noqa: E402
 from realtime_runs import analyse_bag, lockstep_run, RealtimeRun  # noqa: E402
 
 DOMAIN = bench_domain(0, 8)
-TARGETS = {'rt': (1.2, 1.5), 'normal': (1.5, None), 'hog': (2.0, None)}
-LABELS = {'rt': 'SCHED_FIFO 50', 'normal': 'normal scheduling', 'hog': 'normal + CPU hog'}
+TARGETS = {'rt': (1.2, 1.5), 'pinned': (1.2, 1.5), 'normal': (1.5, None), 'hog': (2.0, None)}
+LABELS = {'rt': 'SCHED_FIFO 50', 'pinned': 'SCHED_FIFO 50, --rt-cpu 1',
+          'normal': 'normal scheduling', 'hog': 'normal + CPU hog'}
+#: extra ``vts up`` arguments of a variant
+UP_ARGS = {'pinned': ('--rt-cpu', '1')}
 
 
 def realtime_row(values):
@@ -94,11 +98,12 @@ def main():
         ideal = analyse_bag(lockstep_run(name, DOMAIN, delay=0.0)[0])
         print(f'  lock-step composed, no latency (over-promises): {figures(ideal)}', flush=True)
         for processes in (False, True):
-            for variant in variants:
+            for variant in variants + (['pinned'] if processes else []):
                 label = (f'real time {"processes" if processes else "composed"}, '
                          f'{LABELS[variant]}')
-                run = RealtimeRun(name, DOMAIN, processes, priority=50 if variant == 'rt'
-                                  else 0, hog=variant == 'hog')
+                run = RealtimeRun(name, DOMAIN, processes,
+                                  priority=0 if variant in ('normal', 'hog') else 50,
+                                  hog=variant == 'hog', up_args=UP_ARGS.get(variant, ()))
                 try:
                     bag, values, enabled_at = run.run()
                     result = analyse_bag(bag, enabled_at)

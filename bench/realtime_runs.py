@@ -103,10 +103,10 @@ def lockstep_run(name, domain, delay=1e-3):
 class RealtimeRun:
     """``vts up`` + ``vts record`` + this process's driver node, for one scenario."""
 
-    def __init__(self, name, domain, processes, priority=0, hog=False):
-        """Remember the run; :meth:`run` starts it."""
+    def __init__(self, name, domain, processes, priority=0, hog=False, up_args=()):
+        """Remember the run (``up_args``: more ``vts up`` arguments); :meth:`run` starts it."""
         self.name, self.domain, self.processes = name, domain, processes
-        self.priority, self.hog = priority, hog
+        self.priority, self.hog, self.up_args = priority, hog, tuple(up_args)
         self.directory = tempfile.mkdtemp(prefix=f'bench_rt_{name}_')
         self.bag = os.path.join(self.directory, 'bag')
         self.children = []
@@ -144,7 +144,7 @@ class RealtimeRun:
             up += ['--params', params]
         if self.priority:
             up += ['--rt-priority', str(self.priority)]
-        self.start(up)
+        self.start(up + list(self.up_args))
         driver.wait_for_graph()
         recorder = self.start(vts('record', self.bag))
         driver.wait_for_recorder()

@@ -102,8 +102,8 @@ class RealtimeClock:
         ``cpu_latency``: the CPUs' wake-up latency (us) held while it runs (-1: not held).
         """
         self.node, self.period_ns, self.priority = node, period_ns, priority
-        self.cpu_latency = contextlib.ExitStack()
-        self.latency_us = None if cpu_latency < 0 else cpu_latency
+        self.cpu_latency = None if cpu_latency < 0 else cpu_latency
+        self.latency_hold = contextlib.ExitStack()        # closed by :meth:`stop`
         self.stats = LoopStats()
         self.lock = threading.RLock()
         self.stop_event = threading.Event()
@@ -117,8 +117,8 @@ class RealtimeClock:
         # the executor thread takes the commands; whoever holds the GIL gives it up within
         # this, so a tick never waits the 5 ms default behind a callback
         short_gil_switch()
-        self.cpu_latency.enter_context(held_cpu_latency(self.latency_us,
-                                                        self.node.get_logger().info))
+        self.latency_hold.enter_context(held_cpu_latency(self.cpu_latency,
+                                                         self.node.get_logger().info))
         self.start_stamp = self.node.get_clock().now().nanoseconds
         self.start_mono = time.monotonic_ns()
         self.thread.start()
@@ -128,7 +128,7 @@ class RealtimeClock:
         self.stop_event.set()
         if self.thread.is_alive():
             self.thread.join(timeout=2.0)
-        self.cpu_latency.close()
+        self.latency_hold.close()
 
     def stamp_ns(self, step):
         """Return the nominal sample time (ROS time, ns) of ``step``."""

@@ -1,6 +1,7 @@
 """``vts up --rt-priority``: SCHED_FIFO where granted, one line and normal scheduling where not."""
 
 import os
+import re
 import signal
 
 import pytest
@@ -54,8 +55,8 @@ def _holds(pid, path=LATENCY):
 
 
 @pytest.mark.exclusive          # real time on SCHED_FIFO: alone, after the parallel part
-def test_a_priority_or_a_latency_out_of_range_is_one_line_and_the_graph_runs_without_it():
-    up, lines = _up('--rt-priority', '200', '--cpu-latency', '-5'), []
+def test_a_priority_a_cpu_or_a_latency_out_of_range_is_one_line_and_the_graph_runs_without():
+    up, lines = _up('--rt-priority', '200', '--cpu-latency', '-5', '--rt-cpu', '4096'), []
     try:
         assert read_until(up.stdout, HEALTH, lines, most=200), ''.join(lines)
         held = _holds(up.pid)
@@ -68,12 +69,25 @@ def test_a_priority_or_a_latency_out_of_range_is_one_line_and_the_graph_runs_wit
     refusals = [line for line in lines if 'CPU wake-up latency -5 us' in line]
     assert len(refusals) == 1 and not held, ''.join(lines)
     assert 'is outside [0, 2000000000]; idle CPUs sleep as the kernel chooses' in refusals[0]
+    refusals = [line for line in lines if 'CPU 4096' in line]
+    assert len(refusals) == 1, ''.join(lines)
+    assert 'is not one this process may run on' in refusals[0]
+    assert refusals[0].endswith('; the nodes run on every CPU\n')
+
+
+@pytest.mark.exclusive
+def _started(lines):
+    """Return {node name: pid} of the ``started`` lines of ``vts up``."""
+    found = (re.search(r'started /vts/(\w+) \(pid (\d+)\)', line) for line in lines)
+    return {match.group(1): int(match.group(2)) for match in found if match}
 
 
 @pytest.mark.exclusive
 def test_on_fifo_the_nodes_are_real_time_and_the_parsing_worker_and_its_tracker_are_not():
     refusal = probe_priority(50)
-    up, lines = _up('--rt-priority', '50', '--cpu-latency', '0'), []
+    allowed = os.sched_getaffinity(0)
+    cpu = max(allowed)      # the simulator and the link controller share it
+    up, lines = _up('--rt-priority', '50', '--cpu-latency', '0', '--rt-cpu', str(cpu)), []
     try:
         started = read_until(up.stdout, 'started /vts/link_controller', lines, most=200)
         held = _holds(up.pid)       # vts up holds the CPUs' wake-up latency, as asked
@@ -86,6 +100,7 @@ def test_on_fifo_the_nodes_are_real_time_and_the_parsing_worker_and_its_tracker_
             helpers = {pid: _policy(pid) for pid in _children(link)
                        if 'multiprocessing' in _command(pid)}
         link_policy = _policy(link)
+        placed = {name: os.sched_getaffinity(pid) for name, pid in _started(lines).items()}
     finally:
         _stop(up, lines)
     if refusal:     # no rtprio rights here: said once, and everything on normal scheduling
@@ -99,6 +114,9 @@ def test_on_fifo_the_nodes_are_real_time_and_the_parsing_worker_and_its_tracker_
                                  'while the graph runs\n'], ''.join(lines)
     else:           # not root: said once, and not held
         assert not held and len(said) == 1 and 'not held' in said[0], ''.join(lines)
+    others = (allowed - {cpu}) or {cpu}
+    assert placed == {'vts_sim_node': {cpu}, 'link_controller': {cpu}, 'tone_estimator': allowed,
+                      'stiffness_controller': others}, ''.join(lines)
     # the resource tracker and the worker: a Python start-up on SCHED_FIFO stalls the graph
     assert len(helpers) == 2 and set(helpers.values()) == {os.SCHED_OTHER}, helpers
 

@@ -7,7 +7,9 @@ printed (:mod:`vts_control.bringup.health`) and ``--duration`` ends with a summa
 ``--rt-priority N`` the 1 kHz path runs on SCHED_FIFO where the OS grants it (processes: the
 simulator at N and the controllers at N - 1, every thread of those processes; composed: the
 whole process, the side executor back on normal scheduling); where it does not, one line
-says so and everything runs on normal scheduling.
+says so and everything runs on normal scheduling. ``--rt-cpu C`` (processes) puts the
+simulator and the link controller, which take turns every period, on CPU C together and
+the stiffness controller on the others.
 """
 
 from dataclasses import dataclass, field
@@ -26,10 +28,12 @@ from vts_control.bringup.health import HealthMonitor
 from vts_control.bringup.restore import RestartRestorer
 from vts_control.nodes import topics
 from vts_control.nodes.runner import install_stop_signals, spin_until
-from vts_control.nodes.scheduling import probe_priority
+from vts_control.nodes.scheduling import check_cpu, child_preexec, probe_priority
 from vts_control.nodes.transport import enlarge_receive_buffers
 
 FAST_NODES = {'vts_sim_node': 0, 'link_controller': 1, 'stiffness_controller': 1}
+#: the nodes that share ``--rt-cpu``: each answers the other within the period
+PAIRED_NODES = ('vts_sim_node', 'link_controller')
 
 
 @dataclass
@@ -44,6 +48,7 @@ class UpOptions:
     restart: int = 0
     duration: Optional[float] = None
     rt_priority: int = 0
+    rt_cpu: Optional[int] = None
     health_every: float = 2.0
 
 
@@ -56,6 +61,30 @@ def granted_priority(options, log):
         log(f'{problem}; the graph runs with normal scheduling')
         return 0
     return options.rt_priority
+
+
+def node_placement(options, priority, log):
+    """
+    Return {node name: ``preexec_fn``} of the 1 kHz nodes (processes mode).
+
+    SCHED_FIFO at ``priority`` (0: none) less :data:`FAST_NODES`' drop, and with ``rt_cpu``
+    the :data:`PAIRED_NODES` on that CPU and the stiffness controller on the others (a CPU
+    this process may not use: one line, and no node is pinned).
+    """
+    cpus = {}
+    if options.rt_cpu is not None:
+        allowed = os.sched_getaffinity(0)
+        problem = check_cpu(options.rt_cpu, allowed)
+        if problem:
+            log(f'{problem}; the nodes run on every CPU')
+        else:
+            others = (allowed - {options.rt_cpu}) or {options.rt_cpu}
+            cpus = {name: {options.rt_cpu} if name in PAIRED_NODES else others
+                    for name in FAST_NODES}
+            log(f'the simulator and the link controller on CPU {options.rt_cpu}, the '
+                f'stiffness controller on CPU {", ".join(str(c) for c in sorted(others))}')
+    return {name: child_preexec(max(1, priority - drop) if priority else 0, cpus.get(name))
+            for name, drop in FAST_NODES.items() if priority or cpus}
 
 
 def _monitor(log):
@@ -86,13 +115,10 @@ def start_simulators(node, executor, namespaces, log, timeout=10.0):
 def run_processes(options, log=print):
     """Bring the graph up in processes, supervise until a signal; return 0/1."""
     from vts_control.bringup.processes import Supervisor
-    from vts_control.nodes.scheduling import fifo_preexec
     priority = granted_priority(options, log)
     supervisor = Supervisor(options.lockstep, options.params_file, options.restart, log,
                             options.namespaces, options.actuator_params)
-    if priority:
-        supervisor.preexec = {name: fifo_preexec(max(1, priority - drop))
-                              for name, drop in FAST_NODES.items()}
+    supervisor.preexec = node_placement(options, priority, log)
     stop = Future()
     handlers = install_stop_signals(stop)
     context, monitor, executor = _monitor(log)
@@ -147,6 +173,9 @@ def run_composed(options, log=print):
     """Bring the graph up in this process, run until a signal (or the duration); return 0/1."""
     from vts_control.bringup.composed import ComposedGraph
     priority = granted_priority(options, log)
+    if options.rt_cpu is not None:
+        log('--rt-cpu places the node processes of --processes; the composed graph runs on '
+            'every CPU (its 1 kHz path is one thread)')
     if priority:
         os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
     graph = ComposedGraph(options.lockstep, options.params_file,

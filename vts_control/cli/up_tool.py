@@ -30,6 +30,9 @@ def add_parser(subparsers):
     parser.add_argument('--rt-priority', type=int, default=0, metavar='N',
                         help='SCHED_FIFO priority 1-99 for the 1 kHz path where the OS grants '
                              'it (0: normal scheduling)')
+    parser.add_argument('--rt-cpu', type=int, default=None, metavar='C',
+                        help='processes mode: run the simulator and the link controller on CPU '
+                             'C together, the stiffness controller on the other CPUs')
     parser.add_argument('--cpu-latency', type=latency, default=None, metavar='US',
                         help="with --rt-priority in real time: hold the CPUs' wake-up latency "
                              'at US microseconds while the graph runs (Linux PM QoS, '
@@ -106,7 +109,7 @@ def run(args):
     namespaces = namespaces_from(args)
     shared, own = _params(args, namespaces)
     options = UpOptions(args.processes, args.lockstep, namespaces, shared, own, args.restart,
-                        args.duration, args.rt_priority, args.health_every)
+                        args.duration, args.rt_priority, args.rt_cpu, args.health_every)
 
     def log(text):
         print(f'vts up: {text}', flush=True)

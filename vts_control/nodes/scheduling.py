@@ -114,8 +114,24 @@ def normal_scheduling():
         os.sched_setscheduler(threading.get_native_id(), os.SCHED_OTHER, os.sched_param(0))
 
 
-def fifo_preexec(priority):
-    """Return a ``preexec_fn`` that puts a child process (all its threads) on SCHED_FIFO."""
+def check_cpu(cpu, allowed):
+    """Return '' if ``cpu`` is one of the CPUs ``allowed`` (a set), else why not (one line)."""
+    if isinstance(cpu, bool) or not isinstance(cpu, int) or cpu not in allowed:
+        return (f'CPU {cpu!r} is not one this process may run on '
+                f'({", ".join(str(c) for c in sorted(allowed))})')
+    return ''
+
+
+def child_preexec(priority=0, cpus=None):
+    """
+    Return a ``preexec_fn`` that places a child process (all its threads).
+
+    ``priority``: SCHED_FIFO at it (0: normal scheduling); ``cpus``: the set of CPUs it may
+    run on (None: every CPU this process may).
+    """
     def preexec():
-        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+        if priority:
+            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+        if cpus:
+            os.sched_setaffinity(0, cpus)
     return preexec
