@@ -4,8 +4,8 @@ Real time that holds (issue 10): the closed loop at 1 kHz against lock-step, in 
 For the Figure 9 scenario (5 deg at 1.6 Hz from K_s 56.3, adaptation on after 4 s) and the
 Figure 10 dual sine, each of: lock-step composed (with the command-latency model, and
 without it for comparison), real time composed and real time processes, with SCHED_FIFO
-(``--rt-priority 50``; in processes also with ``--rt-cpu 1``, the simulator and the link
-controller on one CPU), without it (normal user rights), and without it beside a CPU hog on
+(``--rt-priority 50``; in processes also with ``--rt-cpu``, the simulator and the link
+controller on the last CPU), without it (normal user rights), and without it beside a CPU hog on
 one core; the recorder runs in every case and every figure comes from its bag (measured
 energies, the simulator's truth next to them). Printed per run: the simulator's periods on
 time, the share of states whose command was applied at the next tick, the command latency
@@ -29,10 +29,11 @@ from realtime_runs import analyse_bag, lockstep_run, RealtimeRun  # noqa: E402
 
 DOMAIN = bench_domain(0, 8)
 TARGETS = {'rt': (1.2, 1.5), 'pinned': (1.2, 1.5), 'normal': (1.5, None), 'hog': (2.0, None)}
-LABELS = {'rt': 'SCHED_FIFO 50', 'pinned': 'SCHED_FIFO 50, --rt-cpu 1',
+PAIR_CPU = max(os.sched_getaffinity(0))     # the CPU hog's is 0
+LABELS = {'rt': 'SCHED_FIFO 50', 'pinned': f'SCHED_FIFO 50, --rt-cpu {PAIR_CPU}',
           'normal': 'normal scheduling', 'hog': 'normal + CPU hog'}
 #: extra ``vts up`` arguments of a variant
-UP_ARGS = {'pinned': ('--rt-cpu', '1')}
+UP_ARGS = {'pinned': ('--rt-cpu', str(PAIR_CPU))}
 
 
 def realtime_row(values):

@@ -62,9 +62,12 @@ def env(domain):
     """
     Environment of every child: this checkout, its own domain, DDS on loopback.
 
-    Start the child in ``cwd=ROOT`` too: ``python -m`` puts its working directory first.
+    ``python -m`` would put its working directory first on its path: children start in
+    ``cwd=ROOT``, and ``PYTHONSAFEPATH`` keeps their own children (the node processes of
+    ``vts up``) from it too.
     """
-    return {**os.environ, 'PYTHONPATH': ROOT, 'ROS_DOMAIN_ID': str(domain),
+    return {**os.environ, 'PYTHONPATH': ROOT, 'PYTHONSAFEPATH': '1',
+            'ROS_DOMAIN_ID': str(domain),
             'ROS_AUTOMATIC_DISCOVERY_RANGE': os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE',
                                                             'LOCALHOST')}
 

@@ -64,3 +64,9 @@ def clean_shared_memory():
     """Remove the Fast DDS shared-memory files of dead processes (``fastdds shm clean``)."""
     subprocess.run([os.path.join(os.path.dirname(sys.executable), 'fastdds'), 'shm', 'clean'],
                    capture_output=True, timeout=60.0, check=False)
+
+
+def open_handles(pid, path):
+    """Return how many file descriptors of process ``pid`` point at ``path``."""
+    fds = f'/proc/{pid}/fd'
+    return sum(os.path.realpath(os.path.join(fds, fd)) == str(path) for fd in os.listdir(fds))

@@ -117,8 +117,9 @@ class RealtimeClock:
         # the executor thread takes the commands; whoever holds the GIL gives it up within
         # this, so a tick never waits the 5 ms default behind a callback
         short_gil_switch()
-        self.latency_hold.enter_context(held_cpu_latency(self.cpu_latency,
-                                                         self.node.get_logger().info))
+        logger = self.node.get_logger()
+        self.latency_hold.enter_context(held_cpu_latency(self.cpu_latency, logger.info,
+                                                         logger.warn))
         self.start_stamp = self.node.get_clock().now().nanoseconds
         self.start_mono = time.monotonic_ns()
         self.thread.start()

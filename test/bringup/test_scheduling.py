@@ -6,7 +6,7 @@ import signal
 
 import pytest
 from ros_harness import next_domain_id
-from vts_children import read_until, vts_child, vts_env, vts_run
+from vts_children import open_handles, read_until, vts_child, vts_env, vts_run
 
 from vts_control.nodes.scheduling import probe_priority
 
@@ -48,18 +48,12 @@ def _command(pid):
         return f.read().replace(b'\0', b' ').decode()
 
 
-def _holds(pid, path=LATENCY):
-    """Tell whether process ``pid`` holds ``path`` open."""
-    fds = f'/proc/{pid}/fd'
-    return any(os.path.realpath(os.path.join(fds, fd)) == path for fd in os.listdir(fds))
-
-
 @pytest.mark.exclusive          # real time on SCHED_FIFO: alone, after the parallel part
 def test_a_priority_a_cpu_or_a_latency_out_of_range_is_one_line_and_the_graph_runs_without():
     up, lines = _up('--rt-priority', '200', '--cpu-latency', '-5', '--rt-cpu', '4096'), []
     try:
         assert read_until(up.stdout, HEALTH, lines, most=200), ''.join(lines)
-        held = _holds(up.pid)
+        held = open_handles(up.pid, LATENCY)
     finally:
         _stop(up, lines)
     refusals = [line for line in lines if 'real-time priority 200' in line]
@@ -75,7 +69,6 @@ def test_a_priority_a_cpu_or_a_latency_out_of_range_is_one_line_and_the_graph_ru
     assert refusals[0].endswith('; the nodes run on every CPU\n')
 
 
-@pytest.mark.exclusive
 def _started(lines):
     """Return {node name: pid} of the ``started`` lines of ``vts up``."""
     found = (re.search(r'started /vts/(\w+) \(pid (\d+)\)', line) for line in lines)
@@ -90,14 +83,14 @@ def test_on_fifo_the_nodes_are_real_time_and_the_parsing_worker_and_its_tracker_
     up, lines = _up('--rt-priority', '50', '--cpu-latency', '0', '--rt-cpu', str(cpu)), []
     try:
         started = read_until(up.stdout, 'started /vts/link_controller', lines, most=200)
-        held = _holds(up.pid)       # vts up holds the CPUs' wake-up latency, as asked
+        held = open_handles(up.pid, LATENCY)    # vts up holds the wake-up latency, as asked
         link = int(started.split('pid ')[1].split(')')[0])
         helpers = {}
         for _ in range(40):         # health lines, 0.5 s apart
             if len(helpers) == 2 or not read_until(up.stdout, HEALTH, lines, most=20):
                 break
             # the controller starts its parsing pool at its first state, off the 1 kHz thread
-            helpers = {pid: _policy(pid) for pid in _children(link)
+            helpers = {pid: (_policy(pid), os.sched_getaffinity(pid)) for pid in _children(link)
                        if 'multiprocessing' in _command(pid)}
         link_policy = _policy(link)
         placed = {name: os.sched_getaffinity(pid) for name, pid in _started(lines).items()}
@@ -118,7 +111,9 @@ def test_on_fifo_the_nodes_are_real_time_and_the_parsing_worker_and_its_tracker_
     assert placed == {'vts_sim_node': {cpu}, 'link_controller': {cpu}, 'tone_estimator': allowed,
                       'stiffness_controller': others}, ''.join(lines)
     # the resource tracker and the worker: a Python start-up on SCHED_FIFO stalls the graph
-    assert len(helpers) == 2 and set(helpers.values()) == {os.SCHED_OTHER}, helpers
+    # and not on the link controller's CPU alone either: on every CPU
+    assert len(helpers) == 2 and all(helper == (os.SCHED_OTHER, allowed)
+                                     for helper in helpers.values()), helpers
 
 
 @pytest.mark.exclusive
@@ -128,7 +123,7 @@ def test_vts_send_gets_its_answer_from_a_real_time_graph_on_fifo():
     up, lines = _up('--rt-priority', '50'), []
     try:
         assert read_until(up.stdout, 'clock started', lines, most=200), ''.join(lines)
-        assert not _holds(up.pid)   # the wake-up latency is the kernel's unless asked
+        assert not open_handles(up.pid, LATENCY)    # the kernel's unless asked
         for amplitude in (5, 4, 3):
             sent = vts_run('send', 'sine', '--amplitude-deg', str(amplitude), '--frequency',
                            '1.6', env=up.env, timeout=60.0)

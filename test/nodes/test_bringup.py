@@ -24,7 +24,9 @@ TOPICS = (('/vts/joint_states', JointState), ('/vts/motor_state', JointState),
 
 def test_processes_mode_all_topics_flow_and_sigint_stops_every_node(ros):
     probes = {topic: ros.probe(kind, topic) for topic, kind in TOPICS}
-    up = vts_child('up', '--processes', '--lockstep', env=vts_env(ros.domain_id))
+    # a wake-up latency asked for outside real time is one line, and the graph runs
+    up = vts_child('up', '--processes', '--lockstep', '--cpu-latency', '0',
+                   env=vts_env(ros.domain_id))
     try:
         assert ros.wait_until(lambda: all(len(p.messages) >= 50 for p in probes.values()
                                           if p is not probes['/diagnostics']), timeout=60.0)
@@ -34,6 +36,9 @@ def test_processes_mode_all_topics_flow_and_sigint_stops_every_node(ros):
         output, _ = up.communicate(timeout=30.0)
     assert up.returncode == 0, output
     assert 'graph connected' in output and 'clock started' in output
+    assert output.count('CPU wake-up latency') + output.count('--cpu-latency') == 1, output
+    assert ('vts up: --cpu-latency 0: the wake-up latency is held with --rt-priority in real '
+            'time only; not held\n') in output
     assert ('stopped: /vts/vts_sim_node (0), /vts/link_controller (0), /vts/tone_estimator '
             '(0), /vts/stiffness_controller (0)') in output
 

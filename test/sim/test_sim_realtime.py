@@ -1,9 +1,13 @@
 """The simulator in real-time mode: wall-clock stepping with a zero-order hold."""
 
 import os
+import struct
 
 from diagnostic_msgs.msg import DiagnosticArray
 from sensor_msgs.msg import JointState
+from vts_children import open_handles
+
+from vts_control.nodes import cpu_latency
 
 from vts_control.nodes.hold_controller import HoldController
 from vts_sim_node.node import VtsSimNode
@@ -24,18 +28,18 @@ def test_realtime_mode_steps_on_the_wall_clock(ros):
     assert all(b > a for a, b in zip(stamps, stamps[1:]))
 
 
-def _held_here(path='/dev/cpu_dma_latency'):
-    fds = '/proc/self/fd'
-    return any(os.path.realpath(os.path.join(fds, fd)) == path for fd in os.listdir(fds))
-
-
-def test_a_simulator_asked_for_a_cpu_latency_holds_it_while_it_steps_and_lets_go_after(ros):
-    # as `ros2 run vts_control vts_sim_node --ros-args -p realtime.cpu_latency:=0` would
-    sim = ros.add(VtsSimNode, mode='realtime', **{'realtime.cpu_latency': 0})
+def test_a_simulator_asked_for_a_cpu_latency_holds_it_while_it_steps_and_lets_go_after(
+        ros, tmp_path, monkeypatch):
+    # as `ros2 run vts_control vts_sim_node --ros-args -p realtime.cpu_latency:=25` would;
+    # a file of this test stands in for /dev/cpu_dma_latency (root only, machine-wide)
+    path = tmp_path / 'cpu_dma_latency'
+    path.write_bytes(b'')
+    monkeypatch.setattr(cpu_latency, 'PATH', str(path))
+    sim = ros.add(VtsSimNode, mode='realtime', **{'realtime.cpu_latency': 25})
     ros.add(HoldController)
     states = ros.probe(JointState, '/vts/joint_states')
     assert states.wait_count(100, timeout=20.0)
-    held = _held_here()
+    held = open_handles(os.getpid(), path)
     ros.remove(sim)
-    assert held == os.access('/dev/cpu_dma_latency', os.W_OK)   # root may write it
-    assert not _held_here()
+    assert held == 1 and path.read_bytes() == struct.pack('=i', 25)
+    assert open_handles(os.getpid(), path) == 0

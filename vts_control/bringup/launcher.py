@@ -28,7 +28,7 @@ from vts_control.bringup.health import HealthMonitor
 from vts_control.bringup.restore import RestartRestorer
 from vts_control.nodes import topics
 from vts_control.nodes.runner import install_stop_signals, spin_until
-from vts_control.nodes.scheduling import check_cpu, child_preexec, probe_priority
+from vts_control.nodes.scheduling import check_cpu, child_preexec, cpu_list, probe_priority
 from vts_control.nodes.transport import enlarge_receive_buffers
 
 FAST_NODES = {'vts_sim_node': 0, 'link_controller': 1, 'stiffness_controller': 1}
@@ -81,8 +81,8 @@ def node_placement(options, priority, log):
             others = (allowed - {options.rt_cpu}) or {options.rt_cpu}
             cpus = {name: {options.rt_cpu} if name in PAIRED_NODES else others
                     for name in FAST_NODES}
-            log(f'the simulator and the link controller on CPU {options.rt_cpu}, the '
-                f'stiffness controller on CPU {", ".join(str(c) for c in sorted(others))}')
+            log(f'the simulator and the link controller of every actuator on CPU '
+                f'{options.rt_cpu}, the stiffness controllers on CPU {cpu_list(others)}')
     return {name: child_preexec(max(1, priority - drop) if priority else 0, cpus.get(name))
             for name, drop in FAST_NODES.items() if priority or cpus}
 

@@ -12,6 +12,7 @@ SCHED_FIFO (:mod:`vts_control.nodes.scheduling`).
 """
 
 import contextlib
+import errno
 import struct
 
 PATH = '/dev/cpu_dma_latency'
@@ -21,22 +22,26 @@ MAX_US = 2_000_000_000
 
 def check_latency(value):
     """Return '' if ``value`` (us) is a bound the kernel takes, else why not (one line)."""
-    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= MAX_US:
+    if isinstance(value, bool) or not isinstance(value, int):
+        return f'CPU wake-up latency {value!r} is not a whole number of us in [0, {MAX_US}]'
+    if not 0 <= value <= MAX_US:
         return f'CPU wake-up latency {value!r} us is outside [0, {MAX_US}]'
     return ''
 
 
 @contextlib.contextmanager
-def held_cpu_latency(microseconds, log, path=PATH):
+def held_cpu_latency(microseconds, log, refuse=None, path=None):
     """
     Hold the CPUs' wake-up latency at ``microseconds`` inside the block (None: leave it).
 
-    Yields True while held. A bad value or a file this process may not write is told
-    through ``log`` in one line, and the block runs without it.
+    Yields True while held, said through ``log``. A bad value or a file this process may
+    not write (``path``, None: :data:`PATH`) is told through ``refuse`` (None: ``log``) in
+    one line, and the block runs without it.
     """
     if microseconds is None:
         yield False
         return
+    path = PATH if path is None else path
     problem = check_latency(microseconds)
     handle = None
     if not problem:
@@ -47,10 +52,11 @@ def held_cpu_latency(microseconds, log, path=PATH):
             if handle is not None:
                 handle.close()
                 handle = None
+            rights = ' (root may write it)' if error.errno in (errno.EACCES, errno.EPERM) else ''
             problem = (f'CPU wake-up latency {microseconds} us not held: {path}: '
-                       f'{error.strerror} (root may write it)')
+                       f'{error.strerror}{rights}')
     if problem:
-        log(f'{problem}; idle CPUs sleep as the kernel chooses')
+        (refuse or log)(f'{problem}; idle CPUs sleep as the kernel chooses')
         yield False
         return
     log(f'CPU wake-up latency held at {microseconds} us ({path}) while the graph runs')

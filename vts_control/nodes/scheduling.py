@@ -103,22 +103,40 @@ def probe_priority(priority):
 
 def normal_scheduling():
     """
-    Put the calling thread (and the threads it starts) back on normal scheduling.
+    Put the calling thread (and the threads it starts) back on normal scheduling, any CPU.
 
     For helper threads, worker processes and children (as a ``preexec_fn``: in a forked
     child the one thread is the process) of a node on SCHED_FIFO, which inherit it: at
     the same priority FIFO does not time-slice, so a helper parsing a long trajectory would
-    keep the 1 kHz path off its core until it is done. A no-op where nothing is real time.
+    keep the 1 kHz path off its core until it is done. A helper of a node that ``vts up
+    --rt-cpu`` pinned to one CPU may run on every CPU again. A no-op where nothing is real
+    time or pinned.
     """
+    tid = threading.get_native_id()
     if hasattr(os, 'sched_getscheduler') and os.sched_getscheduler(0) != os.SCHED_OTHER:
-        os.sched_setscheduler(threading.get_native_id(), os.SCHED_OTHER, os.sched_param(0))
+        os.sched_setscheduler(tid, os.SCHED_OTHER, os.sched_param(0))
+    if hasattr(os, 'sched_setaffinity'):
+        try:        # the kernel keeps the CPUs of the process's cpuset among these
+            os.sched_setaffinity(tid, range(os.cpu_count() or 1))
+        except OSError:
+            pass
+
+
+def cpu_list(cpus):
+    """Return a set of CPUs as the kernel writes one: ``0-3,6``."""
+    runs, ordered = [], sorted(cpus)
+    for cpu in ordered:
+        if runs and cpu == runs[-1][1] + 1:
+            runs[-1][1] = cpu
+        else:
+            runs.append([cpu, cpu])
+    return ','.join(str(a) if a == b else f'{a}-{b}' for a, b in runs)
 
 
 def check_cpu(cpu, allowed):
     """Return '' if ``cpu`` is one of the CPUs ``allowed`` (a set), else why not (one line)."""
     if isinstance(cpu, bool) or not isinstance(cpu, int) or cpu not in allowed:
-        return (f'CPU {cpu!r} is not one this process may run on '
-                f'({", ".join(str(c) for c in sorted(allowed))})')
+        return f'CPU {cpu!r} is not one this process may run on ({cpu_list(allowed)})'
     return ''
 
 

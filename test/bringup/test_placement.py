@@ -1,0 +1,67 @@
+"""Where ``vts up --rt-cpu`` puts the 1 kHz nodes, and the one line for a CPU it may not use."""
+
+import json
+import os
+
+import pytest
+
+from vts_control.bringup.launcher import FAST_NODES, node_placement, UpOptions
+from vts_control.nodes.scheduling import check_cpu, cpu_list
+
+
+@pytest.mark.parametrize('cpus, text', [({0}, '0'), ({0, 1}, '0-1'), ({0, 1, 2, 5}, '0-2,5'),
+                                        ({3, 7, 8, 9, 11}, '3,7-9,11')])
+def test_a_set_of_cpus_is_written_as_the_kernel_writes_one(cpus, text):
+    assert cpu_list(cpus) == text
+
+
+@pytest.mark.parametrize('cpu', [2, -1, True, 1.0, '1'])
+def test_a_cpu_outside_the_allowed_set_is_one_line_naming_it_and_the_set(cpu):
+    assert check_cpu(cpu, {0, 1}) == f'CPU {cpu!r} is not one this process may run on (0-1)'
+    assert check_cpu(1, {0, 1}) == ''
+
+
+def _placed(placement):
+    """Run each ``preexec_fn`` in a child (as Popen would) and return where it put the child."""
+    placed = {}
+    for name, preexec in placement.items():
+        reader, writer = os.pipe()
+        pid = os.fork()
+        if pid == 0:            # the child: place itself, report, leave at once
+            os.close(reader)
+            preexec()
+            os.write(writer, json.dumps([os.sched_getscheduler(0),
+                                         sorted(os.sched_getaffinity(0))]).encode())
+            os._exit(0)
+        os.close(writer)
+        with os.fdopen(reader) as stream:
+            policy, cpus = json.loads(stream.read())
+            placed[name] = (policy, cpus)
+        os.waitpid(pid, 0)
+    return placed
+
+
+def test_the_pair_shares_the_cpu_and_the_stiffness_controller_gets_the_others():
+    allowed = os.sched_getaffinity(0)
+    cpu, lines = max(allowed), []
+    placement = node_placement(UpOptions(processes=True, rt_cpu=cpu), 0, lines.append)
+    others = sorted(allowed - {cpu}) or [cpu]
+    assert _placed(placement) == {'vts_sim_node': (os.SCHED_OTHER, [cpu]),
+                                  'link_controller': (os.SCHED_OTHER, [cpu]),
+                                  'stiffness_controller': (os.SCHED_OTHER, others)}
+    assert lines == [f'the simulator and the link controller of every actuator on CPU {cpu}, '
+                     f'the stiffness controllers on CPU {cpu_list(others)}']
+
+
+def test_a_cpu_this_process_may_not_use_pins_nothing_and_says_so_once():
+    lines = []
+    assert node_placement(UpOptions(processes=True, rt_cpu=4096), 0, lines.append) == {}
+    assert len(lines) == 1 and lines[0].startswith('CPU 4096 is not one this process may run')
+    assert lines[0].endswith('; the nodes run on every CPU')
+
+
+def test_without_rt_cpu_or_priority_the_nodes_start_as_they_are():
+    lines = []
+    assert node_placement(UpOptions(processes=True), 0, lines.append) == {}
+    assert lines == []
+    assert set(node_placement(UpOptions(processes=True), 50, lines.append)) == set(FAST_NODES)
