@@ -14,7 +14,8 @@ tracking RMS over 8 s after the stiffness settled, each ratio to lock-step next 
 target. ``--soak MINUTES`` adds the long real-time run (processes, recorder on): memory of
 every process, watchdog trips, a gapless bag, ``vts energy`` against the live figure.
 
-    python bench/bench_realtime.py [--quick] [--soak 10 [--soak-composed] [--soak-only]]
+    python bench/bench_realtime.py [--quick] [--soak 10 [--soak-composed] [--soak-only]
+        [--soak-rt-cpu]]
 """
 
 import argparse
@@ -89,6 +90,8 @@ def main():
     parser.add_argument('--soak-composed', action='store_true',
                         help='the soak in one process (default: processes, as ros2 run)')
     parser.add_argument('--soak-only', action='store_true', help='the soak alone')
+    parser.add_argument('--soak-rt-cpu', action='store_true',
+                        help=f'the soak with --rt-cpu {PAIR_CPU} (processes)')
     args = parser.parse_args()
     scenarios = ['figure9'] if args.quick else ['figure9', 'figure10']
     variants = ['rt', 'normal'] if args.quick else ['rt', 'normal', 'hog']
@@ -121,7 +124,8 @@ def main():
         print('== a stalled link controller (real time, processes) ==', flush=True)
         stall(DOMAIN)
     if args.soak:
-        soak(args.soak, DOMAIN, args.soak_composed)
+        soak(args.soak, DOMAIN, args.soak_composed,
+             UP_ARGS['pinned'] if args.soak_rt_cpu else ())
 
 
 if __name__ == '__main__':

@@ -50,9 +50,9 @@ def children(pid):
 class Soak:
     """``vts up`` + ``vts record`` + a driver that integrates the true energy."""
 
-    def __init__(self, domain, composed=False):
-        """Start nothing yet."""
-        self.domain, self.composed = domain, composed
+    def __init__(self, domain, composed=False, up_args=()):
+        """Start nothing yet (``up_args``: more ``vts up`` arguments)."""
+        self.domain, self.composed, self.up_args = domain, composed, tuple(up_args)
         self.directory = tempfile.mkdtemp(prefix='bench_soak_')
         self.bag = os.path.join(self.directory, 'bag')
         self.up = self.recorder = None
@@ -60,7 +60,7 @@ class Soak:
     def start(self, driver):
         """Bring the graph up, start recording, send the sine, switch the adaptation on."""
         mode = '--composed' if self.composed else '--processes'
-        self.up = subprocess.Popen(vts('up', mode, '--rt-priority', '50'),
+        self.up = subprocess.Popen(vts('up', mode, '--rt-priority', '50', *self.up_args),
                                    env=env(self.domain), stdout=subprocess.DEVNULL,
                                    stderr=subprocess.DEVNULL)
         driver.wait_for_graph()
@@ -83,11 +83,11 @@ class Soak:
                     child.wait()
 
 
-def soak(minutes, domain, composed=False):
-    """Run the soak and print its figures."""
+def soak(minutes, domain, composed=False, up_args=()):
+    """Run the soak and print its figures; ``up_args``: more ``vts up`` arguments."""
     from driver import Driver
     from truth_meter import TruthMeter
-    run, driver = Soak(domain, composed), Driver(domain)
+    run, driver = Soak(domain, composed, up_args), Driver(domain)
     meter = TruthMeter(driver.node)
     steal_before = host_steal_ms()
     try:
@@ -119,7 +119,7 @@ def soak(minutes, domain, composed=False):
         run.stop()
         driver.close()
     print(f'== soak: {minutes:g} min real time, {"composed" if composed else "processes"}, '
-          'SCHED_FIFO 50, recorder on ==')
+          f'SCHED_FIFO 50{"".join(" " + a for a in up_args)}, recorder on ==')
     for pid, name in processes.items():
         growth = last[pid] / max(first[pid], 1) - 1.0
         print(f'  {name:40s} RSS {first[pid] / 1024:6.1f} -> {last[pid] / 1024:6.1f} MiB '
