@@ -1,7 +1,9 @@
 """A recorder stopped for 2.5 s (SIGSTOP) in a real-time graph catches up: the bag is gapless."""
 
 import os
+import re
 import signal
+import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
@@ -31,6 +33,16 @@ def _wait_periods(probe, count):
     return _periods(probe.messages)
 
 
+def _recorded(recorder, count, lines):
+    """Read the recorder's lines until it says it recorded ``count`` messages or more."""
+    while True:
+        line = read_until(recorder.stdout, 'recorded ', lines)
+        assert line, ''.join(lines)
+        match = re.search(r'recorded (\d+) messages', line)
+        if match and int(match.group(1)) >= count:
+            return time.monotonic()
+
+
 @pytest.mark.exclusive          # real time: alone, after the parallel part
 def test_a_recorder_stopped_for_2500_states_loses_none(tmp_path):
     # the simulator's writers keep 5 s of states and the recorder's readers as many: with
@@ -45,12 +57,17 @@ def test_a_recorder_stopped_for_2500_states_loses_none(tmp_path):
         try:
             assert read_until(up.stdout, 'clock started', lines), ''.join(lines)
             recorder = vts_child('record', str(bag), '--report-every', '1000', env=env)
-            assert read_until(recorder.stdout, 'recorded 1000 messages', lines), ''.join(lines)
+            # its rate of every topic together (messages/s), once each has appeared
+            begun = _recorded(recorder, 3000, lines)
+            at_8000 = _recorded(recorder, 8000, lines)
+            rate = 5000 / (at_8000 - begun)
             start = _wait_periods(diagnostics, 1)
             os.kill(recorder.pid, signal.SIGSTOP)
-            stopped = _wait_periods(diagnostics, start + 2500)
+            _wait_periods(diagnostics, start + 2500)
             os.kill(recorder.pid, signal.SIGCONT)
-            _wait_periods(diagnostics, stopped + 4000)     # it catches up meanwhile
+            # caught up, however long it takes: all it would have recorded by 1.5 s after
+            # the stop ended (once a fixed 4 s was not enough: 3,665 states in the bag)
+            _recorded(recorder, 8000 + rate * (time.monotonic() + 1.5 - at_8000), lines)
         finally:
             if recorder is not None:
                 os.kill(recorder.pid, signal.SIGCONT)
