@@ -113,10 +113,10 @@ def run(args):
 
     def log(text):
         print(f'vts up: {text}', flush=True)
-    latency = args.cpu_latency
-    if latency is not None and (not args.rt_priority or args.lockstep):
-        log(f'--cpu-latency {latency}: the wake-up latency is held with --rt-priority in real '
+    bound = args.cpu_latency
+    if bound is not None and (not args.rt_priority or args.lockstep):
+        log(f'--cpu-latency {bound}: the wake-up latency is held with --rt-priority in real '
             'time only; not held')
-        latency = None
-    with held_cpu_latency(latency, log):
+        bound = None
+    with held_cpu_latency(bound, log):
         return (run_processes if args.processes else run_composed)(options, log)
