@@ -58,7 +58,8 @@ def add_namespace_arguments(parser, several=False):
 def namespaces_from(args):
     """Return the normalized namespaces asked for (default ``/vts``), refusing bad ones."""
     from vts_control.nodes.topics import DEFAULT_NAMESPACE, normalize_namespace
-    names = list(args.namespace or [])
+    names = args.namespace or []
+    names = [names] if isinstance(names, str) else list(names)    # one, or repeated
     if getattr(args, 'actuators', None):
         names += [n for n in args.actuators.split(',') if n.strip()]
     try:
