@@ -74,6 +74,7 @@ def big_documents(domain, repeats=5, modes=(False, True)):
                                   '--rt-priority', '50'), env=env(domain),
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         driver = Driver(domain)
+        lines = driver.answers['/vts']
         pairs, answers, drops, windows = [], [], 0, []
         probe = None
         try:
@@ -86,17 +87,17 @@ def big_documents(domain, repeats=5, modes=(False, True)):
             for _ in range(repeats):
                 began = time.time()
                 quiet = window_maxima(driver, 3.0)
-                mark, count, dropped = len(driver.history), len(driver.answers), \
+                mark, count, dropped = len(driver.history), len(lines), \
                     udp_receive_drops()
                 sent = time.time()
                 publisher.publish(trajectory)
-                driver.publisher.publish(String(data=document))
-                driver.wait(lambda: len(driver.answers) >= count + 2, 60.0, 'no answers')
+                driver.publisher['/vts'].publish(String(data=document))
+                driver.wait(lambda: len(lines) >= count + 2, 60.0, 'no answers')
                 driver.spin(2.2)        # the diagnostics second of the answers is complete
                 drops += udp_receive_drops() - dropped
                 pairs.append((quiet, driver.history[mark:]))
                 windows.append((began, sent, time.time()))
-                answers = driver.answers[count:count + 2]
+                answers = lines[count:count + 2]
         finally:
             if probe is not None:
                 probe.stop()

@@ -19,6 +19,7 @@ import time
 import numpy as np
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+NAMESPACE = '/vts'
 ENABLE_AT, SETTLE, SPAN = 4.0, 3.0, 8.0        # s: adaptation on, then settle, then measure
 SCENARIOS = {
     'figure9': [{'amplitude_deg': 5, 'frequency': 1.6}],
@@ -106,9 +107,16 @@ def lockstep_run(name, domain, delay=1e-3):
 class RealtimeRun:
     """``vts up`` + ``vts record`` + this process's driver node, for one scenario."""
 
-    def __init__(self, name, domain, processes, priority=0, hog=False, up_args=()):
-        """Remember the run (``up_args``: more ``vts up`` arguments); :meth:`run` starts it."""
+    def __init__(self, name, domain, processes, priority=0, hog=False, up_args=(),
+                 actuators=None):
+        """
+        Remember the run; :meth:`run` starts it.
+
+        ``up_args``: more ``vts up`` arguments; ``actuators``: {namespace: scenario name} for
+        several actuators (default: ``name`` in ``/vts``).
+        """
         self.name, self.domain, self.processes = name, domain, processes
+        self.actuators = dict(actuators or {NAMESPACE: name})
         self.priority, self.hog, self.up_args = priority, hog, tuple(up_args)
         self.directory = tempfile.mkdtemp(prefix=f'bench_rt_{name}_')
         self.bag = os.path.join(self.directory, 'bag')
@@ -138,37 +146,48 @@ class RealtimeRun:
         if self.hog:              # a busy loop pinned to core 0
             self.start([sys.executable, '-c', 'while True: pass'],
                        preexec_fn=lambda: os.sched_setaffinity(0, {0}))
-        up = vts('up', '--processes' if self.processes else '--composed')
+        named = [a for ns in self.actuators for a in ('--namespace', ns)]
+        up = vts('up', '--processes' if self.processes else '--composed', *named)
         if detuned:
             params = os.path.join(self.directory, 'start.yaml')
             with open(params, 'w', encoding='utf-8') as stream:
-                stream.write('/vts/vts_sim_node:\n  ros__parameters:\n    initial:\n'
-                             f'      bearing_position: {15.0 / 56.3!r}\n')
+                stream.writelines(f'{ns}/vts_sim_node:\n  ros__parameters:\n    initial:\n'
+                                  f'      bearing_position: {15.0 / 56.3!r}\n'
+                                  for ns in self.actuators)
             up += ['--params', params]
         if self.priority:
             up += ['--rt-priority', str(self.priority)]
         self.start(up + list(self.up_args))
         driver.wait_for_graph()
-        recorder = self.start(vts('record', self.bag))
+        recorder = self.start(vts('record', self.bag, *named))
         driver.wait_for_recorder()
         return recorder
 
     def run(self, duration=ENABLE_AT + SETTLE + SPAN + 2.0):
         """Run; return (bag, the sim's last diagnostics + host_steal_ms, enabled at)."""
+        bag, values, enabled_at = self.run_actuators(duration)
+        (namespace,) = self.actuators
+        return bag, values[namespace], enabled_at[namespace]
+
+    def run_actuators(self, duration=ENABLE_AT + SETTLE + SPAN + 2.0):
+        """Run; return (bag, {namespace: its sim's diagnostics...}, {namespace: enabled at})."""
         from driver import Driver
         steal = host_steal_ms()
         driver = None
         try:
-            driver = Driver(self.domain)
+            driver = Driver(self.domain, tuple(self.actuators))
             recorder = self.bring_up(driver)
-            driver.send(SCENARIOS[self.name])
+            for namespace, name in self.actuators.items():
+                driver.send(SCENARIOS[name], namespace=namespace)
             driver.spin(ENABLE_AT)
-            enabled_at = driver.enable()
+            enabled_at = {namespace: driver.enable(namespace) for namespace in self.actuators}
             driver.spin(duration - ENABLE_AT)
             recorder.send_signal(signal.SIGINT)
             recorder.wait(timeout=60)
-            values = {**driver.sim_values(), 'host_steal_ms': host_steal_ms() - steal,
-                      'steal_split': steal_split(driver.sim_timeline)}
+            stolen = host_steal_ms() - steal
+            values = {ns: {**driver.sim_values(ns), 'host_steal_ms': stolen,
+                           'steal_split': steal_split(driver.sim_timeline[ns])}
+                      for ns in self.actuators}
             return self.bag, values, enabled_at
         finally:
             if driver is not None:
@@ -189,11 +208,11 @@ class RealtimeRun:
                 child.wait()
 
 
-def analyse_bag(bag, enabled_at=None):
-    """Energy per oscillation and tracking RMS over the measured span of a run's bag."""
+def analyse_bag(bag, enabled_at=None, namespace=NAMESPACE):
+    """Energy per oscillation and tracking RMS over the measured span of an actuator's bag."""
     from vts_control.analysis.bag_energy import analyse
     from vts_control.bag.reader import read_joint_topics
-    data = read_joint_topics(bag)
+    data = read_joint_topics(bag, namespace)
     report = analyse(data)
     start = (enabled_at if enabled_at is not None else report.enabled_at) + SETTLE
     span = [o for o in report.oscillations if start <= o.start <= start + SPAN - report.period]
