@@ -38,10 +38,14 @@ def vts_child(*args, env, stderr=subprocess.STDOUT):
                             text=True)
 
 
-def vts_run(*args, env=None, timeout=120.0, cwd=ROOT):
-    """Run ``vts ARGS`` to its end (``env`` None: :func:`vts_env`); return the finished run."""
+def vts_run(*args, env=None, timeout=120.0, cwd=ROOT, **popen):
+    """
+    Run ``vts ARGS`` to its end (``env`` None: :func:`vts_env`); return the finished run.
+
+    ``popen``: more arguments of :func:`subprocess.run` (a ``preexec_fn``).
+    """
     return subprocess.run([*VTS, *args], env=env or vts_env(), cwd=cwd, capture_output=True,
-                          text=True, timeout=timeout, check=False)
+                          text=True, timeout=timeout, check=False, **popen)
 
 
 def read_until(stream, needle, lines, most=None):

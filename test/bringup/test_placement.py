@@ -5,7 +5,7 @@ import os
 
 import pytest
 
-from vts_control.bringup.launcher import FAST_NODES, node_placement, UpOptions
+from vts_control.bringup.launcher import crowding, FAST_NODES, node_placement, UpOptions
 from vts_control.nodes.scheduling import check_cpu, cpu_list
 
 
@@ -65,3 +65,23 @@ def test_without_rt_cpu_or_priority_the_nodes_start_as_they_are():
     assert node_placement(UpOptions(processes=True), 0, lines.append) == {}
     assert lines == []
     assert set(node_placement(UpOptions(processes=True), 50, lines.append)) == set(FAST_NODES)
+
+
+@pytest.mark.parametrize('processes, count, cpus, need', [
+    (True, 2, 2, 2.8), (True, 1, 1, 1.4), (False, 3, 2, 2.1), (True, 3, 4, 4.2)])
+def test_more_actuators_than_the_cpus_carry_is_one_line_naming_both(
+        processes, count, cpus, need):
+    namespaces = tuple(f'/a{i}' for i in range(count))
+    line = crowding(UpOptions(processes=processes, namespaces=namespaces), cpus)
+    mode = '--processes' if processes else '--composed'
+    named = f'{count} actuator' + ('s' if count > 1 else '')
+    assert line.startswith(f'warning: {mode} with {named} needs about {need:.1f} CPUs '
+                           f'in real time (recorder included) and this process may use {cpus}:')
+
+
+@pytest.mark.parametrize('processes, count, cpus, lockstep', [
+    (True, 1, 2, False), (False, 2, 2, False), (True, 2, 2, True), (True, 2, 3, False)])
+def test_actuators_the_cpus_carry_or_lock_step_say_nothing(processes, count, cpus, lockstep):
+    namespaces = tuple(f'/a{i}' for i in range(count))
+    options = UpOptions(processes=processes, lockstep=lockstep, namespaces=namespaces)
+    assert crowding(options, cpus) == ''

@@ -34,6 +34,10 @@ from vts_control.nodes.transport import enlarge_receive_buffers
 FAST_NODES = {'vts_sim_node': 0, 'link_controller': 1, 'stiffness_controller': 1}
 #: the nodes that share ``--rt-cpu``: each answers the other within the period
 PAIRED_NODES = ('vts_sim_node', 'link_controller')
+#: CPUs one actuator takes in real time with its recorder, by mode (measured on 2 cores,
+#: ``bench/bench_actuators.py``: processes about 1.0 for the nodes and 0.4 for the recorder;
+#: two actuators composed left 30 % of 2 CPUs idle)
+CPUS_PER_ACTUATOR = {True: 1.4, False: 0.7}
 
 
 @dataclass
@@ -63,6 +67,27 @@ def granted_priority(options, log):
     return options.rt_priority
 
 
+def crowding(options, cpus):
+    """
+    Return one line if the actuators need more CPUs in real time than ``cpus`` (else '').
+
+    Two actuators in processes mode on 2 CPUs (measured, with SCHED_FIFO or without):
+    watchdog trips, 5-67 % of the commands applied in the next period, the recorder and the
+    user's tools starved on SCHED_FIFO; composed, the same two kept every energy target.
+    """
+    count = len(options.namespaces)
+    need = count * CPUS_PER_ACTUATOR[options.processes]
+    if options.lockstep or need <= cpus:
+        return ''
+    mode = '--processes' if options.processes else '--composed'
+    advice = ('; --composed takes about half as much' if options.processes
+              else '; run fewer actuators per machine')
+    actuators = f'{count} actuator' + ('s' if count > 1 else '')
+    return (f'warning: {mode} with {actuators} needs about {need:.1f} CPUs in real time '
+            f'(recorder included) and this process may use {cpus}: their loops will miss '
+            f'deadlines, and on SCHED_FIFO starve everything else' + advice)
+
+
 def node_placement(options, priority, log):
     """
     Return {node name: ``preexec_fn``} of the 1 kHz nodes (processes mode).
@@ -85,6 +110,12 @@ def node_placement(options, priority, log):
                 f'{options.rt_cpu}, the stiffness controllers on CPU {cpu_list(others)}')
     return {name: child_preexec(max(1, priority - drop) if priority else 0, cpus.get(name))
             for name, drop in FAST_NODES.items() if priority or cpus}
+
+
+def _warn_if_crowded(options, log):
+    line = crowding(options, len(os.sched_getaffinity(0)))
+    if line:
+        log(line)
 
 
 def _monitor(log):
@@ -115,6 +146,7 @@ def start_simulators(node, executor, namespaces, log, timeout=10.0):
 def run_processes(options, log=print):
     """Bring the graph up in processes, supervise until a signal; return 0/1."""
     from vts_control.bringup.processes import Supervisor
+    _warn_if_crowded(options, log)
     priority = granted_priority(options, log)
     supervisor = Supervisor(options.lockstep, options.params_file, options.restart, log,
                             options.namespaces, options.actuator_params)
@@ -172,6 +204,7 @@ def run_processes(options, log=print):
 def run_composed(options, log=print):
     """Bring the graph up in this process, run until a signal (or the duration); return 0/1."""
     from vts_control.bringup.composed import ComposedGraph
+    _warn_if_crowded(options, log)
     priority = granted_priority(options, log)
     if options.rt_cpu is not None:
         log('--rt-cpu places the node processes of --processes; the composed graph runs on '
