@@ -5,7 +5,8 @@ import os
 
 import pytest
 
-from vts_control.bringup.launcher import crowding, FAST_NODES, node_placement, UpOptions
+from vts_control.bringup.launcher import (crowding, FAST_NODES, node_placement, pair_cpus,
+                                          UpOptions)
 from vts_control.nodes.scheduling import check_cpu, cpu_list
 
 
@@ -46,11 +47,38 @@ def test_the_pair_shares_the_cpu_and_the_stiffness_controller_gets_the_others():
     cpu, lines = max(allowed), []
     placement = node_placement(UpOptions(processes=True, rt_cpu=cpu), 0, lines.append)
     others = sorted(allowed - {cpu}) or [cpu]
-    assert _placed(placement) == {'vts_sim_node': (os.SCHED_OTHER, [cpu]),
-                                  'link_controller': (os.SCHED_OTHER, [cpu]),
-                                  'stiffness_controller': (os.SCHED_OTHER, others)}
-    assert lines == [f'the simulator and the link controller of every actuator on CPU {cpu}, '
-                     f'the stiffness controllers on CPU {cpu_list(others)}']
+    assert _placed(placement) == {('/vts', 'vts_sim_node'): (os.SCHED_OTHER, [cpu]),
+                                  ('/vts', 'link_controller'): (os.SCHED_OTHER, [cpu]),
+                                  ('/vts', 'stiffness_controller'): (os.SCHED_OTHER, others)}
+    assert lines == [f'the simulator and the link controller of /vts on CPU {cpu}; the '
+                     f'stiffness controllers on CPU {cpu_list(others)}']
+
+
+@pytest.mark.parametrize('first, namespaces, pairs', [
+    (1, ('/a', '/b'), {'/a': 1, '/b': 0}), (0, ('/a', '/b', '/c'), {'/a': 0, '/b': 3, '/c': 1}),
+    (3, ('/a',), {'/a': 3})])
+def test_each_actuator_s_pair_gets_the_next_lower_cpu(first, namespaces, pairs):
+    # two pairs on one CPU answered 6 % of the states in the next period (bench_actuators.py)
+    assert pair_cpus(first, {0, 1, 3}, namespaces) == pairs
+
+
+def test_with_two_actuators_the_pairs_take_two_cpus_and_the_rest_goes_to_the_others():
+    allowed = os.sched_getaffinity(0)
+    if len(allowed) < 2:
+        pytest.skip('one CPU: both pairs share it')
+    cpu, lines = max(allowed), []
+    low = max(allowed - {cpu})
+    options = UpOptions(processes=True, rt_cpu=cpu, namespaces=('/a', '/b'))
+    placed = _placed(node_placement(options, 0, lines.append))
+    others = sorted(allowed - {cpu, low}) or sorted(allowed)
+    assert placed == {('/a', 'vts_sim_node'): (os.SCHED_OTHER, [cpu]),
+                      ('/a', 'link_controller'): (os.SCHED_OTHER, [cpu]),
+                      ('/b', 'vts_sim_node'): (os.SCHED_OTHER, [low]),
+                      ('/b', 'link_controller'): (os.SCHED_OTHER, [low]),
+                      ('/a', 'stiffness_controller'): (os.SCHED_OTHER, others),
+                      ('/b', 'stiffness_controller'): (os.SCHED_OTHER, others)}
+    assert lines == [f'the simulator and the link controller of /a on CPU {cpu}, of /b on CPU '
+                     f'{low}; the stiffness controllers on CPU {cpu_list(others)}']
 
 
 def test_a_cpu_this_process_may_not_use_pins_nothing_and_says_so_once():
@@ -64,7 +92,8 @@ def test_without_rt_cpu_or_priority_the_nodes_start_as_they_are():
     lines = []
     assert node_placement(UpOptions(processes=True), 0, lines.append) == {}
     assert lines == []
-    assert set(node_placement(UpOptions(processes=True), 50, lines.append)) == set(FAST_NODES)
+    assert set(node_placement(UpOptions(processes=True), 50, lines.append)) == {
+        ('/vts', name) for name in FAST_NODES}
 
 
 @pytest.mark.parametrize('processes, count, cpus, need', [

@@ -8,8 +8,8 @@ printed (:mod:`vts_control.bringup.health`) and ``--duration`` ends with a summa
 simulator at N and the controllers at N - 1, every thread of those processes; composed: the
 whole process, the side executor back on normal scheduling); where it does not, one line
 says so and everything runs on normal scheduling. ``--rt-cpu C`` (processes) puts the
-simulator and the link controller, which take turns every period, on CPU C together and
-the stiffness controller on the others.
+simulator and the link controller, which take turns every period, on CPU C together (each
+further actuator's pair on the next lower CPU) and the stiffness controllers on the others.
 """
 
 from dataclasses import dataclass, field
@@ -88,13 +88,29 @@ def crowding(options, cpus):
             f'deadlines, and on SCHED_FIFO starve everything else' + advice)
 
 
+def pair_cpus(first, allowed, namespaces):
+    """
+    Return {namespace: CPU} of each actuator's :data:`PAIRED_NODES`.
+
+    ``first`` for the first actuator, then the next lower CPU ``allowed`` (wrapping) for
+    each next one.
+
+    One pair takes about 0.8 of a CPU in real time; two pairs on one CPU answered 6 % of the
+    states in the next period (``bench/bench_actuators.py``, 2 CPUs).
+    """
+    order = sorted(allowed, reverse=True)
+    start = order.index(first)
+    return {ns: order[(start + i) % len(order)] for i, ns in enumerate(namespaces)}
+
+
 def node_placement(options, priority, log):
     """
-    Return {node name: ``preexec_fn``} of the 1 kHz nodes (processes mode).
+    Return {(namespace, node name): ``preexec_fn``} of the 1 kHz nodes (processes mode).
 
     SCHED_FIFO at ``priority`` (0: none) less :data:`FAST_NODES`' drop, and with ``rt_cpu``
-    the :data:`PAIRED_NODES` on that CPU and the stiffness controller on the others (a CPU
-    this process may not use: one line, and no node is pinned).
+    each actuator's :data:`PAIRED_NODES` on a CPU of its own from that one down
+    (:func:`pair_cpus`) and the stiffness controllers on the CPUs left (on every CPU if none
+    is); a CPU this process may not use: one line, and no node is pinned.
     """
     cpus = {}
     if options.rt_cpu is not None:
@@ -103,13 +119,17 @@ def node_placement(options, priority, log):
         if problem:
             log(f'{problem}; the nodes run on every CPU')
         else:
-            others = (allowed - {options.rt_cpu}) or {options.rt_cpu}
-            cpus = {name: {options.rt_cpu} if name in PAIRED_NODES else others
-                    for name in FAST_NODES}
-            log(f'the simulator and the link controller of every actuator on CPU '
-                f'{options.rt_cpu}, the stiffness controllers on CPU {cpu_list(others)}')
-    return {name: child_preexec(max(1, priority - drop) if priority else 0, cpus.get(name))
-            for name, drop in FAST_NODES.items() if priority or cpus}
+            pairs = pair_cpus(options.rt_cpu, allowed, options.namespaces)
+            others = (allowed - set(pairs.values())) or allowed
+            cpus = {(ns, name): {pairs[ns]} if name in PAIRED_NODES else others
+                    for ns in options.namespaces for name in FAST_NODES}
+            log('the simulator and the link controller ' + ', '.join(
+                f'of {ns} on CPU {cpu}' for ns, cpu in pairs.items())
+                + f'; the stiffness controllers on CPU {cpu_list(others)}')
+    return {(ns, name): child_preexec(max(1, priority - drop) if priority else 0,
+                                      cpus.get((ns, name)))
+            for ns in options.namespaces for name, drop in FAST_NODES.items()
+            if priority or cpus}
 
 
 def _warn_if_crowded(options, log):

@@ -63,7 +63,7 @@ class Supervisor:
         self.children = {}                  # fully qualified name -> (namespace, spec, process)
         self.restarts = {}
         self.restarted = []                 # fully qualified names restarted, not yet restored
-        self.preexec = {}                   # node name -> preexec_fn (real-time scheduling)
+        self.preexec = {}                   # (namespace, node name) -> preexec_fn (real time)
         self.stopping = False
 
     def start(self):
@@ -78,7 +78,7 @@ class Supervisor:
         extra = {**self.extra.get(name, {}), **(remembered or {})}
         process = subprocess.Popen(node_command(spec, self.lockstep, files, namespace,
                                                 self.namespaces, extra),
-                                   preexec_fn=self.preexec.get(spec.name))
+                                   preexec_fn=self.preexec.get((namespace, spec.name)))
         self.children[name] = (namespace, spec, process)
         given = ', '.join(f'{k} = {v!r}' for k, v in (remembered or {}).items())
         self.log(f'started {name} (pid {process.pid})' + (f' with {given}' if given else ''))
