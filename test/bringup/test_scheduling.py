@@ -140,7 +140,7 @@ def test_an_actuator_on_one_cpu_in_processes_mode_is_warned_of_once_and_runs():
                   timeout=90.0, preexec_fn=lambda: os.sched_setaffinity(0, {cpu}))
     warnings = [line for line in run.stdout.splitlines() if 'needs about' in line]
     assert warnings == ['vts up: warning: --processes with 1 actuator needs about 1.4 CPUs in '
-                        'real time (recorder included) and this process may use 1: their loops '
-                        'will miss deadlines, and on SCHED_FIFO starve everything else; '
-                        '--composed takes about half as much'], run.stdout + run.stderr
+                        'real time (recorder included) and this process may use 1: the loops '
+                        'will miss deadlines and the recorder lose states; --composed takes '
+                        'about half as much'], run.stdout + run.stderr
     assert run.returncode == 0 and 'clock started' in run.stdout, run.stdout + run.stderr

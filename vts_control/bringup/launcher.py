@@ -71,9 +71,10 @@ def crowding(options, cpus):
     """
     Return one line if the actuators need more CPUs in real time than ``cpus`` (else '').
 
-    Two actuators in processes mode on 2 CPUs (measured, with SCHED_FIFO or without):
-    watchdog trips, 5-67 % of the commands applied in the next period, the recorder and the
-    user's tools starved on SCHED_FIFO; composed, the same two kept every energy target.
+    Two actuators in processes mode on 2 CPUs (``bench/bench_actuators.py``, four runs on
+    SCHED_FIFO and one without): 6-99 % of the commands applied in the next period, watchdog
+    trips in three runs, 1,100-4,000 states missing from the bag in four; composed, the
+    same two kept every energy target.
     """
     count = len(options.namespaces)
     need = count * CPUS_PER_ACTUATOR[options.processes]
@@ -84,8 +85,8 @@ def crowding(options, cpus):
               else '; run fewer actuators per machine')
     actuators = f'{count} actuator' + ('s' if count > 1 else '')
     return (f'warning: {mode} with {actuators} needs about {need:.1f} CPUs in real time '
-            f'(recorder included) and this process may use {cpus}: their loops will miss '
-            f'deadlines, and on SCHED_FIFO starve everything else' + advice)
+            f'(recorder included) and this process may use {cpus}: the loops will miss '
+            f'deadlines and the recorder lose states' + advice)
 
 
 def pair_cpus(first, allowed, namespaces):
