@@ -71,7 +71,7 @@ def crowding(options, cpus):
     """
     Return one line if the actuators need more CPUs in real time than ``cpus`` (else '').
 
-    Two actuators in processes mode on 2 CPUs (``bench/bench_actuators.py``, four runs on
+    Two actuators in processes mode on 2 CPUs (``bench/bench_actuators.py``, five runs on
     SCHED_FIFO and one without): 6-99 % of the commands applied in the next period, watchdog
     trips in three runs, 1,100-4,000 states missing from the bag in four; composed, the
     same two kept every energy target.
