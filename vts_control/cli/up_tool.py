@@ -32,7 +32,8 @@ def add_parser(subparsers):
                              'it (0: normal scheduling)')
     parser.add_argument('--rt-cpu', type=int, default=None, metavar='C',
                         help='processes mode: run the simulator and the link controller on CPU '
-                             'C together, the stiffness controller on the other CPUs')
+                             "C together (each further actuator's on the next lower CPU), the "
+                             'stiffness controllers on the other CPUs')
     parser.add_argument('--cpu-latency', type=latency, default=None, metavar='US',
                         help="with --rt-priority in real time: hold the CPUs' wake-up latency "
                              'at US microseconds while the graph runs (Linux PM QoS, '
