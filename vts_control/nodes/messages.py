@@ -1,5 +1,7 @@
 """Small message helpers shared by the nodes: stamps, JointState topics, diagnostics."""
 
+import time
+
 from builtin_interfaces.msg import Time
 from sensor_msgs.msg import JointState
 from vts_control.nodes.cdr import CdrError, JointStateDecoder, JointStateEncoder, NANOSECONDS
@@ -44,7 +46,9 @@ class JointStatePublisher:
     values directly, and DDS carries the message only to listeners elsewhere.
     """
 
-    LISTENER_CHECK_EVERY = 100      # calls of listened() between two looks at the count
+    #: wall time between two looks at the count in :meth:`listened` (ns): counted in calls
+    #: (100), a recorder that joined a 20 Hz topic got nothing for up to 5 s
+    LISTENER_CHECK_NS = 100_000_000
 
     def __init__(self, node, topic, names, qos):
         """Create the publisher on ``node``."""
@@ -52,7 +56,7 @@ class JointStatePublisher:
         self.topic = self.publisher.topic_name  # asked once: each ask is an rclpy call
         self.encoder = JointStateEncoder(names)
         self.names = tuple(names)
-        self.calls, self.has_listeners = 0, True
+        self.next_check_ns, self.has_listeners = 0, True
         self.fast = FastPath.of(node, self.topic)
         if self.fast is not None:
             self.fast.advertise(self.topic)
@@ -60,10 +64,11 @@ class JointStatePublisher:
         self.dds = FastPath.watch(node, self.publisher)
 
     def listened(self):
-        """Tell whether anyone subscribes (asked on the first call, then every 100 calls)."""
-        if self.calls % self.LISTENER_CHECK_EVERY == 0:
+        """Tell whether anyone subscribes (asked on the first call, then every 0.1 s at most)."""
+        now = time.monotonic_ns()
+        if now >= self.next_check_ns:
             self.has_listeners = self.get_subscription_count() > 0
-        self.calls += 1
+            self.next_check_ns = now + self.LISTENER_CHECK_NS
         return self.has_listeners
 
     def publish(self, stamp_ns, position=(), velocity=(), effort=()):
