@@ -13,7 +13,8 @@ import rclpy
 from ros_harness import next_domain_id
 
 from vts_control.nodes.transport import (
-    enlarge_receive_buffers, PROFILE, RECEIVE_BUFFER, use_udp_user_data)
+    enlarge_receive_buffers, ensure_localhost_discovery, PROFILE, RECEIVE_BUFFER,
+    use_udp_user_data)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 NS = '{http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles}'
@@ -34,6 +35,16 @@ def test_the_profile_announces_user_data_on_loopback_udp_only():
     assert [descriptors[t].find(f'{NS}type').text for t in used] == ['UDPv4']
     assert [a.text for a in descriptors[used[0]].findall(
         f'{NS}interfaceWhiteList/{NS}address')] == ['127.0.0.1']
+
+
+def test_discovery_stays_on_loopback_unless_the_user_chose_a_range():
+    # vts and every node's main (run_node) call it before their first context
+    environ = {}
+    ensure_localhost_discovery(environ)
+    assert environ == {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
+    environ = {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SUBNET'}
+    ensure_localhost_discovery(environ)
+    assert environ == {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SUBNET'}
 
 
 def test_a_profile_of_the_users_own_takes_precedence():

@@ -1,14 +1,13 @@
 """Entry point of the ``vts`` command."""
 
 import argparse
-import os
 import sys
 
 from vts_control.cli import (
     adapt_tool, bag_tool, calibrate_tool, demo_tool, energy_tool, gains_tool, map_tool,
     play_tool, record_tool, rod_tool, send_tool, sweep_tool, up_tool)
 from vts_control.core.errors import VtsError
-from vts_control.nodes.transport import use_udp_user_data
+from vts_control.nodes.transport import ensure_localhost_discovery, use_udp_user_data
 
 TOOLS = (map_tool, sweep_tool, rod_tool, up_tool, send_tool, adapt_tool, record_tool,
          energy_tool, calibrate_tool, bag_tool, play_tool, demo_tool, gains_tool)
@@ -33,11 +32,6 @@ def build_parser():
     for tool in TOOLS:
         tool.add_parser(subparsers)
     return parser
-
-
-def ensure_localhost_discovery(environ=os.environ):
-    """Keep DDS on loopback unless the user chose otherwise (README: The two commands)."""
-    environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 
 
 def main(argv=None):

@@ -31,7 +31,8 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 from vts_control.core.errors import VtsError
 from vts_control.nodes.scheduling import freeze_heap
-from vts_control.nodes.transport import enlarge_receive_buffers, use_udp_user_data
+from vts_control.nodes.transport import (enlarge_receive_buffers, ensure_localhost_discovery,
+                                         use_udp_user_data)
 
 HEARTBEAT_S = 0.1
 SLICE_S = 0.5
@@ -126,6 +127,7 @@ def run_node(node_class, args=None, exit_grace=EXIT_GRACE_S):
     stop = Future()
     install_stop_signals(stop)
     exit_deadline(node_class.__name__, exit_grace)
+    ensure_localhost_discovery()        # a node started by hand stays on loopback too
     use_udp_user_data()
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None

@@ -35,6 +35,11 @@ PROFILE_VARIABLES = ('FASTRTPS_DEFAULT_PROFILES_FILE', 'FASTDDS_DEFAULT_PROFILES
 RECEIVE_BUFFER = 4 << 20
 
 
+def ensure_localhost_discovery(environ=os.environ):
+    """Keep DDS discovery on loopback unless the user chose a range (README: The two commands)."""
+    environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+
+
 def use_udp_user_data(environ=os.environ):
     """
     Make :data:`PROFILE` the Fast DDS default profile unless the user has one of their own.
