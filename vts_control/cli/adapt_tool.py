@@ -9,10 +9,9 @@ real-time graph costs it some late ticks all the same, with or without the profi
 """
 
 from std_srvs.srv import SetBool
-from vts_control.cli.common import finite_float, tool_node
+from vts_control.cli.common import call_services, finite_float
 from vts_control.cli.up_tool import add_namespace_arguments, namespaces_from
 from vts_control.nodes import topics
-from vts_control.nodes.runner import spin_until
 
 REPLY_TIMEOUT_S = 10.0
 
@@ -34,21 +33,11 @@ def add_parser(subparsers):
 
 def run(args):
     """Call the enable service of every namespace given; 0 if each said success."""
-    status = 0
-    with tool_node('vts_adapt') as (node, executor):
-        for namespace in namespaces_from(args):
-            name = topics.private(namespace, 'stiffness_controller', 'enable')
-            client = node.create_client(SetBool, name)
-            if not client.wait_for_service(timeout_sec=args.timeout):
-                print(f'vts adapt: {name} is not available (is the graph up?)')
-                status = 1
-                continue
-            reply = client.call_async(SetBool.Request(data=args.state == 'on'))
-            if not spin_until(executor, reply, args.timeout):
-                print(f'vts adapt: no answer from {name} within {args.timeout:g} s')
-                status = 1
-                continue
-            result = reply.result()
-            print(f'{namespace}: {result.message}')
-            status = status or (0 if result.success else 3)
+    request = SetBool.Request(data=args.state == 'on')
+    answers, status = call_services('vts adapt', [
+        (namespace, SetBool, topics.private(namespace, 'stiffness_controller', 'enable'), request)
+        for namespace in namespaces_from(args)], args.timeout)
+    for namespace, result in answers:
+        print(f'{namespace}: {result.message}')
+        status = status or (0 if result.success else 3)
     return status

@@ -135,3 +135,28 @@ def tool_node(prefix):
         executor.shutdown(timeout_sec=2.0)
         node.destroy_node()
         context.try_shutdown()
+
+
+def call_services(tool, calls, timeout):
+    """
+    Call each service of ``calls`` ((label, type, name, request)) from a tool's node.
+
+    Returns ([(label, response) of those answered], status): status 1 if one was not
+    available or did not answer within ``timeout`` s (each said in one line, the tool named).
+    """
+    from vts_control.nodes.runner import spin_until
+    answers, status = [], 0
+    with tool_node(tool.replace(' ', '_')) as (node, executor):
+        for label, kind, name, request in calls:
+            client = node.create_client(kind, name)
+            if not client.wait_for_service(timeout_sec=timeout):
+                print(f'{tool}: {name} is not available (is the graph up?)')
+                status = 1
+                continue
+            reply = client.call_async(request)
+            if not spin_until(executor, reply, timeout):
+                print(f'{tool}: no answer from {name} within {timeout:g} s')
+                status = 1
+                continue
+            answers.append((label, reply.result()))
+    return answers, status

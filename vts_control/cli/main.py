@@ -5,12 +5,12 @@ import sys
 
 from vts_control.cli import (
     adapt_tool, bag_tool, calibrate_tool, demo_tool, energy_tool, gains_tool, map_tool,
-    play_tool, record_tool, rod_tool, send_tool, sweep_tool, up_tool)
+    play_tool, record_tool, reset_tool, rod_tool, send_tool, sweep_tool, up_tool)
 from vts_control.core.errors import VtsError
 from vts_control.nodes.transport import ensure_localhost_discovery, use_udp_user_data
 
-TOOLS = (map_tool, sweep_tool, rod_tool, up_tool, send_tool, adapt_tool, record_tool,
-         energy_tool, calibrate_tool, bag_tool, play_tool, demo_tool, gains_tool)
+TOOLS = (map_tool, sweep_tool, rod_tool, up_tool, send_tool, adapt_tool, reset_tool,
+         record_tool, energy_tool, calibrate_tool, bag_tool, play_tool, demo_tool, gains_tool)
 
 
 class OneLineErrorParser(argparse.ArgumentParser):

@@ -1,0 +1,47 @@
+"""``vts reset``: the controllers' ``~/reset`` from the venv, through real ROS."""
+
+import subprocess
+
+from vts_children import vts_child, vts_env, vts_run
+
+from vts_control.nodes.link_controller import LinkControllerNode
+from vts_control.nodes.stiffness_controller import StiffnessControllerNode
+
+
+def reset(ros, node, *args):
+    """Run ``vts reset ARGS`` on the test's domain while the graph spins; return it."""
+    child = vts_child('reset', *args, env=vts_env(ros.domain_id), stderr=subprocess.PIPE)
+    timer = node.create_timer(0.05, ros.check_waits)     # looks at the child while spinning
+    try:
+        assert ros.wait_until(lambda: child.poll() is not None, timeout=60.0)
+    finally:
+        node.destroy_timer(timer)
+    out, err = child.communicate(timeout=10.0)
+    return child.returncode, out + err
+
+
+def test_reset_leaves_a_link_fault_and_says_what_each_controller_answered(ros):
+    link = ros.add(LinkControllerNode)
+    ros.add(StiffnessControllerNode)
+    link.supervisor.judge(1.0, 1.2, 0.0, 0.0)       # 69 deg: past the 62 deg limit
+    assert link.supervisor.mode == 'fault'
+    status, output = reset(ros, link)
+    assert (status, output) == (0, '/vts/link_controller: fault cleared: holding the measured '
+                                   'motion; send a new command\n/vts/stiffness_controller: not '
+                                   'in fault\n')
+    assert link.supervisor.mode == 'hold'
+    status, output = reset(ros, link, 'link')       # nothing left to leave: said, no error
+    assert (status, output) == (0, '/vts/link_controller: not in fault (mode hold)\n')
+
+
+def test_reset_without_a_graph_says_so_in_one_line(ros):
+    node = ros.add(StiffnessControllerNode)
+    status, output = reset(ros, node, 'link', '--namespace', '/nobody', '--timeout', '1')
+    assert (status, output) == (1, 'vts reset: /nobody/link_controller/reset is not available '
+                                   '(is the graph up?)\n')
+
+
+def test_reset_refuses_a_controller_it_does_not_know():
+    result = vts_run('reset', 'drive', timeout=60)
+    assert result.returncode == 2
+    assert "invalid choice: 'drive'" in result.stderr and result.stderr.count('\n') == 1
