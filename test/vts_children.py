@@ -74,3 +74,19 @@ def open_handles(pid, path):
     """Return how many file descriptors of process ``pid`` point at ``path``."""
     fds = f'/proc/{pid}/fd'
     return sum(os.path.realpath(os.path.join(fds, fd)) == str(path) for fd in os.listdir(fds))
+
+
+def vts_beside(ros, node, *args):
+    """
+    Run ``vts ARGS`` on ``ros``'s domain while its graph spins; return (status, output).
+
+    ``node``: one of the graph's, whose timer looks at the child while the executor spins.
+    """
+    child = vts_child(*args, env=vts_env(ros.domain_id), stderr=subprocess.PIPE)
+    timer = node.create_timer(0.05, ros.check_waits)
+    try:
+        assert ros.wait_until(lambda: child.poll() is not None, timeout=60.0)
+    finally:
+        node.destroy_timer(timer)
+    out, err = child.communicate(timeout=10.0)
+    return child.returncode, out + err

@@ -1,23 +1,14 @@
 """``vts reset``: the controllers' ``~/reset`` from the venv, through real ROS."""
 
-import subprocess
-
-from vts_children import vts_child, vts_env, vts_run
+from vts_children import vts_beside, vts_run
 
 from vts_control.nodes.link_controller import LinkControllerNode
 from vts_control.nodes.stiffness_controller import StiffnessControllerNode
 
 
 def reset(ros, node, *args):
-    """Run ``vts reset ARGS`` on the test's domain while the graph spins; return it."""
-    child = vts_child('reset', *args, env=vts_env(ros.domain_id), stderr=subprocess.PIPE)
-    timer = node.create_timer(0.05, ros.check_waits)     # looks at the child while spinning
-    try:
-        assert ros.wait_until(lambda: child.poll() is not None, timeout=60.0)
-    finally:
-        node.destroy_timer(timer)
-    out, err = child.communicate(timeout=10.0)
-    return child.returncode, out + err
+    """Run ``vts reset ARGS`` while the graph spins; return (status, output)."""
+    return vts_beside(ros, node, 'reset', *args)
 
 
 def test_reset_leaves_a_link_fault_and_says_what_each_controller_answered(ros):
