@@ -194,12 +194,12 @@ class RealtimeRun:
                 driver.close()
             self.stop()
 
-    def stop(self):
-        """End every child by its PID: SIGINT, then SIGKILL what is left."""
+    def stop(self, timeout=20.0):
+        """End every child by its PID: SIGINT, then SIGKILL what is left after ``timeout`` s."""
         for child in reversed(self.children):
             if child.poll() is None:
                 child.send_signal(signal.SIGINT)
-        deadline = time.monotonic() + 20.0
+        deadline = time.monotonic() + timeout
         for child in self.children:
             try:
                 child.wait(timeout=max(0.1, deadline - time.monotonic()))

@@ -18,11 +18,10 @@ import os
 import signal
 import subprocess
 import sys
-import tempfile
 import time
 
 import numpy as np
-from realtime_runs import env, host_steal_ms, vts
+from realtime_runs import env, host_steal_ms, RealtimeRun, vts
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -47,40 +46,21 @@ def children(pid):
     return found
 
 
-class Soak:
-    """``vts up`` + ``vts record`` + a driver that integrates the true energy."""
+class Soak(RealtimeRun):
+    """The soak's run: ``vts up`` on SCHED_FIFO 50 + ``vts record`` + the driver's sine."""
 
     def __init__(self, domain, composed=False, up_args=()):
         """Start nothing yet (``up_args``: more ``vts up`` arguments)."""
-        self.domain, self.composed, self.up_args = domain, composed, tuple(up_args)
-        self.directory = tempfile.mkdtemp(prefix='bench_soak_')
-        self.bag = os.path.join(self.directory, 'bag')
+        super().__init__('soak', domain, not composed, priority=50, up_args=up_args)
         self.up = self.recorder = None
 
-    def start(self, driver):
+    def begin(self, driver):
         """Bring the graph up, start recording, send the sine, switch the adaptation on."""
-        mode = '--composed' if self.composed else '--processes'
-        self.up = subprocess.Popen(vts('up', mode, '--rt-priority', '50', *self.up_args),
-                                   env=env(self.domain), stdout=subprocess.DEVNULL,
-                                   stderr=subprocess.DEVNULL)
-        driver.wait_for_graph()
-        self.recorder = subprocess.Popen(vts('record', self.bag), env=env(self.domain),
-                                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        driver.wait_for_recorder()
+        self.recorder = self.bring_up(driver, detuned=False)
+        self.up = self.children[-2]              # started just before the recorder
         driver.send([{'amplitude_deg': 5, 'frequency': 1.6}])
         driver.spin(3.0)
         driver.enable()
-
-    def stop(self):
-        """SIGINT the recorder, then the graph (by PID); wait for them."""
-        for child in (self.recorder, self.up):
-            if child is not None and child.poll() is None:
-                child.send_signal(signal.SIGINT)
-                try:
-                    child.wait(timeout=60)
-                except subprocess.TimeoutExpired:
-                    child.kill()
-                    child.wait()
 
 
 def soak(minutes, domain, composed=False, up_args=()):
@@ -91,7 +71,7 @@ def soak(minutes, domain, composed=False, up_args=()):
     meter = TruthMeter(driver.node)
     steal_before = host_steal_ms()
     try:
-        run.start(driver)
+        run.begin(driver)
         start_trips = int(driver.sim_values().get('watchdog_trips', 0))
         timeline = [(start_trips, host_steal_ms(), 'start')]   # per second: trips, steal, what
         # the first minute settles; memory, trips and energy are judged over at least one more
@@ -116,7 +96,7 @@ def soak(minutes, domain, composed=False, up_args=()):
         stolen = host_steal_ms() - steal_before
         faults = [name for name, v in driver.diagnostics.items() if v.get('faults', '0') != '0']
     finally:
-        run.stop()
+        run.stop(timeout=60.0)                 # the recorder closes a long bag
         driver.close()
     print(f'== soak: {minutes:g} min real time, {"composed" if composed else "processes"}, '
           f'SCHED_FIFO 50{"".join(" " + a for a in up_args)}, recorder on ==')
