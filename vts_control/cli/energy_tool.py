@@ -56,8 +56,9 @@ def format_summary(report):
     if 'before' in report.summary and 'after' in report.summary:
         before, after = report.summary['before'], report.summary['after']
         for name, key in (('mechanical', 'mechanical'), ('electrical', 'electrical')):
-            lines.append(f'{name} energy per oscillation reduced by '
-                         f'{100 * (1 - after[key] / before[key]):.1f} %')
+            change = after[key] / before[key] - 1.0      # a loss-aware run trades one for the other
+            lines.append(f'{name} energy per oscillation '
+                         f'{"reduced" if change <= 0 else "raised"} by {100 * abs(change):.1f} %')
         if 'torque_residual' in after:
             lines.append(f'drive torque command beyond 5 harmonics of the motion: before '
                          f'{before["torque_residual"]:.3f}, after '

@@ -1,0 +1,17 @@
+"""``vts energy``'s before/after lines: a rise is said as a rise."""
+
+from vts_control.analysis.bag_energy import EnergyReport
+from vts_control.cli.energy_tool import format_summary
+
+
+def _report(before, after):
+    row = {'peak_power': 1.0, 'oscillations': 10}
+    return EnergyReport(period=0.625, convention='motor', enabled_at=5.0, summary={
+        'before': {**row, 'mechanical': before[0], 'electrical': before[1]},
+        'after': {**row, 'mechanical': after[0], 'electrical': after[1]}})
+
+
+def test_a_loss_aware_run_says_the_mechanical_energy_rose_and_the_electrical_fell():
+    lines = format_summary(_report((0.02, 10.36), (2.31, 5.53)))
+    assert 'mechanical energy per oscillation raised by 11450.0 %' in lines
+    assert 'electrical energy per oscillation reduced by 46.6 %' in lines
