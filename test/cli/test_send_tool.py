@@ -40,3 +40,17 @@ def test_send_reaches_the_link_controller_of_the_namespace_it_names(ros):
     finally:
         graph.close()
     assert sent.returncode == 0 and out.startswith('accepted'), out + err
+
+
+def _send_args(*argv):
+    from vts_control.cli.main import build_parser
+    args = build_parser().parse_args(['send', *argv])
+    return namespaces_from(args)[0], args.timeout
+
+
+def test_namespace_and_timeout_are_taken_before_the_form_or_after_it():
+    assert _send_args('stop') == ('/vts', 10.0)
+    assert _send_args('--namespace', '/a', '--timeout', '3', 'stop') == ('/a', 3.0)
+    assert _send_args('stop', '--namespace', '/a', '--timeout', '3') == ('/a', 3.0)
+    assert _send_args('--namespace', '/a', 'sine', '--amplitude-deg', '1', '--frequency', '1',
+                      '--timeout', '2') == ('/a', 2.0)

@@ -56,7 +56,7 @@ def format_summary(report):
     if 'before' in report.summary and 'after' in report.summary:
         before, after = report.summary['before'], report.summary['after']
         for name, key in (('mechanical', 'mechanical'), ('electrical', 'electrical')):
-            change = after[key] / before[key] - 1.0      # a loss-aware run trades one for the other
+            change = after[key] / before[key] - 1.0   # loss-aware runs trade one for the other
             lines.append(f'{name} energy per oscillation '
                          f'{"reduced" if change <= 0 else "raised"} by {100 * abs(change):.1f} %')
         if 'torque_residual' in after:

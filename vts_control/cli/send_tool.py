@@ -1,5 +1,6 @@
 """``vts send``: command a trajectory over topics and print the controller's answer."""
 
+import argparse
 import json
 import math
 
@@ -43,11 +44,18 @@ def add_parser(subparsers):
     document.add_argument('path')
     stop = forms.add_parser('stop', help='blend to a hold at the current position')
     stop.add_argument('--ramp', type=finite_float, default=None)
-    add_namespace_arguments(parser)
-    parser.add_argument('--timeout', type=finite_float, default=REPLY_TIMEOUT_S,
-                        help='seconds to wait for the answer')
+    _add_target_arguments(parser, REPLY_TIMEOUT_S, None)
+    for form in (sine, multi, document, stop):      # also after the form, as users type them
+        _add_target_arguments(form, argparse.SUPPRESS, argparse.SUPPRESS)
     parser.set_defaults(run=run)
     return parser
+
+
+def _add_target_arguments(parser, timeout, namespace):
+    """Add ``--namespace`` and ``--timeout`` with these defaults."""
+    add_namespace_arguments(parser, default=namespace)
+    parser.add_argument('--timeout', type=finite_float, default=timeout,
+                        help='seconds to wait for the answer')
 
 
 def _tone(text):

@@ -45,10 +45,16 @@ def add_parser(subparsers):
     return parser
 
 
-def add_namespace_arguments(parser, several=False):
-    """Add ``--namespace NS`` (repeatable when ``several``) and ``--actuators a,b``."""
+def add_namespace_arguments(parser, several=False, default=None):
+    """
+    Add ``--namespace NS`` (repeatable when ``several``; and ``--actuators a,b``).
+
+    ``default``: its value when not given (``argparse.SUPPRESS`` on a sub-form's parser, so
+    that one given before the form stands).
+    """
     parser.add_argument('--namespace', action='append' if several else 'store',
-                        default=[] if several else None, metavar='NS',
+                        default=([] if several else None) if default is None else default,
+                        metavar='NS',
                         help="the actuator's namespace (default /vts)"
                              + ('; repeat for several actuators' if several else ''))
     if several:
