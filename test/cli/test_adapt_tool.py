@@ -23,10 +23,10 @@ def test_adapt_on_and_off_set_the_enabled_parameter(ros):
 
 def test_adapt_without_a_graph_says_so_in_one_line(ros):
     node = ros.add(StiffnessControllerNode)
-    status, output = adapt(ros, node, 'on', '--namespace', '/nobody', '--timeout', '1')
+    status, output = adapt(ros, node, 'on', '--namespace', '/nobody', '--timeout', '3')
     assert status == 1
     assert output == ('vts adapt: /nobody/stiffness_controller/enable is not available '
-                      '(is the graph up?)\n')
+                      '(stiffness_controller runs in /vts)\n')
     assert node.get_parameter('enabled').value is False
 
 

@@ -1,12 +1,15 @@
 """``vts send`` and ``vts calibrate``'s ``--namespace``: the actuator named, through real ROS."""
 
 import argparse
+import re
 import subprocess
 
+import pytest
 from rclpy.task import Future
 from vts_children import vts_child, vts_env
 
 from vts_control.bringup.composed import ComposedGraph
+from vts_control.cli.common import UsageError
 from vts_control.cli.up_tool import add_namespace_arguments, namespaces_from
 from vts_control.nodes.runner import spin_until
 
@@ -24,22 +27,39 @@ def test_one_namespace_is_taken_whole_and_several_each():
     assert _namespaces(True, '--actuators', 'a,b') == ('/a', '/b')
 
 
+@pytest.mark.parametrize('given', ['', 'a,,b', 'a,', ' '])
+def test_an_empty_actuator_name_is_refused_naming_the_list(given):
+    expected = f'--actuators {given!r}: each name between the commas must be given'
+    with pytest.raises(UsageError, match=re.escape(expected)):
+        _namespaces(True, '--actuators', given)
+
+
+def _finished(graph, *args):
+    """Run ``vts send ARGS`` while ``graph`` spins; return (status, stdout, stderr)."""
+    child = vts_child('send', *args, env=vts_env(graph.context.get_domain_id()),
+                      stderr=subprocess.PIPE)
+    done = Future()
+    timer = graph.nodes['link_controller'].create_timer(
+        0.05, lambda: child.poll() is not None and not done.done() and done.set_result(1))
+    assert spin_until(graph.executor, done, 60.0)
+    timer.destroy()
+    out, err = child.communicate(timeout=10.0)
+    return child.returncode, out, err
+
+
 def test_send_reaches_the_link_controller_of_the_namespace_it_names(ros):
     graph = ComposedGraph(lockstep=True, context=ros.context, namespaces=('/arm',))
     try:
         assert graph.connect(timeout=10.0) == []
-        sent = vts_child('send', '--namespace', '/arm', 'sine', '--amplitude-deg', '3',
-                         '--frequency', '1.6', env=vts_env(ros.domain_id),
-                         stderr=subprocess.PIPE)
-        done = Future()
-        timer = graph.nodes['link_controller'].create_timer(
-            0.05, lambda: sent.poll() is not None and not done.done() and done.set_result(1))
-        assert spin_until(graph.executor, done, 60.0)
-        timer.destroy()
-        out, err = sent.communicate(timeout=10.0)
+        status, out, err = _finished(graph, '--namespace', '/arm', 'sine', '--amplitude-deg',
+                                     '3', '--frequency', '1.6')
+        assert status == 0 and out.startswith('accepted'), out + err
+        # a namespace with no actuator: the refusal names where the link controller runs
+        wrong = _finished(graph, '--namespace', '/nope', '--timeout', '3', 'stop')
     finally:
         graph.close()
-    assert sent.returncode == 0 and out.startswith('accepted'), out + err
+    assert wrong[:2] == (1, 'vts send: no link controller is listening in /nope '
+                            '(link_controller runs in /arm)\n'), wrong
 
 
 def _send_args(*argv):

@@ -150,7 +150,8 @@ def call_services(tool, calls, timeout):
         for label, kind, name, request in calls:
             client = node.create_client(kind, name)
             if not client.wait_for_service(timeout_sec=timeout):
-                print(f'{tool}: {name} is not available (is the graph up?)')
+                owner = name.rsplit('/', 2)[-2]          # /ns/node/service
+                print(f'{tool}: {name} is not available {where_else(node, owner)}')
                 status = 1
                 continue
             reply = client.call_async(request)
@@ -160,3 +161,26 @@ def call_services(tool, calls, timeout):
                 continue
             answers.append((label, reply.result()))
     return answers, status
+
+
+#: s a tool's refusal waits for the graph's node list to show the node it looked for
+GRAPH_SETTLE_S = 2.0
+
+
+def where_else(node, node_name):
+    """
+    Say where nodes named ``node_name`` run instead, for a tool's refusal (in parentheses).
+
+    '(is the graph up?)' when there is none in the graph, else the namespaces they run in:
+    a wrong ``--namespace`` is the likelier mistake then.
+    """
+    import time
+    deadline = time.monotonic() + GRAPH_SETTLE_S      # a young tool may not know them all yet
+    while True:
+        found = sorted({namespace for name, namespace in node.get_node_names_and_namespaces()
+                        if name == node_name})
+        if found:
+            return f'({node_name} runs in {", ".join(found)})'
+        if time.monotonic() >= deadline:
+            return '(is the graph up?)'
+        time.sleep(0.05)

@@ -9,7 +9,7 @@ from rclpy.qos import QoSProfile
 from rclpy.task import Future
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
-from vts_control.cli.common import finite_float, tool_node, UsageError
+from vts_control.cli.common import finite_float, tool_node, UsageError, where_else
 from vts_control.cli.up_tool import add_namespace_arguments, namespaces_from
 from vts_control.nodes import topics
 from vts_control.nodes.runner import spin_until
@@ -142,8 +142,8 @@ def _send(node, executor, kind, payload, namespace, timeout):
             matched.set_result(True)
     node.create_timer(0.02, check_matched)
     if not spin_until(executor, matched, timeout):
-        print(f'vts send: no link controller is listening in {namespace} (is the graph '
-              f'up?)')
+        print(f'vts send: no link controller is listening in {namespace} '
+              f'{where_else(node, "link_controller")}')
         return 1
     publisher.publish(message)
     if not spin_until(executor, answer, timeout):

@@ -67,8 +67,12 @@ def namespaces_from(args):
     from vts_control.nodes.topics import DEFAULT_NAMESPACE, normalize_namespace
     names = args.namespace or []
     names = [names] if isinstance(names, str) else list(names)    # one, or repeated
-    if getattr(args, 'actuators', None):
-        names += [n for n in args.actuators.split(',') if n.strip()]
+    if getattr(args, 'actuators', None) is not None:
+        given = [n.strip() for n in args.actuators.split(',')]
+        if not all(given):
+            raise UsageError(f'--actuators {args.actuators!r}: each name between the commas '
+                             f'must be given (e.g. a,b)')
+        names += given
     try:
         result = [normalize_namespace(n) for n in names] or [DEFAULT_NAMESPACE]
     except ValueError as error:
