@@ -11,7 +11,7 @@ from realtime_runs import host_steal_ms, NAMESPACE
 from std_msgs.msg import String
 from std_srvs.srv import SetBool
 from vts_control.nodes.runner import spin_until
-from vts_control.nodes.transport import use_udp_user_data
+from vts_control.nodes.transport import ensure_localhost_discovery, use_udp_user_data
 
 
 class Driver:
@@ -21,6 +21,7 @@ class Driver:
         """Join ``domain`` in a context of its own, for the actuators in ``namespaces``."""
         from diagnostic_msgs.msg import DiagnosticArray
         self.context = rclpy.Context()
+        ensure_localhost_discovery()        # every bench's own node too, not only its children
         use_udp_user_data()
         rclpy.init(context=self.context, domain_id=domain)
         self.node = rclpy.create_node(f'bench_driver_{os.getpid()}', context=self.context)

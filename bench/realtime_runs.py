@@ -120,7 +120,7 @@ class RealtimeRun:
         self.priority, self.hog, self.up_args = priority, hog, tuple(up_args)
         self.directory = tempfile.mkdtemp(prefix=f'bench_rt_{name}_')
         self.bag = os.path.join(self.directory, 'bag')
-        self.children = []
+        self.children, self.up = [], None       # every child; the vts up among them
 
     def start(self, argv, **kwargs):
         """
@@ -157,7 +157,7 @@ class RealtimeRun:
             up += ['--params', params]
         if self.priority:
             up += ['--rt-priority', str(self.priority)]
-        self.start(up + list(self.up_args))
+        self.up = self.start(up + list(self.up_args))
         driver.wait_for_graph()
         recorder = self.start(vts('record', self.bag, *named))
         driver.wait_for_recorder()

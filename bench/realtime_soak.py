@@ -52,12 +52,11 @@ class Soak(RealtimeRun):
     def __init__(self, domain, composed=False, up_args=()):
         """Start nothing yet (``up_args``: more ``vts up`` arguments)."""
         super().__init__('soak', domain, not composed, priority=50, up_args=up_args)
-        self.up = self.recorder = None
+        self.recorder = None
 
     def begin(self, driver):
         """Bring the graph up, start recording, send the sine, switch the adaptation on."""
         self.recorder = self.bring_up(driver, detuned=False)
-        self.up = self.children[-2]              # started just before the recorder
         driver.send([{'amplitude_deg': 5, 'frequency': 1.6}])
         driver.spin(3.0)
         driver.enable()

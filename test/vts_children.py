@@ -88,5 +88,7 @@ def vts_beside(ros, node, *args):
         assert ros.wait_until(lambda: child.poll() is not None, timeout=60.0)
     finally:
         node.destroy_timer(timer)
+        if child.poll() is None:            # the wait failed: end the tool this test started
+            child.kill()
     out, err = child.communicate(timeout=10.0)
     return child.returncode, out + err

@@ -49,9 +49,9 @@ class SimOutputs:
         elapsed = max(1, actuator.step - self.last_step) * actuator.period
         power = [(a - b) / elapsed for a, b in zip(energy, self.last_energy)]
         self.last_energy, self.last_step = energy, actuator.step
-        if not lost and self.motor_pub.listened():
+        if not lost and self.motor_pub.listened(stamp):
             self.motor_pub.publish(stamp, (s.i_a, s.i_s), (s.u_a, s.u_s), power[:2])
-        if self.truth_pub.listened():
+        if self.truth_pub.listened(stamp):
             spring = plant.stiffness() * (s.q_a - s.q_l)
             self.truth_pub.publish(stamp, (s.q_l, s.q_a, s.q_s, s.i_a, s.i_s, power[2]),
                                    (s.v_l, s.v_a, s.v_s, s.u_a, s.u_s, power[3]),

@@ -5,8 +5,8 @@ import os
 
 import pytest
 
-from vts_control.bringup.launcher import (crowding, FAST_NODES, node_placement, pair_cpus,
-                                          UpOptions)
+from vts_control.bringup.launcher import UpOptions
+from vts_control.bringup.placement import crowding, FAST_NODES, node_placement, pair_cpus
 from vts_control.nodes.scheduling import check_cpu, cpu_list
 
 

@@ -21,7 +21,7 @@ def test_adapt_on_and_off_set_the_enabled_parameter(ros):
     assert node.get_parameter('enabled').value is False
 
 
-def test_adapt_without_a_graph_says_so_in_one_line(ros):
+def test_adapt_in_a_namespace_without_a_controller_names_where_one_runs(ros):
     node = ros.add(StiffnessControllerNode)
     status, output = adapt(ros, node, 'on', '--namespace', '/nobody', '--timeout', '3')
     assert status == 1

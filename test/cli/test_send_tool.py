@@ -1,4 +1,4 @@
-"""``vts send`` and ``vts calibrate``'s ``--namespace``: the actuator named, through real ROS."""
+"""``vts send``'s ``--namespace`` and ``--timeout``, and the namespaces every tool parses."""
 
 import argparse
 import re
@@ -27,6 +27,12 @@ def test_one_namespace_is_taken_whole_and_several_each():
     assert _namespaces(True, '--actuators', 'a,b') == ('/a', '/b')
 
 
+@pytest.mark.parametrize('several, given', [(False, ''), (True, ''), (True, ' ')])
+def test_an_empty_namespace_is_refused_naming_it(several, given):
+    with pytest.raises(UsageError, match=re.escape(f'--namespace {given!r}: give a namespace')):
+        _namespaces(several, '--namespace', given)
+
+
 @pytest.mark.parametrize('given', ['', 'a,,b', 'a,', ' '])
 def test_an_empty_actuator_name_is_refused_naming_the_list(given):
     expected = f'--actuators {given!r}: each name between the commas must be given'
@@ -38,11 +44,15 @@ def _finished(graph, *args):
     """Run ``vts send ARGS`` while ``graph`` spins; return (status, stdout, stderr)."""
     child = vts_child('send', *args, env=vts_env(graph.context.get_domain_id()),
                       stderr=subprocess.PIPE)
-    done = Future()
-    timer = graph.nodes['link_controller'].create_timer(
+    done, node = Future(), graph.nodes['link_controller']
+    timer = node.create_timer(
         0.05, lambda: child.poll() is not None and not done.done() and done.set_result(1))
-    assert spin_until(graph.executor, done, 60.0)
-    timer.destroy()
+    try:
+        assert spin_until(graph.executor, done, 60.0)
+    finally:
+        node.destroy_timer(timer)
+        if child.poll() is None:            # the wait failed: end the tool this test started
+            child.kill()
     out, err = child.communicate(timeout=10.0)
     return child.returncode, out, err
 

@@ -38,7 +38,7 @@ def test_the_profile_announces_user_data_on_loopback_udp_only():
 
 
 def test_discovery_stays_on_loopback_unless_the_user_chose_a_range():
-    # vts and every node's main (run_node) call it before their first context
+    # what vts's main and run_node (every node's main) call before their first context
     environ = {}
     ensure_localhost_discovery(environ)
     assert environ == {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}

@@ -34,10 +34,12 @@ def add_parser(subparsers):
 def run(args):
     """Call the enable service of every namespace given; 0 if each said success."""
     request = SetBool.Request(data=args.state == 'on')
-    answers, status = call_services('vts adapt', [
+    refused = []
+
+    def said(namespace, result):
+        print(f'{namespace}: {result.message}', flush=True)
+        refused.extend([] if result.success else [namespace])
+    status = call_services('vts adapt', [
         (namespace, SetBool, topics.private(namespace, 'stiffness_controller', 'enable'), request)
-        for namespace in namespaces_from(args)], args.timeout)
-    for namespace, result in answers:
-        print(f'{namespace}: {result.message}')
-        status = status or (0 if result.success else 3)
-    return status
+        for namespace in namespaces_from(args)], args.timeout, said)
+    return status or (3 if refused else 0)

@@ -137,21 +137,23 @@ def tool_node(prefix):
         context.try_shutdown()
 
 
-def call_services(tool, calls, timeout):
+def call_services(tool, calls, timeout, on_answer):
     """
-    Call each service of ``calls`` ((label, type, name, request)) from a tool's node.
+    Call each service of ``calls`` ((label, type, name, request)) from a tool's node, in turn.
 
-    Returns ([(label, response) of those answered], status): status 1 if one was not
-    available or did not answer within ``timeout`` s (each said in one line, the tool named).
+    ``on_answer(label, response)`` hears each answer as it comes. Returns 1 if one was not
+    available or did not answer within ``timeout`` s (each said in one line, the tool named),
+    else 0.
     """
     from vts_control.nodes.runner import spin_until
-    answers, status = [], 0
+    status = 0
     with tool_node(tool.replace(' ', '_')) as (node, executor):
         for label, kind, name, request in calls:
             client = node.create_client(kind, name)
+            namespace, owner, _ = name.rsplit('/', 2)       # /ns/node/service
             if not client.wait_for_service(timeout_sec=timeout):
-                owner = name.rsplit('/', 2)[-2]          # /ns/node/service
-                print(f'{tool}: {name} is not available {where_else(node, owner)}')
+                print(f'{tool}: {name} is not available '
+                      f'{where_else(node, owner, namespace or "/", timeout)}')
                 status = 1
                 continue
             reply = client.call_async(request)
@@ -159,26 +161,28 @@ def call_services(tool, calls, timeout):
                 print(f'{tool}: no answer from {name} within {timeout:g} s')
                 status = 1
                 continue
-            answers.append((label, reply.result()))
-    return answers, status
+            on_answer(label, reply.result())
+    return status
 
 
 #: s a tool's refusal waits for the graph's node list to show the node it looked for
 GRAPH_SETTLE_S = 2.0
 
 
-def where_else(node, node_name):
+def where_else(node, node_name, namespace, timeout):
     """
-    Say where nodes named ``node_name`` run instead, for a tool's refusal (in parentheses).
+    Say where nodes named ``node_name`` run, for a tool's refusal in ``namespace`` (parenthesized).
 
-    '(is the graph up?)' when there is none in the graph, else the namespaces they run in:
-    a wrong ``--namespace`` is the likelier mistake then.
+    Elsewhere: a wrong ``--namespace`` is the likelier mistake; there: it did not answer
+    within ``timeout`` s; nowhere: is the graph up?
     """
     import time
     deadline = time.monotonic() + GRAPH_SETTLE_S      # a young tool may not know them all yet
     while True:
-        found = sorted({namespace for name, namespace in node.get_node_names_and_namespaces()
+        found = sorted({ns for name, ns in node.get_node_names_and_namespaces()
                         if name == node_name})
+        if namespace in found:
+            return f'({node_name} runs there but did not answer within {timeout:g} s)'
         if found:
             return f'({node_name} runs in {", ".join(found)})'
         if time.monotonic() >= deadline:

@@ -39,11 +39,8 @@ def add_parser(subparsers):
 
 def run(args):
     """Call ``~/reset`` of the controllers asked, in every namespace given."""
-    answers, status = call_services('vts reset', [
+    return call_services('vts reset', [
         (topics.resolve(namespace, node), Trigger, topics.private(namespace, node, 'reset'),
          Trigger.Request())
         for namespace in namespaces_from(args) for node in CONTROLLERS[args.which]],
-        args.timeout)
-    for name, result in answers:
-        print(f'{name}: {result.message}')
-    return status
+        args.timeout, lambda name, result: print(f'{name}: {result.message}', flush=True))

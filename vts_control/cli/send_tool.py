@@ -143,7 +143,7 @@ def _send(node, executor, kind, payload, namespace, timeout):
     node.create_timer(0.02, check_matched)
     if not spin_until(executor, matched, timeout):
         print(f'vts send: no link controller is listening in {namespace} '
-              f'{where_else(node, "link_controller")}')
+              f'{where_else(node, "link_controller", namespace, timeout)}')
         return 1
     publisher.publish(message)
     if not spin_until(executor, answer, timeout):

@@ -65,8 +65,11 @@ def add_namespace_arguments(parser, several=False, default=None):
 def namespaces_from(args):
     """Return the normalized namespaces asked for (default ``/vts``), refusing bad ones."""
     from vts_control.nodes.topics import DEFAULT_NAMESPACE, normalize_namespace
-    names = args.namespace or []
+    names = [] if args.namespace is None else args.namespace
     names = [names] if isinstance(names, str) else list(names)    # one, or repeated
+    for name in names:
+        if not name.strip():
+            raise UsageError(f'--namespace {name!r}: give a namespace (e.g. /vts)')
     if getattr(args, 'actuators', None) is not None:
         given = [n.strip() for n in args.actuators.split(',')]
         if not all(given):

@@ -204,12 +204,12 @@ class LinkControllerNode(LinkHealth, Node):
         self.counts['states'] += 1
         count = self.counts['states']
         bin_ = stamp_ns // self.reference_period
-        if bin_ != self.reference_bin and self.reference_pub.listened():
+        if bin_ != self.reference_bin and self.reference_pub.listened(stamp_ns):
             self.reference_bin = bin_
             self.reference_pub.publish(stamp_ns, (commanded[0],), (commanded[1],),
                                        (commanded[2],))
         if (count % self.state_every == 0 or supervisor.mode != mode_before) and (
-                self.state_pub.listened()):
+                self.state_pub.listened(stamp_ns)):
             self.state_pub.publish(stamp_ns, (
                 out.tracking_error, out.torque, out.feed_forward, out.feedback,
                 float(out.saturated), out.stiffness, 0.0, MODE_VALUES[supervisor.mode],

@@ -1,7 +1,5 @@
 """Small message helpers shared by the nodes: stamps, JointState topics, diagnostics."""
 
-import time
-
 from builtin_interfaces.msg import Time
 from sensor_msgs.msg import JointState
 from vts_control.nodes.cdr import CdrError, JointStateDecoder, JointStateEncoder, NANOSECONDS
@@ -39,15 +37,16 @@ class JointStatePublisher:
 
     ``publish(stamp_ns, position, velocity, effort)`` takes plain sequences of floats; the
     subscribers see an ordinary ``sensor_msgs/JointState``. For optional 1 kHz topics,
-    ``if pub.listened(): pub.publish(...)`` skips the work while nobody subscribes. On a
-    composed real-time graph every DDS write leaves by the process's DDS outbox
+    ``if pub.listened(stamp_ns): pub.publish(stamp_ns, ...)`` skips the work while nobody
+    subscribes. On a composed real-time graph every DDS write leaves by the process's DDS outbox
     (:mod:`.dds_outbox`), which also counts the DDS listeners, so the caller makes no DDS
     call; on its fast path (:mod:`.fast_path`) the subscribers in this process get the
     values directly, and DDS carries the message only to listeners elsewhere.
     """
 
-    #: wall time between two looks at the count in :meth:`listened` (ns): counted in calls
-    #: (100), a recorder that joined a 20 Hz topic got nothing for up to 5 s
+    #: stamp time between two looks at the count in :meth:`listened` (ns): counted in calls
+    #: (100), a recorder that joined a 20 Hz topic got nothing for up to 5 s; in stamps, not
+    #: wall time, a lock-step run decides the same way each time
     LISTENER_CHECK_NS = 100_000_000
 
     def __init__(self, node, topic, names, qos):
@@ -56,19 +55,23 @@ class JointStatePublisher:
         self.topic = self.publisher.topic_name  # asked once: each ask is an rclpy call
         self.encoder = JointStateEncoder(names)
         self.names = tuple(names)
-        self.next_check_ns, self.has_listeners = 0, True
+        self.next_check_ns, self.has_listeners = -1, True     # -1: none asked yet
         self.fast = FastPath.of(node, self.topic)
         if self.fast is not None:
             self.fast.advertise(self.topic)
         self.outbox = FastPath.outbox_of(node)
         self.dds = FastPath.watch(node, self.publisher)
 
-    def listened(self):
-        """Tell whether anyone subscribes (asked on the first call, then every 0.1 s at most)."""
-        now = time.monotonic_ns()
-        if now >= self.next_check_ns:
+    def listened(self, stamp_ns):
+        """
+        Tell whether anyone subscribes, for a message stamped ``stamp_ns``.
+
+        Asked on the first call, then once per 0.1 s of stamps (and when the stamps go back:
+        a restarted clock).
+        """
+        if not self.next_check_ns - self.LISTENER_CHECK_NS <= stamp_ns < self.next_check_ns:
             self.has_listeners = self.get_subscription_count() > 0
-            self.next_check_ns = now + self.LISTENER_CHECK_NS
+            self.next_check_ns = stamp_ns + self.LISTENER_CHECK_NS
         return self.has_listeners
 
     def publish(self, stamp_ns, position=(), velocity=(), effort=()):

@@ -233,7 +233,7 @@ class StiffnessControllerNode(Node):
         self.force = force
         self.command_pub.publish(msg.stamp_ns, effort=(force,))
         self.count += 1
-        if self.count % self.state_every == 0 and self.state_pub.listened():
+        if self.count % self.state_every == 0 and self.state_pub.listened(msg.stamp_ns):
             k, tone = self.rod.torsional_rigidity, scheduler.tone
             self.state_pub.publish(msg.stamp_ns, (
                 k / setpoint, k / position, setpoint, position,
