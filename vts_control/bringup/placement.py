@@ -19,7 +19,8 @@ FAST_NODES = {'vts_sim_node': 0, 'link_controller': 1, 'stiffness_controller': 1
 PAIRED_NODES = ('vts_sim_node', 'link_controller')
 #: CPUs one actuator takes in real time with its recorder, by mode (measured on 2 cores,
 #: ``bench/bench_actuators.py``: processes about 1.0 for the nodes and 0.4 for the recorder;
-#: two actuators composed left 30 % of 2 CPUs idle)
+#: two actuators composed left 30 % of 2 CPUs idle). Measured up to two actuators: a
+#: composed graph's ticks also share one GIL, which this count of CPUs does not see
 CPUS_PER_ACTUATOR = {True: 1.4, False: 0.7}
 
 
