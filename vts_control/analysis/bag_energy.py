@@ -38,6 +38,7 @@ class EnergyReport:
     oscillations: List[Oscillation] = field(default_factory=list)
     enabled_at: Optional[float] = None
     summary: Dict[str, Dict[str, float]] = field(default_factory=dict)
+    first_state: Optional[float] = None     # s: the stamp of the bag's first joint state
 
 
 def _column(topic_data, name, kind):
@@ -95,7 +96,7 @@ def analyse(data, convention='abs', period=None, settle=1.5, span=4.0):
     if 'motor_state' in data:
         te, electrical = _column(data['motor_state'], 'drive', 'effort')
     truth = data.get('ground_truth')
-    report = EnergyReport(period, convention)
+    report = EnergyReport(period, convention, first_state=float(t[0]))
     start = t[0]
     while start + period <= t[-1]:
         end = start + period

@@ -35,11 +35,19 @@ def report_dict(report):
             'oscillations': [vars(o) for o in report.oscillations]}
 
 
+def _switch_time(report):
+    """Say the switch's stamp and how far into the bag it came (real-time stamps: wall time)."""
+    if report.enabled_at is None:
+        return '- s (no switch in the bag)'
+    into = ('' if report.first_state is None else
+            f' ({report.enabled_at - report.first_state:.2f} s after the first joint state)')
+    return f'{report.enabled_at} s{into}'
+
+
 def format_summary(report):
     """Return the before/after table as text lines."""
     lines = [f'energy per oscillation (period {report.period:.4f} s, convention '
-             f'{report.convention}); adaptation enabled at '
-             f'{report.enabled_at if report.enabled_at is not None else "-"} s']
+             f'{report.convention}); adaptation enabled at {_switch_time(report)}']
     lines.append(f'{"":<8}{"mech [J]":>10}{"true [J]":>10}{"elec [J]":>10}{"true [J]":>10}'
                  f'{"P peak [W]":>12}{"n":>4}')
     for label in ('before', 'after'):
