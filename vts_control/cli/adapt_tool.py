@@ -9,11 +9,9 @@ real-time graph costs it some late ticks all the same, with or without the profi
 """
 
 from std_srvs.srv import SetBool
-from vts_control.cli.common import call_services, finite_float
+from vts_control.cli.common import add_timeout_argument, call_services
 from vts_control.cli.up_tool import add_namespace_arguments, namespaces_from
 from vts_control.nodes import topics
-
-REPLY_TIMEOUT_S = 10.0
 
 
 def add_parser(subparsers):
@@ -25,8 +23,7 @@ def add_parser(subparsers):
                     '`enabled` follows it.')
     parser.add_argument('state', choices=('on', 'off'))
     add_namespace_arguments(parser, several=True)
-    parser.add_argument('--timeout', type=finite_float, default=REPLY_TIMEOUT_S,
-                        help='seconds to wait for the service and for its answer')
+    add_timeout_argument(parser)
     parser.set_defaults(run=run)
     return parser
 

@@ -6,6 +6,7 @@ import json
 import math
 import os
 import sys
+import time
 
 from vts_control.core.errors import VtsError
 from vts_control.core.parameters import default_config_path, load_config
@@ -137,6 +138,18 @@ def tool_node(prefix):
         context.try_shutdown()
 
 
+#: s a tool waits for the graph and for each answer, unless ``--timeout`` says otherwise
+REPLY_TIMEOUT_S = 10.0
+
+
+def add_timeout_argument(parser, given_only=False):
+    """Add ``--timeout S``: how long a graph tool waits (``given_only``: no default)."""
+    parser.add_argument('--timeout', type=finite_float,
+                        default=argparse.SUPPRESS if given_only else REPLY_TIMEOUT_S,
+                        help=f'seconds to wait for the graph and for each answer '
+                             f'({REPLY_TIMEOUT_S:g})')
+
+
 def call_services(tool, calls, timeout, on_answer):
     """
     Call each service of ``calls`` ((label, type, name, request)) from a tool's node, in turn.
@@ -176,7 +189,6 @@ def where_else(node, node_name, namespace, timeout):
     Elsewhere: a wrong ``--namespace`` is the likelier mistake; there: it did not answer
     within ``timeout`` s; nowhere: is the graph up?
     """
-    import time
     deadline = time.monotonic() + GRAPH_SETTLE_S      # a young tool may not know them all yet
     while True:
         found = sorted({ns for name, ns in node.get_node_names_and_namespaces()

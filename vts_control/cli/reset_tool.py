@@ -9,11 +9,10 @@ reachable. What each fault does and what the reset leaves it for: docs/safety.md
 """
 
 from std_srvs.srv import Trigger
-from vts_control.cli.common import call_services, finite_float
+from vts_control.cli.common import add_timeout_argument, call_services
 from vts_control.cli.up_tool import add_namespace_arguments, namespaces_from
 from vts_control.nodes import topics
 
-REPLY_TIMEOUT_S = 10.0
 #: which word resets which controllers' faults
 CONTROLLERS = {'link': ('link_controller',), 'bearing': ('stiffness_controller',),
                'both': ('link_controller', 'stiffness_controller')}
@@ -31,8 +30,7 @@ def add_parser(subparsers):
     parser.add_argument('which', nargs='?', choices=tuple(CONTROLLERS), default='both',
                         help='the link controller, the stiffness controller, or both (default)')
     add_namespace_arguments(parser, several=True)
-    parser.add_argument('--timeout', type=finite_float, default=REPLY_TIMEOUT_S,
-                        help='seconds to wait for each service and for its answer')
+    add_timeout_argument(parser)
     parser.set_defaults(run=run)
     return parser
 

@@ -9,13 +9,13 @@ from rclpy.qos import QoSProfile
 from rclpy.task import Future
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
-from vts_control.cli.common import finite_float, tool_node, UsageError, where_else
+from vts_control.cli.common import (
+    add_timeout_argument, finite_float, tool_node, UsageError, where_else)
 from vts_control.cli.up_tool import add_namespace_arguments, namespaces_from
 from vts_control.nodes import topics
 from vts_control.nodes.runner import spin_until
 import yaml
 
-REPLY_TIMEOUT_S = 10.0
 # who takes the commands: the link controller (lock-step) or its intake process (real time)
 LISTENERS = ('link_controller', 'link_controller_intake')
 
@@ -44,18 +44,17 @@ def add_parser(subparsers):
     document.add_argument('path')
     stop = forms.add_parser('stop', help='blend to a hold at the current position')
     stop.add_argument('--ramp', type=finite_float, default=None)
-    _add_target_arguments(parser, REPLY_TIMEOUT_S, None)
+    _add_target_arguments(parser)
     for form in (sine, multi, document, stop):      # also after the form, as users type them
-        _add_target_arguments(form, argparse.SUPPRESS, argparse.SUPPRESS)
+        _add_target_arguments(form, given_only=True)
     parser.set_defaults(run=run)
     return parser
 
 
-def _add_target_arguments(parser, timeout, namespace):
-    """Add ``--namespace`` and ``--timeout`` with these defaults."""
-    add_namespace_arguments(parser, default=namespace)
-    parser.add_argument('--timeout', type=finite_float, default=timeout,
-                        help='seconds to wait for the answer')
+def _add_target_arguments(parser, given_only=False):
+    """Add ``--namespace`` and ``--timeout`` (``given_only``: without defaults, on a form)."""
+    add_namespace_arguments(parser, default=argparse.SUPPRESS if given_only else None)
+    add_timeout_argument(parser, given_only)
 
 
 def _tone(text):
