@@ -18,7 +18,7 @@ import time
 
 from host_probe import HostProbe
 import numpy as np
-from realtime_runs import env, vts
+from realtime_runs import env, NAMESPACE, vts
 from realtime_soak import LINK, maxima, SIM
 
 
@@ -74,13 +74,13 @@ def big_documents(domain, repeats=5, modes=(False, True)):
                                   '--rt-priority', '50'), env=env(domain),
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         driver = Driver(domain)
-        lines = driver.answers['/vts']
+        lines = driver.answers[NAMESPACE]
         pairs, answers, drops, windows = [], [], 0, []
         probe = None
         try:
             driver.wait_for_graph()
             driver.send([{'amplitude_deg': 5, 'frequency': 1.6}])
-            publisher = driver.node.create_publisher(JointTrajectory, '/vts/trajectory', 10)
+            publisher = driver.node.create_publisher(JointTrajectory, f'{NAMESPACE}/trajectory', 10)
             driver.wait(lambda: publisher.get_subscription_count() > 0, 10.0, 'no listener')
             driver.spin(3.0)
             probe = HostProbe()
@@ -91,7 +91,7 @@ def big_documents(domain, repeats=5, modes=(False, True)):
                     udp_receive_drops()
                 sent = time.time()
                 publisher.publish(trajectory)
-                driver.publisher['/vts'].publish(String(data=document))
+                driver.publisher[NAMESPACE].publish(String(data=document))
                 driver.wait(lambda: len(lines) >= count + 2, 60.0, 'no answers')
                 driver.spin(2.2)        # the diagnostics second of the answers is complete
                 drops += udp_receive_drops() - dropped

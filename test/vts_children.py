@@ -76,19 +76,23 @@ def open_handles(pid, path):
     return sum(os.path.realpath(os.path.join(fds, fd)) == str(path) for fd in os.listdir(fds))
 
 
-def vts_beside(ros, node, *args):
+def vts_beside(executor, node, domain_id, *args):
     """
-    Run ``vts ARGS`` on ``ros``'s domain while its graph spins; return (status, output).
+    Run ``vts ARGS`` on ``domain_id`` while ``executor`` spins; return (status, out, err).
 
-    ``node``: one of the graph's, whose timer looks at the child while the executor spins.
+    ``node``: one of the executor's, whose timer looks at the child while it spins.
     """
-    child = vts_child(*args, env=vts_env(ros.domain_id), stderr=subprocess.PIPE)
-    timer = node.create_timer(0.05, ros.check_waits)
+    from rclpy.task import Future
+    from vts_control.nodes.runner import spin_until
+    child = vts_child(*args, env=vts_env(domain_id), stderr=subprocess.PIPE)
+    done = Future()
+    timer = node.create_timer(0.05, lambda: child.poll() is not None and not done.done()
+                              and done.set_result(True))
     try:
-        assert ros.wait_until(lambda: child.poll() is not None, timeout=60.0)
+        assert spin_until(executor, done, 60.0)
     finally:
         node.destroy_timer(timer)
         if child.poll() is None:            # the wait failed: end the tool this test started
             child.kill()
     out, err = child.communicate(timeout=10.0)
-    return child.returncode, out + err
+    return child.returncode, out, err

@@ -7,7 +7,8 @@ from vts_control.nodes.stiffness_controller import StiffnessControllerNode
 
 def adapt(ros, node, *args):
     """Run ``vts adapt ARGS`` while the graph spins; return (status, output)."""
-    return vts_beside(ros, node, 'adapt', *args)
+    status, out, err = vts_beside(ros.executor, node, ros.domain_id, 'adapt', *args)
+    return status, out + err
 
 
 def test_adapt_on_and_off_set_the_enabled_parameter(ros):

@@ -8,7 +8,8 @@ from vts_control.nodes.stiffness_controller import StiffnessControllerNode
 
 def reset(ros, node, *args):
     """Run ``vts reset ARGS`` while the graph spins; return (status, output)."""
-    return vts_beside(ros, node, 'reset', *args)
+    status, out, err = vts_beside(ros.executor, node, ros.domain_id, 'reset', *args)
+    return status, out + err
 
 
 def test_reset_leaves_a_link_fault_and_says_what_each_controller_answered(ros):

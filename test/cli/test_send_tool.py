@@ -2,16 +2,13 @@
 
 import argparse
 import re
-import subprocess
 
 import pytest
-from rclpy.task import Future
-from vts_children import vts_child, vts_env
+from vts_children import vts_beside
 
 from vts_control.bringup.composed import ComposedGraph
 from vts_control.cli.common import UsageError
 from vts_control.cli.up_tool import add_namespace_arguments, namespaces_from
-from vts_control.nodes.runner import spin_until
 
 
 def _namespaces(several, *argv):
@@ -42,19 +39,8 @@ def test_an_empty_actuator_name_is_refused_naming_the_list(given):
 
 def _finished(graph, *args):
     """Run ``vts send ARGS`` while ``graph`` spins; return (status, stdout, stderr)."""
-    child = vts_child('send', *args, env=vts_env(graph.context.get_domain_id()),
-                      stderr=subprocess.PIPE)
-    done, node = Future(), graph.nodes['link_controller']
-    timer = node.create_timer(
-        0.05, lambda: child.poll() is not None and not done.done() and done.set_result(1))
-    try:
-        assert spin_until(graph.executor, done, 60.0)
-    finally:
-        node.destroy_timer(timer)
-        if child.poll() is None:            # the wait failed: end the tool this test started
-            child.kill()
-    out, err = child.communicate(timeout=10.0)
-    return child.returncode, out, err
+    return vts_beside(graph.executor, graph.nodes['link_controller'],
+                      graph.context.get_domain_id(), 'send', *args)
 
 
 def test_send_reaches_the_link_controller_of_the_namespace_it_names(ros):
