@@ -80,7 +80,8 @@ def big_documents(domain, repeats=5, modes=(False, True)):
         try:
             driver.wait_for_graph()
             driver.send([{'amplitude_deg': 5, 'frequency': 1.6}])
-            publisher = driver.node.create_publisher(JointTrajectory, f'{NAMESPACE}/trajectory', 10)
+            publisher = driver.node.create_publisher(JointTrajectory,
+                                                     f'{NAMESPACE}/trajectory', 10)
             driver.wait(lambda: publisher.get_subscription_count() > 0, 10.0, 'no listener')
             driver.spin(3.0)
             probe = HostProbe()
