@@ -3,7 +3,8 @@ Two actuators in real time on this machine: what each bring-up gives, and what i
 
 ``vts up --actuators a,b`` with the recorder, ``/a`` running the Figure 9 scenario and ``/b``
 the Figure 10 dual sine (adaptation on after 4 s), in composed and processes mode, with
-SCHED_FIFO (``--rt-priority 50``) and without. Printed per run: the share of the machine's
+SCHED_FIFO (``--rt-priority 50``; in processes each actuator's pair on a CPU of its own, the
+default, and with ``--rt-cpu off``) and without. Printed per run: the share of the machine's
 CPU left idle while it ran, and per actuator the figures of ``bench_realtime.py`` (periods
 on time, applied next period, latency, energy and tracking from the bag against one
 actuator in lock-step with the latency model). The driver is a user's node on normal
@@ -29,8 +30,8 @@ ACTUATORS = {'/a': 'figure9', '/b': 'figure10'}
 #: variant: (processes, SCHED_FIFO priority, more ``vts up`` arguments)
 VARIANTS = {
     'composed-rt': (False, 50, ()),
-    'processes-rt': (True, 50, ()),
-    'processes-rt-cpu': (True, 50, ('--rt-cpu', str(max(os.sched_getaffinity(0))))),
+    'processes-rt': (True, 50, ()),          # each pair on a CPU of its own (the default)
+    'processes-rt-cpu-off': (True, 50, ('--rt-cpu', 'off')),
     'composed-normal': (False, 0, ()),
     'processes-normal': (True, 0, ()),
 }

@@ -4,8 +4,8 @@ Real time that holds (issue 10): the closed loop at 1 kHz against lock-step, in 
 For the Figure 9 scenario (5 deg at 1.6 Hz from K_s 56.3, adaptation on after 4 s) and the
 Figure 10 dual sine, each of: lock-step composed (with the command-latency model, and
 without it for comparison), real time composed and real time processes, with SCHED_FIFO
-(``--rt-priority 50``; in processes also with ``--rt-cpu``, the simulator and the link
-controller on the last CPU), without it (normal user rights), and without it beside a CPU hog on
+(``--rt-priority 50``; in processes the simulator and the link controller on the last CPU,
+``vts up``'s default there, and also with ``--rt-cpu off``), without it (normal user rights), and without it beside a CPU hog on
 one core; the recorder runs in every case and every figure comes from its bag (measured
 energies, the simulator's truth next to them). Printed per run: the simulator's periods on
 time, the share of states whose command was applied at the next tick, the command latency
@@ -15,7 +15,7 @@ target. ``--soak MINUTES`` adds the long real-time run (processes, recorder on):
 every process, watchdog trips, a gapless bag, ``vts energy`` against the live figure.
 
     python bench/bench_realtime.py [--quick] [--soak 10 [--soak-composed] [--soak-only]
-        [--soak-rt-cpu]]
+        [--soak-rt-cpu-off]]
 """
 
 import argparse
@@ -29,12 +29,20 @@ from domains import bench_domain  # noqa: E402
 from realtime_runs import analyse_bag, lockstep_run, RealtimeRun  # noqa: E402
 
 DOMAIN = bench_domain(0, 8)
-TARGETS = {'rt': (1.2, 1.5), 'pinned': (1.2, 1.5), 'normal': (1.5, None), 'hog': (2.0, None)}
+TARGETS = {'rt': (1.2, 1.5), 'unpinned': (1.2, 1.5), 'normal': (1.5, None),
+           'hog': (2.0, None)}
 PAIR_CPU = max(os.sched_getaffinity(0))     # the CPU hog's is 0
-LABELS = {'rt': 'SCHED_FIFO 50', 'pinned': f'SCHED_FIFO 50, --rt-cpu {PAIR_CPU}',
+LABELS = {'rt': 'SCHED_FIFO 50', 'unpinned': 'SCHED_FIFO 50, --rt-cpu off',
           'normal': 'normal scheduling', 'hog': 'normal + CPU hog'}
 #: extra ``vts up`` arguments of a variant
-UP_ARGS = {'pinned': ('--rt-cpu', str(PAIR_CPU))}
+UP_ARGS = {'unpinned': ('--rt-cpu', 'off')}
+
+
+def label(processes, variant):
+    """Say which run it is (processes on SCHED_FIFO: the default pair CPU, said)."""
+    pinned = processes and variant == 'rt' and len(os.sched_getaffinity(0)) > 1
+    return (f'real time {"processes" if processes else "composed"}, {LABELS[variant]}'
+            + (f' (the pair on CPU {PAIR_CPU}, the default)' if pinned else ''))
 
 
 def realtime_row(values):
@@ -90,8 +98,8 @@ def main():
     parser.add_argument('--soak-composed', action='store_true',
                         help='the soak in one process (default: processes, as ros2 run)')
     parser.add_argument('--soak-only', action='store_true', help='the soak alone')
-    parser.add_argument('--soak-rt-cpu', action='store_true',
-                        help=f'the soak with --rt-cpu {PAIR_CPU} (processes)')
+    parser.add_argument('--soak-rt-cpu-off', action='store_true',
+                        help='the soak with --rt-cpu off (processes: every node on every CPU)')
     args = parser.parse_args()
     scenarios = ['figure9'] if args.quick else ['figure9', 'figure10']
     variants = ['rt', 'normal'] if args.quick else ['rt', 'normal', 'hog']
@@ -102,9 +110,8 @@ def main():
         ideal = analyse_bag(lockstep_run(name, DOMAIN, delay=0.0)[0])
         print(f'  lock-step composed, no latency (over-promises): {figures(ideal)}', flush=True)
         for processes in (False, True):
-            for variant in variants + (['pinned'] if processes else []):
-                label = (f'real time {"processes" if processes else "composed"}, '
-                         f'{LABELS[variant]}')
+            for variant in variants + (['unpinned'] if processes else []):
+                name_of_run = label(processes, variant)
                 run = RealtimeRun(name, DOMAIN, processes,
                                   priority=0 if variant in ('normal', 'hog') else 50,
                                   hog=variant == 'hog', up_args=UP_ARGS.get(variant, ()))
@@ -112,9 +119,9 @@ def main():
                     bag, values, enabled_at = run.run()
                     result = analyse_bag(bag, enabled_at)
                 except Exception as error:     # noqa: B902 - a failed run is a figure too
-                    print(f'  {label}: FAILED ({type(error).__name__}: {error})', flush=True)
+                    print(f'  {name_of_run}: FAILED ({type(error).__name__}: {error})', flush=True)
                     continue
-                print(f'  {label}: {figures(result)}\n      {realtime_row(values)}\n'
+                print(f'  {name_of_run}: {figures(result)}\n      {realtime_row(values)}\n'
                       f'      {compare(result, reference, variant)}', flush=True)
     from realtime_documents import big_documents
     from realtime_soak import soak, stall
@@ -125,7 +132,7 @@ def main():
         stall(DOMAIN)
     if args.soak:
         soak(args.soak, DOMAIN, args.soak_composed,
-             UP_ARGS['pinned'] if args.soak_rt_cpu else ())
+             UP_ARGS['unpinned'] if args.soak_rt_cpu_off else ())
 
 
 if __name__ == '__main__':

@@ -1,13 +1,16 @@
 """Where ``vts up --rt-cpu`` puts the 1 kHz nodes, and the one line for a CPU it may not use."""
 
+import argparse
 import json
 import os
 
 import pytest
 
 from vts_control.bringup.launcher import UpOptions
-from vts_control.bringup.placement import crowding, FAST_NODES, node_placement, pair_cpus
-from vts_control.nodes.scheduling import check_cpu, cpu_list
+from vts_control.bringup.placement import (crowding, FAST_NODES, first_pair_cpu, node_placement,
+                                          pair_cpus)
+from vts_control.cli.up_tool import rt_cpu
+from vts_control.nodes.scheduling import check_cpu, cpu_list, probe_priority
 
 
 @pytest.mark.parametrize('cpus, text', [({0}, '0'), ({0, 1}, '0-1'), ({0, 1, 2, 5}, '0-2,5'),
@@ -29,11 +32,13 @@ def _placed(placement):
         reader, writer = os.pipe()
         pid = os.fork()
         if pid == 0:            # the child: place itself, report, leave at once
-            os.close(reader)
-            preexec()
-            os.write(writer, json.dumps([os.sched_getscheduler(0),
-                                         sorted(os.sched_getaffinity(0))]).encode())
-            os._exit(0)
+            try:
+                os.close(reader)
+                preexec()
+                os.write(writer, json.dumps([os.sched_getscheduler(0),
+                                             sorted(os.sched_getaffinity(0))]).encode())
+            finally:
+                os._exit(0)
         os.close(writer)
         with os.fdopen(reader) as stream:
             policy, cpus = json.loads(stream.read())
@@ -88,12 +93,48 @@ def test_a_cpu_this_process_may_not_use_pins_nothing_and_says_so_once():
     assert lines[0].endswith('; the nodes run on every CPU')
 
 
-def test_without_rt_cpu_or_priority_the_nodes_start_as_they_are():
+def _fifo_granted():
+    if probe_priority(50):
+        pytest.skip('SCHED_FIFO is not permitted here: vts up would grant no priority')
+    return 50
+
+
+def test_without_sched_fifo_or_with_rt_cpu_off_the_nodes_start_as_they_are():
     lines = []
     assert node_placement(UpOptions(processes=True), 0, lines.append) == {}
     assert lines == []
-    assert set(node_placement(UpOptions(processes=True), 50, lines.append)) == {
-        ('/vts', name) for name in FAST_NODES}
+    options = UpOptions(processes=True, rt_cpu='off')
+    placed = _placed(node_placement(options, _fifo_granted(), lines.append))
+    assert set(placed) == {('/vts', name) for name in FAST_NODES}
+    allowed = sorted(os.sched_getaffinity(0))
+    assert all(cpus == allowed for _, cpus in placed.values()) and lines == []
+
+
+@pytest.mark.parametrize('processes, lockstep, priority, allowed, cpu', [
+    (True, False, 50, {0, 1}, 1), (True, False, 50, {0, 2, 5}, 5),
+    (True, False, 0, {0, 1}, None),         # normal scheduling: the pair was not measured
+    (True, False, 50, {3}, None),           # one CPU: nothing to choose
+    (True, True, 50, {0, 1}, None),         # lock-step: no deadline to meet
+    (False, False, 50, {0, 1}, None)])      # composed: the 1 kHz path is one thread
+def test_by_default_the_pair_goes_on_the_last_cpu_on_sched_fifo_only(
+        processes, lockstep, priority, allowed, cpu):
+    options = UpOptions(processes=processes, lockstep=lockstep)
+    assert first_pair_cpu(options, priority, allowed) == cpu
+    assert first_pair_cpu(UpOptions(processes=True, rt_cpu='off'), 50, {0, 1}) is None
+    assert first_pair_cpu(UpOptions(processes=True, rt_cpu=0), 0, {0, 1}) == 0
+
+
+def test_the_default_on_sched_fifo_places_the_pair_and_says_where():
+    allowed = os.sched_getaffinity(0)
+    if len(allowed) < 2:
+        pytest.skip('one CPU: the default pins nothing')
+    lines = []
+    placed = _placed(node_placement(UpOptions(processes=True), _fifo_granted(), lines.append))
+    cpu = max(allowed)
+    assert placed[('/vts', 'vts_sim_node')][1] == placed[('/vts', 'link_controller')][1] == [cpu]
+    assert placed[('/vts', 'stiffness_controller')][1] == sorted(allowed - {cpu})
+    assert lines == [f'the simulator and the link controller of /vts on CPU {cpu}; the '
+                     f'stiffness controllers on CPU {cpu_list(allowed - {cpu})}']
 
 
 @pytest.mark.parametrize('processes, count, cpus, need', [
@@ -114,3 +155,10 @@ def test_actuators_the_cpus_carry_or_lock_step_say_nothing(processes, count, cpu
     namespaces = tuple(f'/a{i}' for i in range(count))
     options = UpOptions(processes=processes, lockstep=lockstep, namespaces=namespaces)
     assert crowding(options, cpus) == ''
+
+
+@pytest.mark.parametrize('text, value', [('auto', 'auto'), ('off', 'off'), ('3', 3)])
+def test_rt_cpu_is_a_cpu_auto_or_off_and_anything_else_is_refused_by_name(text, value):
+    assert rt_cpu(text) == value
+    with pytest.raises(argparse.ArgumentTypeError, match="'one' is neither a CPU number"):
+        rt_cpu('one')

@@ -8,7 +8,7 @@ import pytest
 from ros_harness import next_domain_id
 from vts_children import open_handles, read_until, vts_child, vts_env, vts_run
 
-from vts_control.nodes.scheduling import probe_priority
+from vts_control.nodes.scheduling import cpu_list, probe_priority
 
 HEALTH = 'states/s'
 LATENCY = '/dev/cpu_dma_latency'
@@ -117,7 +117,7 @@ def test_on_fifo_the_nodes_are_real_time_and_the_parsing_worker_and_its_tracker_
 
 
 @pytest.mark.exclusive
-def test_vts_send_gets_its_answer_from_a_real_time_graph_on_fifo():
+def test_vts_send_gets_its_answer_from_a_real_time_graph_on_fifo_the_pair_on_the_last_cpu():
     # seen on 2026-12-24: under SCHED_FIFO the intake matched vts send's command first, the
     # controller accepted it, and its answer went out before it had matched vts send
     up, lines = _up('--rt-priority', '50'), []
@@ -131,6 +131,14 @@ def test_vts_send_gets_its_answer_from_a_real_time_graph_on_fifo():
                 sent.stdout + sent.stderr)
     finally:
         _stop(up, lines)
+    allowed = os.sched_getaffinity(0)
+    placed = [line for line in ''.join(lines).splitlines() if 'link controller of' in line]
+    if probe_priority(50) or len(allowed) < 2:      # the default pins only on SCHED_FIFO
+        assert placed == [], ''.join(lines)
+    else:                                           # and with a CPU to choose
+        assert placed == [f'vts up: the simulator and the link controller of /vts on CPU '
+                          f'{max(allowed)}; the stiffness controllers on CPU '
+                          f'{cpu_list(allowed - {max(allowed)})}'], ''.join(lines)
 
 
 @pytest.mark.exclusive

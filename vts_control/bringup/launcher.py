@@ -8,14 +8,14 @@ printed (:mod:`vts_control.bringup.health`) and ``--duration`` ends with a summa
 simulator at N and the controllers at N - 1, every thread of those processes; composed: the
 whole process, the side executor back on normal scheduling); where it does not, one line
 says so and everything runs on normal scheduling. ``--rt-cpu C`` (processes) places the
-nodes on CPUs (:mod:`vts_control.bringup.placement`).
+nodes on CPUs (by default, on SCHED_FIFO, the last one: :mod:`vts_control.bringup.placement`).
 """
 
 from dataclasses import dataclass, field
 import os
 import signal
 import time
-from typing import Dict, Optional, Tuple
+from typing import Dict, Optional, Tuple, Union
 
 import rclpy
 from rclpy.experimental import EventsExecutor
@@ -24,7 +24,7 @@ from rclpy.task import Future
 from std_srvs.srv import Trigger
 from vts_control.bringup.graph import unmatched_edges
 from vts_control.bringup.health import HealthMonitor
-from vts_control.bringup.placement import crowding, node_placement
+from vts_control.bringup.placement import AUTO, crowding, node_placement
 from vts_control.bringup.restore import RestartRestorer
 from vts_control.nodes import topics
 from vts_control.nodes.runner import install_stop_signals, spin_until
@@ -44,7 +44,7 @@ class UpOptions:
     restart: int = 0
     duration: Optional[float] = None
     rt_priority: int = 0
-    rt_cpu: Optional[int] = None
+    rt_cpu: Union[int, str] = AUTO       # a CPU, 'auto' or 'off'
     health_every: float = 2.0
 
 
@@ -153,7 +153,7 @@ def run_composed(options, log=print):
     from vts_control.bringup.composed import ComposedGraph
     _warn_if_crowded(options, log)
     priority = granted_priority(options, log)
-    if options.rt_cpu is not None:
+    if isinstance(options.rt_cpu, int):
         log('--rt-cpu places the node processes of --processes; the composed graph runs on '
             'every CPU (its 1 kHz path is one thread)')
     if priority:

@@ -4,7 +4,10 @@ Where ``vts up`` puts the 1 kHz nodes of each actuator, and whether the CPUs car
 ``--rt-priority N``: SCHED_FIFO for the simulator at N and the controllers at N - 1 (every
 thread of those processes). ``--rt-cpu C`` (processes): each actuator's simulator and link
 controller, which take turns every period, on one CPU together (the first actuator's on C,
-each next one's on the next lower CPU), the stiffness controllers on the CPUs left. And a
+each next one's on the next lower CPU), the stiffness controllers on the CPUs left. The
+default, ``auto``, is the last CPU this process may use, in real time on SCHED_FIFO with two
+CPUs or more (over three full runs of ``bench/bench_realtime.py`` it met 4 of 6 of the
+processes shares, plain SCHED_FIFO 1 of 6); ``off``: every node on every CPU. And a
 one-line warning when the actuators need more CPUs in real time than ``vts up`` may use.
 """
 
@@ -22,6 +25,8 @@ PAIRED_NODES = ('vts_sim_node', 'link_controller')
 #: two actuators composed left 30 % of 2 CPUs idle). Measured up to two actuators: a
 #: composed graph's ticks also share one GIL, which this count of CPUs does not see
 CPUS_PER_ACTUATOR = {True: 1.4, False: 0.7}
+#: ``--rt-cpu`` besides a CPU number
+AUTO, OFF = 'auto', 'off'
 
 
 def crowding(options, cpus):
@@ -61,24 +66,41 @@ def pair_cpus(first, allowed, namespaces):
     return {ns: order[(start + i) % len(order)] for i, ns in enumerate(namespaces)}
 
 
+def first_pair_cpu(options, priority, allowed):
+    """
+    Return the CPU of the first actuator's :data:`PAIRED_NODES` (None: not pinned).
+
+    ``auto`` pins only what was measured: processes in real time on SCHED_FIFO (``priority``
+    granted) with two CPUs or more; without SCHED_FIFO the two would share one CPU under the
+    normal scheduler, not measured.
+    """
+    if options.rt_cpu == OFF or not options.processes:
+        return None
+    if options.rt_cpu == AUTO:
+        real_time = priority and not options.lockstep and len(allowed) > 1
+        return max(allowed) if real_time else None
+    return options.rt_cpu
+
+
 def node_placement(options, priority, log):
     """
     Return {(namespace, node name): ``preexec_fn``} of the 1 kHz nodes (processes mode).
 
-    SCHED_FIFO at ``priority`` (0: none) less :data:`FAST_NODES`' drop, and with ``rt_cpu``
-    each actuator's :data:`PAIRED_NODES` on a CPU of its own from that one down
+    SCHED_FIFO at ``priority`` (0: none) less :data:`FAST_NODES`' drop, and with a CPU
+    (:func:`first_pair_cpu`) each actuator's :data:`PAIRED_NODES` on a CPU of its own from that one down
     (:func:`pair_cpus`) and the stiffness controllers on the CPUs left (on every CPU if none
     is); a CPU this process may not use: one line, and no node is pinned.
     """
     cpus = {}
     namespaces = [topics.normalize_namespace(ns) for ns in options.namespaces]  # as Supervisor
-    if options.rt_cpu is not None:
-        allowed = os.sched_getaffinity(0)
-        problem = check_cpu(options.rt_cpu, allowed)
+    allowed = os.sched_getaffinity(0)
+    first = first_pair_cpu(options, priority, allowed)
+    if first is not None:
+        problem = check_cpu(first, allowed)
         if problem:
             log(f'{problem}; the nodes run on every CPU')
         else:
-            pairs = pair_cpus(options.rt_cpu, allowed, namespaces)
+            pairs = pair_cpus(first, allowed, namespaces)
             others = (allowed - set(pairs.values())) or allowed
             cpus = {(ns, name): {pairs[ns]} if name in PAIRED_NODES else others
                     for ns in namespaces for name in FAST_NODES}

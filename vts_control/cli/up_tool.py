@@ -30,10 +30,11 @@ def add_parser(subparsers):
     parser.add_argument('--rt-priority', type=int, default=0, metavar='N',
                         help='SCHED_FIFO priority 1-99 for the 1 kHz path where the OS grants '
                              'it (0: normal scheduling)')
-    parser.add_argument('--rt-cpu', type=int, default=None, metavar='C',
+    parser.add_argument('--rt-cpu', type=rt_cpu, default='auto', metavar='C',
                         help='processes mode: run the simulator and the link controller on CPU '
                              "C together (each further actuator's on the next lower CPU), the "
-                             'stiffness controllers on the other CPUs')
+                             'stiffness controllers on the other CPUs; auto (default): the last '
+                             'CPU, on SCHED_FIFO with 2 CPUs or more; off: every node anywhere')
     parser.add_argument('--cpu-latency', type=latency, default=None, metavar='US',
                         help="with --rt-priority in real time: hold the CPUs' wake-up latency "
                              'at US microseconds while the graph runs (Linux PM QoS, '
@@ -93,6 +94,16 @@ def latency(text):
         return int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f'{text!r} is neither whole microseconds nor off')
+
+
+def rt_cpu(text):
+    """Parse ``--rt-cpu``: a CPU number, ``auto`` or ``off``."""
+    if text in ('auto', 'off'):
+        return text
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'{text!r} is neither a CPU number, auto nor off')
 
 
 def _params(args, namespaces):
