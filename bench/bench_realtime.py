@@ -5,9 +5,9 @@ For the Figure 9 scenario (5 deg at 1.6 Hz from K_s 56.3, adaptation on after 4 
 Figure 10 dual sine, each of: lock-step composed (with the command-latency model, and
 without it for comparison), real time composed and real time processes, with SCHED_FIFO
 (``--rt-priority 50``; in processes the simulator and the link controller on the last CPU,
-``vts up``'s default there, and also with ``--rt-cpu off``), without it (normal user rights), and without it beside a CPU hog on
-one core; the recorder runs in every case and every figure comes from its bag (measured
-energies, the simulator's truth next to them). Printed per run: the simulator's periods on
+``vts up``'s default there, and also with ``--rt-cpu off``), without it (normal user
+rights), and without it beside a CPU hog on one core; the recorder runs in every case and
+every figure comes from its bag (measured energies, the simulator's truth next to them). Printed per run: the simulator's periods on
 time, the share of states whose command was applied at the next tick, the command latency
 p50 / p99 / max, watchdog trips, the energy per oscillation (mechanical, electrical) and the
 tracking RMS over 8 s after the stiffness settled, each ratio to lock-step next to its

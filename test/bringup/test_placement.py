@@ -7,8 +7,8 @@ import os
 import pytest
 
 from vts_control.bringup.launcher import UpOptions
-from vts_control.bringup.placement import (crowding, FAST_NODES, first_pair_cpu, node_placement,
-                                          pair_cpus)
+from vts_control.bringup.placement import (crowding, FAST_NODES, first_pair_cpu,
+                                           node_placement, pair_cpus)
 from vts_control.cli.up_tool import rt_cpu
 from vts_control.nodes.scheduling import check_cpu, cpu_list, probe_priority
 

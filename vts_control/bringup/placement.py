@@ -87,9 +87,9 @@ def node_placement(options, priority, log):
     Return {(namespace, node name): ``preexec_fn``} of the 1 kHz nodes (processes mode).
 
     SCHED_FIFO at ``priority`` (0: none) less :data:`FAST_NODES`' drop, and with a CPU
-    (:func:`first_pair_cpu`) each actuator's :data:`PAIRED_NODES` on a CPU of its own from that one down
-    (:func:`pair_cpus`) and the stiffness controllers on the CPUs left (on every CPU if none
-    is); a CPU this process may not use: one line, and no node is pinned.
+    (:func:`first_pair_cpu`) each actuator's :data:`PAIRED_NODES` on a CPU of its own from
+    that one down (:func:`pair_cpus`) and the stiffness controllers on the CPUs left (on
+    every CPU if none is); a CPU this process may not use: one line, and no node is pinned.
     """
     cpus = {}
     namespaces = [topics.normalize_namespace(ns) for ns in options.namespaces]  # as Supervisor
