@@ -7,12 +7,13 @@ without it for comparison), real time composed and real time processes, with SCH
 (``--rt-priority 50``; in processes the simulator and the link controller on the last CPU,
 ``vts up``'s default there, and also with ``--rt-cpu off``), without it (normal user
 rights), and without it beside a CPU hog on one core; the recorder runs in every case and
-every figure comes from its bag (measured energies, the simulator's truth next to them). Printed per run: the simulator's periods on
-time, the share of states whose command was applied at the next tick, the command latency
-p50 / p99 / max, watchdog trips, the energy per oscillation (mechanical, electrical) and the
-tracking RMS over 8 s after the stiffness settled, each ratio to lock-step next to its
-target. ``--soak MINUTES`` adds the long real-time run (processes, recorder on): memory of
-every process, watchdog trips, a gapless bag, ``vts energy`` against the live figure.
+every figure comes from its bag (measured energies, the simulator's truth next to them).
+Printed per run: the simulator's periods on time, the share of states whose command was
+applied at the next tick, the command latency p50 / p99 / max, watchdog trips, the energy
+per oscillation (mechanical, electrical) and the tracking RMS over 8 s after the stiffness
+settled, each ratio to lock-step next to its target. ``--soak MINUTES`` adds the long
+real-time run (processes, recorder on): memory of every process, watchdog trips, a gapless
+bag, ``vts energy`` against the live figure.
 
     python bench/bench_realtime.py [--quick] [--soak 10 [--soak-composed] [--soak-only]
         [--soak-rt-cpu-off]]
