@@ -7,7 +7,7 @@ published state (its stamp), the first answer wins, and a second publisher is re
 """
 
 from vts_control.nodes.messages import NANOSECONDS
-from vts_control.nodes.source import other_publishers
+from vts_control.nodes.source import other_publishers, publishers_line
 from vts_sim_node.commands import CommandError, parse_command
 
 
@@ -83,11 +83,10 @@ class CommandInput:
         for axis, subscription in self.command_subs.items():
             names = other_publishers(self, subscription.topic_name)
             if names != self.intruders.get(axis, []):
+                if names or self.intruders.get(axis):
+                    self.guard.report(publishers_line(f'{axis}/command', names, 'only the '
+                                                      'first answer to each state is used'))
                 self.intruders[axis] = names
-                if names:
-                    self.guard.report(f'more than one publisher on {axis}/command: '
-                                      f'{", ".join(names)}; only the first answer to each '
-                                      f'state is used')
 
     def _schedule_lockstep(self, axis, value, stamp_ns):
         """Lock-step: the command stamped t takes effect at t + command_delay."""

@@ -85,6 +85,7 @@ FUZZ = settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=[
 
 def refused_or_fine(lines):
     """Tell whether every status line is a refusal or a normal report."""
-    return all(line.startswith(('rejected', 'clamped', 'more than one publisher', 'accepted',
-                                'FAULT', 'tone ', 'adapting', 'estimate', 'stiffness: '))
+    return all(line.startswith(('rejected', 'clamped', 'more than one publisher',
+                                'one publisher on', 'accepted', 'FAULT', 'tone ', 'adapting',
+                                'estimate', 'stiffness: '))
                for line in lines)

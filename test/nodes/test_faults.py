@@ -129,7 +129,11 @@ def test_a_rogue_state_publisher_is_refused_and_reported(rig):
     peak = rig.steady_peak()
     start = len(rig.truth.messages)
 
+    spoofing = [True]
+
     def spoof(msg):           # every true state answered by a rogue one: wrong, but plausible
+        if not spoofing:
+            return
         fake = JointState(header=msg.header, name=['link', 'drive', 'bearing'],
                           position=[0.3, 0.3, msg.position[2]], velocity=[0.0, 0.0, 0.0],
                           effort=[math.nan, 0.0, 0.0])
@@ -141,6 +145,13 @@ def test_a_rogue_state_publisher_is_refused_and_reported(rig):
     assert rig.link.source.refused > 1000
     assert diagnostics.wait_for(lambda m: any(
         'second publisher on joint_states' in s.message for d in m for s in d.status))
+    assert any(m.data.startswith('more than one publisher on joint_states: /test_probe')
+               for m in rig.link_status.messages)
+    spoofing.clear()                        # the rogue leaves: said, and the WARN ends
+    rig.harness.probe_node.destroy_publisher(rogue)
+    assert rig.harness.wait_for_graph(lambda: any(
+        m.data == 'one publisher on joint_states again' for m in rig.link_status.messages))
+    assert rig.link.level()[0] == 'OK'
 
 
 def test_a_limit_crossed_faults_within_20_ms_then_holds_until_reset(rig):

@@ -12,7 +12,7 @@ from vts_control.core.supervisor import FAULT
 from vts_control.nodes import topics
 from vts_control.nodes.fast_path import FastPath
 from vts_control.nodes.messages import diagnostics_bytes, NANOSECONDS
-from vts_control.nodes.source import other_publishers
+from vts_control.nodes.source import other_publishers, publishers_line
 
 
 class LinkHealth:
@@ -77,10 +77,9 @@ class LinkHealth:
         """Report a second publisher on joint_states (its states are refused by the rules)."""
         intruders = other_publishers(self, self.resolve_topic_name(topics.JOINT_STATES))
         if intruders != self.intruders:
+            self.guard.report(publishers_line('joint_states', intruders,
+                                              "only the source's states are used"))
             self.intruders = intruders
-            if intruders:
-                self.guard.report(f'more than one publisher on joint_states: '
-                                  f'{", ".join(intruders)}; only the source\'s states are used')
             self.report_diagnostics(*self.level())
 
     def report_diagnostics(self, level, message):

@@ -12,8 +12,8 @@ source is told apart by what it sends:
 
 A state that breaks a rule is not the source's: it is counted, reported and dropped. The
 graph is watched too: a second publisher on the topic is reported on ``/diagnostics`` with
-its node's name. When the source falls silent for ``silence`` s (it died, it restarts), the
-rules start afresh with the next state.
+its node's name (:func:`publishers_line`). When the source falls silent for ``silence`` s
+(it died, it restarts), the rules start afresh with the next state.
 """
 
 import time
@@ -100,3 +100,25 @@ def other_publishers(node, topic):
     names = sorted(f'{info.node_namespace.rstrip("/")}/{info.node_name}'
                    for info in node.get_publishers_info_by_topic(topic))
     return names if len(names) > 1 else []
+
+
+#: how long Fast DDS keeps a killed process's endpoints (its participants' default lease)
+LEASE_S = 20.0
+
+
+def publishers_line(topic, names, what):
+    """
+    Return the line that reports ``names`` (from :func:`other_publishers`) on ``topic``.
+
+    ``what``: which of them is used. ``[]``: one publisher again. A name twice is most often
+    a node restarted after a kill (``vts up --restart``): DDS keeps the dead process's
+    endpoint until its lease runs out, and the line says so rather than cry intruder.
+    """
+    if not names:
+        return f'one publisher on {topic} again'
+    twice = sorted({name for name in names if names.count(name) > 1})
+    line = f'more than one publisher on {topic}: {", ".join(names)}; {what}'
+    if twice:
+        line += (f' ({", ".join(twice)} twice: a restarted node, whose killed process DDS '
+                 f'forgets within {LEASE_S:g} s, or two nodes of one name)')
+    return line
