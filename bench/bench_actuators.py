@@ -23,7 +23,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from bench_realtime import compare, figures, realtime_row  # noqa: E402
 from domains import bench_domain  # noqa: E402
-from realtime_runs import analyse_bag, lockstep_run, RealtimeRun  # noqa: E402
+from realtime_runs import analyse_bag, cpu_ticks, keep, lockstep_run, RealtimeRun  # noqa: E402
 
 DOMAIN = bench_domain(0, 8)            # as bench_realtime.py: never run beside it
 ACTUATORS = {'/a': 'figure9', '/b': 'figure10'}
@@ -38,10 +38,9 @@ VARIANTS = {
 
 
 def idle_ticks():
-    """Return the idle time of every CPU so far, in clock ticks (``/proc/stat``)."""
-    with open('/proc/stat', encoding='ascii') as stream:
-        fields = stream.readline().split()
-    return int(fields[4]) + int(fields[5])      # idle + iowait
+    """Return the idle time of every CPU so far, in clock ticks (idle + iowait)."""
+    ticks = cpu_ticks()
+    return ticks[3] + ticks[4]
 
 
 class TimedRun(RealtimeRun):
@@ -79,6 +78,7 @@ def main():
             print(f'== {variant}: FAILED after {time.monotonic() - began:.0f} s '
                   f'({type(error).__name__}: {error}); CPU idle '
                   f'{100 * getattr(run, "idle_share", float("nan")):.0f} %', flush=True)
+            keep(run.directory)
             continue
         print(f'== {variant}: CPU idle {100 * run.idle_share:.0f} % of {os.cpu_count()} '
               f'CPUs over the run', flush=True)

@@ -70,15 +70,16 @@ def write_bag(path, minutes):
 
 def recorder_cpu(directory, seconds):
     """Real-time graph + ``vts record``: (CPU share per process, messages/s recorded)."""
-    from bench_sim import _cpu_seconds, _pids, _vts_up, ROOT
+    from graph_speed import _cpu_seconds, _pids, _vts_up
+    from realtime_runs import env, ROOT, vts
     up = _vts_up()
     recorder = None
     try:
         pids = _pids(up)
         recorder = subprocess.Popen(
-            [sys.executable, '-m', 'vts_control.cli.main', 'record',
-             str(Path(directory) / 'recorded'), '--report-every', '1000'], stdout=subprocess.PIPE,
-            stderr=subprocess.STDOUT, text=True, env={**os.environ, 'PYTHONPATH': ROOT})
+            vts('record', str(Path(directory) / 'recorded'), '--report-every', '1000'),
+            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=ROOT,
+            env=env(os.environ['ROS_DOMAIN_ID']))
         pids['vts_recorder'] = recorder.pid
         time.sleep(3.0)                      # discovery and the first subscriptions
         cpu0 = {name: _cpu_seconds(pid) for name, pid in pids.items()}

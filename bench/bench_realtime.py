@@ -27,7 +27,7 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from domains import bench_domain  # noqa: E402
-from realtime_runs import analyse_bag, lockstep_run, RealtimeRun  # noqa: E402
+from realtime_runs import analyse_bag, keep, lockstep_run, RealtimeRun  # noqa: E402
 
 DOMAIN = bench_domain(0, 8)
 TARGETS = {'rt': (1.2, 1.5), 'unpinned': (1.2, 1.5), 'normal': (1.5, None),
@@ -121,6 +121,7 @@ def main():
                     result = analyse_bag(bag, enabled_at)
                 except Exception as error:     # noqa: B902 - a failed run is a figure too
                     print(f'  {name_of_run}: FAILED ({type(error).__name__}: {error})', flush=True)
+                    keep(run.directory)
                     continue
                 print(f'  {name_of_run}: {figures(result)}\n      {realtime_row(values)}\n'
                       f'      {compare(result, reference, variant)}', flush=True)

@@ -9,7 +9,6 @@ import os
 import re
 import signal
 import subprocess
-import sys
 import time
 
 import numpy as np
@@ -89,9 +88,10 @@ def lockstep_composed(seconds=5.0, full=True, controller='link', sim_time=False,
 
 
 def _vts_up(*args):
-    return subprocess.Popen([sys.executable, '-m', 'vts_control.cli.main', 'up', '--processes',
-                             *args], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            text=True, env={**os.environ, 'PYTHONPATH': ROOT})
+    from realtime_runs import env, vts     # this checkout's code, in this process's domain
+    return subprocess.Popen(vts('up', '--processes', *args), stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True, cwd=ROOT,
+                            env=env(os.environ.get('ROS_DOMAIN_ID', '0')))
 
 
 def _pids(up):

@@ -5,11 +5,15 @@ Lock-step runs are ``vts demo`` with a scenario file (composed, the recorder in 
 gate). Real-time runs are ``vts up`` (composed or processes, optionally on SCHED_FIFO) with
 ``vts record`` beside it, driven by this process's node over the topics as a user would:
 the multisine at once, the adaptation switched on 4 s later. Every process started here is
-ended by its PID.
+ended by its PID. Each run's bag and logs go to a directory of its own under the temporary
+directory, removed when the benchmark ends (a bag of a real-time run is 30-60 MB) unless
+:func:`keep` kept it (a failed run) or ``VTS_BENCH_KEEP=1`` keeps them all.
 """
 
+import atexit
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -27,6 +31,31 @@ SCENARIOS = {
 }
 
 
+_made = []             # the run directories this process made, removed at its exit
+
+
+def run_directory(name):
+    """Return a new directory for one run of scenario ``name``."""
+    directory = tempfile.mkdtemp(prefix=f'bench_rt_{name}_')
+    _made.append(directory)
+    return directory
+
+
+def keep(directory):
+    """Keep ``directory`` after the benchmark ends (say where it is)."""
+    if directory in _made:
+        _made.remove(directory)
+    print(f'      (its bag and logs are kept in {directory})', flush=True)
+
+
+@atexit.register
+def _remove_run_directories():
+    if os.environ.get('VTS_BENCH_KEEP') == '1':
+        return
+    for directory in _made:
+        shutil.rmtree(directory, ignore_errors=True)
+
+
 def host_steal_ms():
     """
     Return the CPU time the host took from this VM so far (ms, all CPUs; nan if unknown).
@@ -36,11 +65,20 @@ def host_steal_ms():
     a deadline missed then is the host's, not the graph's.
     """
     try:
-        with open('/proc/stat', encoding='ascii') as stream:
-            fields = stream.readline().split()
-        return 1e3 * int(fields[8]) / os.sysconf('SC_CLK_TCK')
+        return 1e3 * cpu_ticks()[7] / os.sysconf('SC_CLK_TCK')
     except (OSError, IndexError, ValueError):
         return float('nan')
+
+
+def cpu_ticks():
+    """
+    Return the machine's CPU time so far by kind, in clock ticks, all CPUs together.
+
+    The ``cpu`` line of ``/proc/stat``: user, nice, system, idle, iowait, irq, softirq,
+    steal, ...
+    """
+    with open('/proc/stat', encoding='ascii') as stream:
+        return [int(field) for field in stream.readline().split()[1:]]
 
 
 def steal_split(timeline):
@@ -96,7 +134,7 @@ def scenario_file(name, directory, delay):
 
 def lockstep_run(name, domain, delay=1e-3):
     """Run the scenario in lock-step (``vts demo``); return the bag directory."""
-    directory = tempfile.mkdtemp(prefix=f'bench_rt_{name}_')
+    directory = run_directory(name)
     scenario, params = scenario_file(name, directory, delay)
     command = vts('demo', '--scenario', scenario, '--out', directory, '--params', params)
     subprocess.run(command, env=env(domain), cwd=ROOT, check=True, capture_output=True,
@@ -118,7 +156,7 @@ class RealtimeRun:
         self.name, self.domain, self.processes = name, domain, processes
         self.actuators = dict(actuators or {NAMESPACE: name})
         self.priority, self.hog, self.up_args = priority, hog, tuple(up_args)
-        self.directory = tempfile.mkdtemp(prefix=f'bench_rt_{name}_')
+        self.directory = run_directory(name)
         self.bag = os.path.join(self.directory, 'bag')
         self.children, self.up = [], None       # every child; the vts up among them
 
