@@ -95,7 +95,7 @@ def recorder_cpu(directory, seconds):
         up.communicate(timeout=30)
     # the recorder logs its total every 1000 messages: the rate inside the CPU window
     totals = [(float(t), int(n)) for t, n in re.findall(
-        r'\[(\d+\.\d+)\] \[vts_recorder\]: recorded (\d+) messages', output)]
+        r'\[(\d+\.\d+)\] \[(?:\w+\.)?vts_recorder\]: recorded (\d+) messages', output)]
     window = [(t, n) for t, n in totals if started <= t <= started + seconds]
     rate = ((window[-1][1] - window[0][1]) / (window[-1][0] - window[0][0])
             if len(window) > 1 else 0.0)
