@@ -50,6 +50,7 @@ class CommandInput:
                 self.answered_stamps[axis] = msg.stamp_ns
             if axis == 'drive':
                 self.clock.on_command(msg.stamp_ns)
+                self.guard.slack.answered()    # the period's answer is in: helpers may run
 
     def stamp_problem(self, axis, stamp_ns):
         """

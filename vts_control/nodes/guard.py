@@ -18,6 +18,7 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.serialization import deserialize_message
 from vts_control.core.errors import VtsError
 from vts_control.nodes.clock_watch import LockstepWatch
+from vts_control.nodes.slack import Slack
 from vts_control.nodes.status_outbox import StatusOutbox
 
 #: default size limit of one incoming message, in bytes
@@ -38,7 +39,8 @@ class CallbackGuard:
         """Guard ``node``'s callbacks; create its ``~/status`` publisher."""
         self.node = node
         self.lock = threading.RLock()      # held by every callback of the node
-        self.outbox = StatusOutbox(node)   # ~/status and the log, off the 1 kHz path
+        self.slack = Slack()               # told by the node when its 1 kHz answer is out
+        self.outbox = StatusOutbox(node, self.slack)   # ~/status and the log, off the path
         self.errors = 0
         self.seen = set()            # places whose traceback was logged
         self.rejected = {}           # topic -> count of rejected messages

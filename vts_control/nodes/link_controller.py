@@ -201,6 +201,7 @@ class LinkControllerNode(LinkHealth, Node):
         else:
             out = self.controller.command(t, reference.derivatives, measured)
         self.command_pub.publish(stamp_ns, effort=(out.torque,))
+        self.guard.slack.answered()        # the helpers may take the GIL now
         self.counts['states'] += 1
         count = self.counts['states']
         bin_ = stamp_ns // self.reference_period

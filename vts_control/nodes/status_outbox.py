@@ -6,11 +6,11 @@ measured per call (the first one 20 ms), most of a control period. A controller 
 "accepted: multisine" from its state callback would answer that state a period late. So the
 lines are logged without that search (:func:`log`), and the guard hands each line to this
 outbox and returns; a helper thread (normal scheduling) publishes the lines on ``~/status``
-in order, and logs them: every info line, warnings and errors at most once per
-:data:`THROTTLE_S` per kind (the status topic has them all; the log says how many it
-skipped); on a composed real-time graph their ``/rosout`` lines leave by the process's DDS
-outbox (:mod:`.rosout`). Diagnostics are built and published there too
-(:meth:`StatusOutbox.post`).
+in order, each once the node's answer of the period is out (:mod:`.slack`), and logs them:
+every info line, warnings and errors at most once per :data:`THROTTLE_S` per kind (the
+status topic has them all; the log says how many it skipped); on a composed real-time graph
+their ``/rosout`` lines leave by the process's DDS outbox (:mod:`.rosout`). Diagnostics are
+built and published there too (:meth:`StatusOutbox.post`).
 
 In lock-step (:meth:`StatusOutbox.set_inline`) they go out in the caller's thread instead:
 no deadline to keep, and a recorded run repeats bit for bit.
@@ -57,9 +57,14 @@ LOCATION = (__file__, 'log', log.__code__.co_firstlineno)
 class StatusOutbox:
     """Publishes and logs ``put`` lines on a thread of its own; :meth:`close` drains it."""
 
-    def __init__(self, node):
-        """Create ``node``'s ``~/status`` publisher and start the thread."""
-        self.logger, self.node = node.get_logger(), node
+    def __init__(self, node, slack=None):
+        """
+        Create ``node``'s ``~/status`` publisher and start the thread.
+
+        ``slack``: the node's :class:`~vts_control.nodes.slack.Slack`; the thread waits for
+        it before each line or job.
+        """
+        self.logger, self.node, self.slack = node.get_logger(), node, slack
         self.publisher = node.create_publisher(String, '~/status', 10)
         self.rosout = RosoutWriter.of(node)     # composed real time: /rosout by the outbox
         self.lines = collections.deque()
@@ -123,6 +128,8 @@ class StatusOutbox:
                 self.dropped, self.busy = self.dropped - dropped, True
             if dropped:
                 text += f' ({dropped} earlier lines dropped: more than {CAPACITY} queued)'
+            if self.slack is not None:
+                self.slack.wait()
             try:
                 with self.inline_lock:
                     if not self._write(severity, text, publish):

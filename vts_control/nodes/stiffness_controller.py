@@ -232,6 +232,7 @@ class StiffnessControllerNode(Node):
                                   f'~/reset')
         self.force = force
         self.command_pub.publish(msg.stamp_ns, effort=(force,))
+        self.guard.slack.answered()        # the helpers may take the GIL now
         self.count += 1
         if self.count % self.state_every == 0 and self.state_pub.listened(msg.stamp_ns):
             k, tone = self.rod.torsional_rigidity, scheduler.tone

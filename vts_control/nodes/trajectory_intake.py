@@ -140,11 +140,17 @@ class TrajectoryIntake:
         self.apply(command, what)
 
     def run_off_path(self, function):
-        """Run ``function()`` on a helper thread (real time) or now (lock-step)."""
+        """
+        Run ``function()`` on a helper thread (real time) or now (lock-step).
+
+        Called on the 1 kHz path (the preview's points): the helper starts once the node's
+        answer of the period is out (:mod:`.slack`).
+        """
         if self.inline:
             function()
             return
-        self._report_failure(self.chores.submit(function))
+        # woken now, the helper would take the GIL from the answer being computed
+        self.node.guard.slack.defer(lambda: self._report_failure(self.chores.submit(function)))
 
     def _report_failure(self, future):
         future.add_done_callback(lambda f: f.exception() is not None and self.done.append(
