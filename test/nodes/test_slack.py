@@ -18,19 +18,18 @@ def test_deferred_starts_wait_for_the_answer_and_go_in_order():
 
 
 def test_a_helper_waits_for_the_next_answer_not_for_an_old_one():
-    slack, woke = Slack(), threading.Event()
+    slack, waited = Slack(), []
     slack.answered()                          # an answer before the helper asked: not its own
 
     def helper():
+        began = time.monotonic()
         slack.wait()
-        woke.set()
+        waited.append(time.monotonic() - began)
     thread = threading.Thread(target=helper)
     thread.start()
-    opened = time.monotonic()
-    assert woke.wait(5.0)
-    thread.join()
+    thread.join(5.0)
     # no answer came: it went after WAIT_S (the job is not held when no states flow)
-    assert time.monotonic() - opened >= 0.9 * WAIT_S
+    assert len(waited) == 1 and waited[0] >= 0.9 * WAIT_S, waited
 
 
 def test_a_waiting_helper_goes_when_the_answer_is_out():
