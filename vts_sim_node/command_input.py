@@ -83,10 +83,9 @@ class CommandInput:
         """Report more than one publisher on a command topic (a second one is refused)."""
         for axis, subscription in self.command_subs.items():
             names = other_publishers(self, subscription.topic_name)
-            if names != self.intruders.get(axis, []):
-                if names or self.intruders.get(axis):
-                    self.guard.report(publishers_line(f'{axis}/command', names, 'only the '
-                                                      'first answer to each state is used'))
+            if names != self.intruders.get(axis, []):       # a change: one of them is not []
+                self.guard.report(publishers_line(f'{axis}/command', names, 'only the first '
+                                                  'answer to each state is used'))
                 self.intruders[axis] = names
 
     def _schedule_lockstep(self, axis, value, stamp_ns):
