@@ -28,11 +28,12 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from domains import bench_domain  # noqa: E402
 from realtime_runs import analyse_bag, keep, lockstep_run, RealtimeRun  # noqa: E402
+from vts_control.bringup.launcher import UpOptions  # noqa: E402
+from vts_control.bringup.placement import first_pair_cpu  # noqa: E402
 
 DOMAIN = bench_domain(0, 8)
 TARGETS = {'rt': (1.2, 1.5), 'unpinned': (1.2, 1.5), 'normal': (1.5, None),
            'hog': (2.0, None)}
-PAIR_CPU = max(os.sched_getaffinity(0))     # the CPU hog's is 0
 LABELS = {'rt': 'SCHED_FIFO 50', 'unpinned': 'SCHED_FIFO 50, --rt-cpu off',
           'normal': 'normal scheduling', 'hog': 'normal + CPU hog'}
 #: extra ``vts up`` arguments of a variant
@@ -40,10 +41,11 @@ UP_ARGS = {'unpinned': ('--rt-cpu', 'off')}
 
 
 def label(processes, variant):
-    """Say which run it is (processes on SCHED_FIFO: the default pair CPU, said)."""
-    pinned = processes and variant == 'rt' and len(os.sched_getaffinity(0)) > 1
+    """Say which run it is (processes on SCHED_FIFO: where ``vts up`` puts the pair)."""
+    cpu = first_pair_cpu(UpOptions(processes=processes), 50, os.sched_getaffinity(0)) if (
+        variant == 'rt') else None
     return (f'real time {"processes" if processes else "composed"}, {LABELS[variant]}'
-            + (f' (the pair on CPU {PAIR_CPU}, the default)' if pinned else ''))
+            + (f' (the pair on CPU {cpu}, the default)' if cpu is not None else ''))
 
 
 def realtime_row(values):

@@ -3,6 +3,7 @@
 import argparse
 import os
 
+from vts_control.bringup.placement import AUTO, OFF
 from vts_control.cli.common import positive_float, UsageError
 
 
@@ -30,7 +31,7 @@ def add_parser(subparsers):
     parser.add_argument('--rt-priority', type=int, default=0, metavar='N',
                         help='SCHED_FIFO priority 1-99 for the 1 kHz path where the OS grants '
                              'it (0: normal scheduling)')
-    parser.add_argument('--rt-cpu', type=rt_cpu, default='auto', metavar='C',
+    parser.add_argument('--rt-cpu', type=rt_cpu, default=AUTO, metavar='C',
                         help='processes mode: run the simulator and the link controller on CPU '
                              "C together (each further actuator's on the next lower CPU), the "
                              'stiffness controllers on the other CPUs; auto (default): the last '
@@ -98,7 +99,7 @@ def latency(text):
 
 def rt_cpu(text):
     """Parse ``--rt-cpu``: a CPU number, ``auto`` or ``off``."""
-    if text in ('auto', 'off'):
+    if text in (AUTO, OFF):
         return text
     try:
         return int(text)
