@@ -111,5 +111,7 @@ def main():
 
 
 if __name__ == '__main__':
-    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    sys.path.insert(0, HERE)
+    from vts_control.nodes.transport import ensure_localhost_discovery
+    ensure_localhost_discovery()
     main()

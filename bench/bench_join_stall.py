@@ -23,7 +23,6 @@ Usage: ``python bench/bench_join_stall.py [--processes] [--joins 6]`` (about 15 
 """
 
 import argparse
-import os
 import signal
 import statistics
 import subprocess
@@ -33,7 +32,7 @@ from typing import NamedTuple
 
 from domains import bench_domain
 from realtime_runs import env, host_steal_ms, RealtimeRun
-from vts_control.nodes.transport import PROFILE_VARIABLES
+from vts_control.nodes.transport import ensure_localhost_discovery, PROFILE_VARIABLES
 
 STALL = 100             # deadline misses in one join counted apart
 STALL_LATENESS_MS = 50  # a tick this late stood still: its join is listed with the steal
@@ -136,7 +135,7 @@ def main(argv=None):
     parser.add_argument('--processes', action='store_true', help='one process per node')
     parser.add_argument('--joins', type=int, default=6, help='joins of each variant')
     args = parser.parse_args(argv)
-    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    ensure_localhost_discovery()
     steal = host_steal_ms()
     results, values = session(args.processes, args.joins, bench_domain(17, 1))
     steal = host_steal_ms() - steal

@@ -17,7 +17,8 @@ import numpy as np
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+from vts_control.nodes.transport import ensure_localhost_discovery  # noqa: E402, I100
+ensure_localhost_discovery()
 from domains import bench_domain  # noqa: E402, I100 (after the sys.path line)
 os.environ.setdefault('ROS_DOMAIN_ID', str(bench_domain(12, 4)))
 

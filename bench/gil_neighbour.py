@@ -17,14 +17,15 @@ import sys
 import threading
 import time
 
-os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-
 from intake_costs import Loop  # noqa: E402
 import numpy as np  # noqa: E402
 import rclpy  # noqa: E402
 from rclpy.impl.logging_severity import LoggingSeverity  # noqa: E402
 from vts_control.nodes.status_outbox import log  # noqa: E402
+from vts_control.nodes.transport import ensure_localhost_discovery  # noqa: E402
+
+ensure_localhost_discovery()
 
 SECONDS = 3.0
 

@@ -97,7 +97,8 @@ def main():
     """Measure each step and print one line per step."""
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     sys.path.insert(0, root)
-    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    from vts_control.nodes.transport import ensure_localhost_discovery
+    ensure_localhost_discovery()
     import rclpy
     from rclpy.serialization import serialize_message
     from realtime_documents import big_trajectory

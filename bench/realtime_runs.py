@@ -23,6 +23,9 @@ import time
 import numpy as np
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+if ROOT not in sys.path:
+    sys.path.insert(0, ROOT)
+from vts_control.nodes.transport import ensure_localhost_discovery  # noqa: E402, I100
 NAMESPACE = '/vts'
 ENABLE_AT, SETTLE, SPAN = 4.0, 3.0, 8.0        # s: adaptation on, then settle, then measure
 SCENARIOS = {
@@ -105,10 +108,10 @@ def env(domain):
     ``cwd=ROOT``, and ``PYTHONSAFEPATH`` keeps their own children (the node processes of
     ``vts up``) from it too.
     """
-    return {**os.environ, 'PYTHONPATH': ROOT, 'PYTHONSAFEPATH': '1',
-            'ROS_DOMAIN_ID': str(domain),
-            'ROS_AUTOMATIC_DISCOVERY_RANGE': os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE',
-                                                            'LOCALHOST')}
+    environ = {**os.environ, 'PYTHONPATH': ROOT, 'PYTHONSAFEPATH': '1',
+               'ROS_DOMAIN_ID': str(domain)}
+    ensure_localhost_discovery(environ)
+    return environ
 
 
 def vts(*args):

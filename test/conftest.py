@@ -3,14 +3,15 @@
 import os
 import sys
 
-os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 if ROOT not in sys.path:
     sys.path.insert(0, ROOT)
 
 from hypothesis import settings  # noqa: E402
 import pytest  # noqa: E402
+from vts_control.nodes.transport import ensure_localhost_discovery  # noqa: E402
+
+ensure_localhost_discovery()
 
 # property tests draw the same examples on every run (deterministic suite, no example DB)
 settings.register_profile('vts', derandomize=True, database=None)
