@@ -135,7 +135,7 @@ def test_commands_are_answered_and_bad_ones_name_the_field(ros):
     assert math.isfinite(rig.sim.actuator.plant.state.q_l)
 
 
-def test_stale_joint_states_stop_the_torque(ros):
+def test_stale_joint_states_are_an_error_and_leave_the_stop_to_the_drive_watchdog(ros):
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
     ros.add(LinkControllerNode, state_timeout=0.05)
     commands = ros.probe(JointState, '/vts/drive/command')
@@ -148,11 +148,13 @@ def test_stale_joint_states_stop_the_torque(ros):
         states.publish(state)
         assert commands.wait_count(k + 1, timeout=10.0)
     assert commands.messages[-1].effort[0] != 0.0
-    # no more states: after the timeout the controller commands zero torque and says why
+    # no more states: after the timeout the controller says so; it sends no command, which
+    # would answer no state (a driver refuses it: the simulator's watchdog zeroes the drive)
     assert diagnostics.wait_for(lambda m: any(d.status[0].level == DiagnosticStatus.ERROR
                                               for d in m), timeout=10.0)
-    assert commands.messages[-1].effort[0] == 0.0
-    assert 'joint states older than' in diagnostics.messages[-1].status[0].message
+    message = diagnostics.messages[-1].status[0].message
+    assert 'joint states older than 0.05 s' in message and 'watchdog' in message
+    assert len(commands.messages) == 5
 
 
 @pytest.fixture(scope='module')

@@ -58,20 +58,22 @@ class LinkHealth:
     # --- watchdogs --------------------------------------------------------------------
     def check_stale(self):
         """
-        Real time: joint states older than ``state_timeout`` (wall) stop the torque.
+        Real time: joint states older than ``state_timeout`` (wall): ERROR, and say who acts.
 
-        Off in lock-step (a ``/clock`` publisher exists): simulated time may pause, and a
-        zero torque sent then would overwrite this step's answer.
+        No command is sent then: a command answers one state (``docs/topics.md``), and the
+        driver refuses one that answers none (the simulator: off its period grid, or older
+        than its watchdog), so the drive's watchdog is what stops the torque (the
+        simulator's zeroes the current 50 ms after the last command). Off in lock-step (a
+        ``/clock`` publisher exists): simulated time may pause.
         """
         if self.last_state_wall is None or self.stale or self.clock_watch.lockstep:
             return
         if time.monotonic() - self.last_state_wall > self.state_timeout:
             self.stale = True
             self.counts['stale'] += 1
-            now = self.get_clock().now().nanoseconds
-            self.command_pub.publish(now, effort=(0.0,))
             self.report_diagnostics('ERROR', f'joint states older than {self.state_timeout:g} '
-                                    f's: torque command set to zero')
+                                    's: no state to answer; the drive watchdog stops the '
+                                    'torque')
 
     def check_sources(self):
         """Report a second publisher on joint_states (its states are refused by the rules)."""
