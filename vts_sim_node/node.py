@@ -206,9 +206,11 @@ class VtsSimNode(CommandInput, Node):
             name, value = parameter.name, parameter.value
             if name == 'drive.brake':
                 self.actuator.brake = bool(value)
-            elif name == 'watchdog.timeout':
+            elif name == 'watchdog.timeout':       # the watchdogs, the command-age rule
                 for watchdog in self.actuator.watchdogs.values():
                     watchdog.timeout = value
+                self.clock.settings = self.settings = replace(self.settings,
+                                                              watchdog_timeout=value)
             elif name == 'lockstep.wait_timeout':
                 self.clock.settings = self.settings = replace(self.settings, wait_timeout=value)
             elif name == 'lockstep.pause_at' and self.lockstep:

@@ -78,7 +78,8 @@ def test_lockstep_is_reproducible():
     assert runs[0] == runs[1]
 
 
-def test_watchdog_zeroes_the_current_and_recovers(ros):
+@pytest.mark.parametrize('live', [False, True], ids=['declared', 'set-live'])
+def test_watchdog_zeroes_the_current_and_recovers(ros, live):
     stop, resume = 200, 400
 
     def script(step):
@@ -86,8 +87,11 @@ def test_watchdog_zeroes_the_current_and_recovers(ros):
         if not stop <= step < resume:
             commands['drive'] = command('drive', [5.0])
         return commands
-    ros.add(VtsSimNode, **{'lockstep.required_commands': ['bearing'], 'watchdog.timeout': 0.02,
-                           'diagnostics_period': 0.01})
+    timeout = {} if live else {'watchdog.timeout': 0.02}
+    sim = ros.add(VtsSimNode, **{'lockstep.required_commands': ['bearing'],
+                                 'diagnostics_period': 0.01, **timeout})
+    if live:        # before the clock starts: the watchdogs and the messages take it
+        assert sim.set_parameters([Parameter('watchdog.timeout', value=0.02)])[0].successful
     ros.add(lambda **kw: ScriptedCommander(script, **kw))
     motors = ros.probe(JointState, '/vts/motor_state', QOS)
     diagnostics = ros.probe(DiagnosticArray, '/diagnostics', QOS)
@@ -106,7 +110,7 @@ def test_watchdog_zeroes_the_current_and_recovers(ros):
                d.status[0]) for d in diagnostics.messages]
     errors = [status for step, status in levels if stop + 25 <= step < resume]
     assert errors and all(s.level == DiagnosticStatus.ERROR and 'drive' in s.message
-                          for s in errors)
+                          and 'command for more than 0.02 s' in s.message for s in errors)
     assert any(s.level == DiagnosticStatus.OK for step, s in levels if step > resume + 5)
     last = {kv.key: kv.value for kv in diagnostics.messages[-1].status[0].values}
     assert (last['watchdog_trips'], last['watchdog_trips_drive'],
