@@ -208,11 +208,10 @@ class GraphDriver:
         self.publisher.publish(String(data=text))
         return self.answer(count)
 
-    def reset(self, namespace='/vts'):
-        """Call the link controller's ``~/reset``; return the response."""
+    def reset(self, namespace='/vts', node='link_controller'):
+        """Call ``node``'s ``~/reset``; return the response."""
         from std_srvs.srv import Trigger
-        client = self.harness.probe_node.create_client(
-            Trigger, f'{namespace}/link_controller/reset')
+        client = self.harness.probe_node.create_client(Trigger, f'{namespace}/{node}/reset')
         assert client.wait_for_service(timeout_sec=10.0)
         future = client.call_async(Trigger.Request())
         assert self.harness.wait_until(future.done, timeout=10.0)

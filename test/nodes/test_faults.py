@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from rclpy.parameter import Parameter
 from rigs import FaultRig, FROM_REST, inject, SINE
-from ros_harness import GraphDriver, RosHarness
+from ros_harness import GraphDriver, RosHarness, stamp_ms
 from sensor_msgs.msg import JointState
 
 from vts_control.nodes.link_controller import LinkControllerNode
@@ -152,6 +152,33 @@ def test_a_rogue_state_publisher_is_refused_and_reported(rig):
     assert rig.harness.wait_for_graph(lambda: any(
         m.data == 'one publisher on joint_states again' for m in rig.link_status.messages))
     assert rig.link.level()[0] == 'OK'
+
+
+def test_a_bearing_run_away_brakes_in_the_fault_answer_and_a_reset_drops_its_target(rig):
+    commands = rig.harness.probe(JointState, '/vts/bearing/command')
+    stiffness = rig.stiffness
+    stiffness.set_parameters([Parameter('supervisor.max_bearing_velocity', value=0.05)])
+    # the preview moves the bearing toward 2 Hz's antiresonance at up to 0.4 m/s: a fault
+    assert rig.send({'components': [{'amplitude_deg': 5, 'frequency': 2.0}],
+                     'ramp': 0.5}).startswith('accepted')
+    assert rig.harness.wait_until(lambda: stiffness.fault_stamp is not None, timeout=60.0)
+    stamp, target = stiffness.fault_stamp // 1_000_000, stiffness.scheduler.target
+    assert 'velocity' in stiffness.fault and target is not None
+    assert commands.wait_for(lambda m: m and stamp_ms(m[-1]) >= stamp)
+    rig.until(stamp / 1e3 + 0.01)
+    force = next(c.effort[0] for c in commands.messages if stamp_ms(c) == stamp)
+    velocity = next(m.velocity[2] for m in rig.truth.messages if stamp_ms(m) == stamp)
+    assert abs(velocity) > 0.05 and force * velocity <= 0.0     # never pushes it on
+    # the limit back and a reset: the bearing holds where it is, not back toward the target
+    stiffness.set_parameters([Parameter('supervisor.max_bearing_velocity', value=0.6)])
+    rig.harness.executor.remove_node(rig.estimator)     # no new estimate to decide a move
+    response = rig.reset(node='stiffness_controller')
+    assert response.success and 'holding the measured position' in response.message
+    reset_at, held = rig.truth.messages[-1], rig.truth.messages[-1].position[2]
+    rig.until(stamp_ms(reset_at) / 1e3 + 1.0)
+    assert stiffness.scheduler.target is None and not stiffness.fault
+    later = [m.position[2] for m in rig.truth.messages if stamp_ms(m) > stamp_ms(reset_at)]
+    assert max(abs(q - held) for q in later) < 1e-3 < abs(target.bearing_position - held)
 
 
 def test_a_limit_crossed_faults_within_20_ms_then_holds_until_reset(rig):

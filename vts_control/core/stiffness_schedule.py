@@ -111,6 +111,11 @@ class StiffnessScheduler:
             return math.nan
         return self.rod.torsional_rigidity / self.hold
 
+    def release(self):
+        """Commit nothing (a reset): hold the next measured position until a target pays."""
+        self.target = self.tone = self.position = None
+        self.pending, self.plan_until = [], -math.inf
+
     def set_gains(self, gains):
         """Use new PID gains (:class:`PidGains`); the move cost follows their setpoint profile."""
         self.pid.gains = gains

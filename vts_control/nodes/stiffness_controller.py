@@ -96,7 +96,7 @@ class StiffnessControllerNode(Node):
             floating_point_range=[FloatingPointRange(from_value=1e-4, to_value=0.05)])))
         self.source = StateSource(gap_limit=2.0 * self.command_period / NANOSECONDS)
         self.command_bin = self.force = self.hold = self.last_stamp = None
-        self.fault, self.count = '', 0
+        self.fault, self.count, self.fault_stamp = '', 0, None    # the fault: why, when
         self.command_pub = JointStatePublisher(self, topics.BEARING_COMMAND, ['bearing'], QOS)
         self.state_pub = JointStatePublisher(self, topics.STIFFNESS_STATE, STATE_NAMES, QOS)
         self.guard.subscribe_message(JointState, topics.DOMINANT_TONE, self.on_tone, 10)
@@ -132,10 +132,17 @@ class StiffnessControllerNode(Node):
         return response
 
     def on_reset(self, request, response):
-        """Service ``~/reset``: leave a bearing fault; hold the measured position."""
+        """
+        Service ``~/reset``: leave a bearing fault; hold the measured position.
+
+        The target the bearing ran away toward is dropped: the next tone estimate or preview
+        decides again whether a move pays.
+        """
         response.success = bool(self.fault)
         response.message = ('fault cleared: holding the measured position' if self.fault
                             else 'not in fault')
+        if self.fault:
+            self.scheduler.release()
         self.fault, self.hold = '', None
         self.guard.say(f'reset: {response.message}')
         return response
@@ -225,9 +232,12 @@ class StiffnessControllerNode(Node):
         if not self.fault:
             reason = bearing_violation(self.limits, scheduler.pid.setpoint - position,
                                        measured.bearing_velocity)
-            if reason:
-                self.fault, self.hold = reason, position
+            if reason:           # this state's answer is the hold already
+                self.fault, self.hold, self.fault_stamp = reason, position, msg.stamp_ns
                 scheduler.pid.reset(position)
+                setpoint = position
+                force, saturated = scheduler.pid.update(setpoint, position, dt,
+                                                        scheduler.push(position, twist))
                 self.guard.report(f'FAULT: {reason}; the bearing holds where it is; call '
                                   f'~/reset')
         self.force = force
