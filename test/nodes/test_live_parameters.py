@@ -137,20 +137,55 @@ def test_a_tracker_gap_within_one_grid_step_is_refused_and_the_old_value_stays(r
     assert remote.get('tracker.max_gap') == old == remote.applied('tracker.max_gap')
 
 
-def test_state_timeout_is_live_in_real_time(ros):
-    """Real time (no /clock): states that stop are stale after the new state_timeout."""
-    remote = Remote(ros, 'link_controller')
-    publisher = ros.probe_node.create_publisher(JointState, '/vts/joint_states', 10)
-    assert remote.assign('state_timeout', 5.0)[0]
+def real_time_states(ros):
+    """
+    Return ``publish(count, until)``: states stamped now, 1 ms apart, as a driver sends them.
 
-    def publish_states(count):
-        for k in range(count):
+    Real time (no /clock); it stops early once ``until()`` holds and returns whether it does.
+    """
+    publisher = ros.probe_node.create_publisher(JointState, '/vts/joint_states', 10)
+    assert ros.wait_until(lambda: publisher.get_subscription_count() > 0)
+
+    def publish_states(count, until=lambda: False):
+        for _ in range(count):
+            if until():
+                return True
             t = ros.probe_node.get_clock().now().to_msg()
             publisher.publish(JointState(header=Header(stamp=t), name=['link', 'drive', 'bearing'],
                                          position=[0.0, 0.0, 0.2], velocity=[0.0] * 3,
                                          effort=[math.nan, 0.0, 0.0]))
             ros.spin_for(0.001)
-    ros.wait_until(lambda: publisher.get_subscription_count() > 0)
+        return until()
+    return publish_states
+
+
+def test_link_gains_in_real_time_are_checked_off_the_path_and_applied_at_a_state(ros):
+    """Real time: the on-set callback checks ranges; the stability check runs on a helper."""
+    from std_msgs.msg import String
+    remote = Remote(ros, 'link_controller')
+    status = ros.probe(String, '/vts/link_controller/status')
+    publish_states = real_time_states(ros)
+    publish_states(20)
+    controller = remote.node.controller
+    assert remote.assign('gains.mode', 'classic')[0]
+    assert controller.gains.mode == 'observer'        # not before the check and a state
+    assert publish_states(5000, lambda: controller.gains.mode == 'classic')
+    old = remote.get('gains.drive_bandwidth')
+    ok, _ = remote.assign('gains.drive_bandwidth', 30.0)       # classic: unstable at 30 Hz
+    assert ok                   # accepted by the ranges; the check refuses it on ~/status
+    assert publish_states(5000, lambda: any(       # the helper starts after an answer
+        'drive_bandwidth = 30.0' in s.data and '|z| = ' in s.data and 'set back' in s.data
+        for s in status.messages)), [s.data for s in status.messages]
+    assert publish_states(5000, lambda: remote.get('gains.drive_bandwidth') == old)
+    publish_states(20)
+    assert controller.gains.drive_bandwidth == old == remote.applied('gains.drive_bandwidth')
+
+
+def test_state_timeout_is_live_in_real_time(ros):
+    """Real time (no /clock): states that stop are stale after the new state_timeout."""
+    remote = Remote(ros, 'link_controller')
+    assert remote.assign('state_timeout', 5.0)[0]
+    publish_states = real_time_states(ros)
     publish_states(50)
     stale = remote.node.counts['stale']
     ros.spin_for(0.5)                        # a negative check: 0.5 s < 5 s, not stale

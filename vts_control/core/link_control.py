@@ -64,25 +64,27 @@ def _usable(measured):
 class LinkController:
     """The control laws of the module docstring for one model, rod, gain set and delay."""
 
-    def __init__(self, model, rod, gains=LinkControlGains(), delay=1e-3, schedule=None):
-        """Validate the gains on the delayed loop (see :meth:`set_gains`) and start idle."""
+    def __init__(self, model, rod, gains=LinkControlGains(), delay=1e-3, schedule=None,
+                 checked=False):
+        """Validate the gains on the delayed loop (unless ``checked``: :meth:`set_gains`)."""
         self.model, self.rod, self.delay = model, rod, float(delay)
         self.span_limit = SPAN_LIMIT       # s: the longest gap :meth:`entry_motion` spans
         self.gains = self.tones = None
         self.observer = JointObserver(model, gains.sample_period)
-        self.set_gains(gains, schedule)
+        self.set_gains(gains, schedule, checked)
         self.reset()
 
-    def set_gains(self, gains, schedule=None):
+    def set_gains(self, gains, schedule=None, checked=False):
         """
         Use new gains, refused (UnstableGainsError) if the sampled loop is unstable anywhere.
 
-        ``schedule`` is what :func:`~vts_control.core.gain_check.validate_gains` returned for
-        these gains (the node may run that check off the control path); without it the
-        check runs here (about 0.2 s). The tones carry over; a change of ``mode`` starts the
-        new law afresh.
+        ``checked``: ``schedule`` is what :func:`~vts_control.core.gain_check.validate_gains`
+        returned for these gains (None for ``classic``; the node runs that check off the
+        control path in real time, :mod:`vts_control.nodes.gain_updates`); else the check
+        runs here (tens of ms). The tones carry over; a change of ``mode`` starts the new
+        law afresh.
         """
-        if schedule is None:
+        if not checked:
             schedule = validate_gains(self.model, self.rod, gains, self.delay, self.gains)
         if self.gains is not None and gains.mode != self.gains.mode:
             self.observer.clear()

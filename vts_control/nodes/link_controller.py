@@ -29,7 +29,6 @@ from rclpy.qos import QoSProfile
 from std_srvs.srv import Trigger
 from vts_control.core.entry_pieces import stop_weights
 from vts_control.core.entry_window import EntryWindow
-from vts_control.core.gain_check import validate_gains
 from vts_control.core.gains import GAIN_SPEC, LinkControlGains, MODES
 from vts_control.core.link_control import LinkController
 from vts_control.core.measurement import check_joint_state, StateRejected
@@ -39,6 +38,7 @@ from vts_control.core.rod import stiffness_from_length
 from vts_control.core.supervisor import FAULT, LIMIT_SPEC, Supervisor, SupervisorLimits
 from vts_control.core.trajectory_commands import CommandLimits
 from vts_control.nodes import topics
+from vts_control.nodes.gain_updates import GainUpdates
 from vts_control.nodes.guard import CallbackGuard
 from vts_control.nodes.link_health import LinkHealth
 from vts_control.nodes.messages import JointStatePublisher, NANOSECONDS, subscribe_joint_states
@@ -66,11 +66,13 @@ class LinkControllerNode(LinkHealth, Node):
         self.rod = build(RodParameters, self, 'rod', ROD_SPEC)
         self.delay = declare(self, 'command_delay', 1e-3, 'latency from a state to its '
                              'command taking effect, compensated by the controller [s]')
-        self.schedule = self.controller = None
-        gains = live.group('gains', LinkControlGains, GAIN_SPEC, self._set_gains,
-                           check=self._check_gains, extra={'mode': (
+        self.controller = self.now = None
+        self.gain_updates = updates = GainUpdates(self)   # checked off the path in real time
+        gains = live.group('gains', LinkControlGains, GAIN_SPEC, updates.post_set,
+                           check=updates.on_set, extra={'mode': (
                                'observer', f'control law: one of {", ".join(MODES)}')})
-        self.controller = LinkController(self.model, self.rod, gains, self.delay, self.schedule)
+        self.controller = LinkController(self.model, self.rod, gains, self.delay,
+                                         updates.schedule, checked=True)
         self.supervisor = Supervisor(live.group('supervisor', SupervisorLimits, LIMIT_SPEC,
                                                 self._set_limits))
         self.reference = ReferenceGenerator(live.value(
@@ -99,7 +101,7 @@ class LinkControllerNode(LinkHealth, Node):
         self.counts = dict.fromkeys(('states', 'reentries', 'stale'), 0)
         self.compute_max = 0.0         # s, the longest answer since the last diagnostics
         self.last_stamp = 0
-        self.now = self.last_state_wall = None
+        self.last_state_wall = None
         self.pending = []
         self.entry = None              # the states after a start (EntryWindow)
         self.stale = False
@@ -119,15 +121,6 @@ class LinkControllerNode(LinkHealth, Node):
                           clock=steady)
 
     # --- parameters -------------------------------------------------------------------
-    def _check_gains(self, gains):
-        """Design and check the gains on the sampled, delayed loop (refused if unstable)."""
-        current = self.controller.gains if self.controller else None
-        self.schedule = validate_gains(self.model, self.rod, gains, self.delay, current)
-
-    def _set_gains(self, gains):
-        self.controller.set_gains(gains, self.schedule)
-        self.source.gap_limit = gains.gap_limit
-
     def _set_limits(self, limits):
         self.supervisor.limits = limits
 
@@ -189,6 +182,7 @@ class LinkControllerNode(LinkHealth, Node):
             self.apply(command, what)
         self.pending = []
         self.intake.poll()
+        self.gain_updates.poll()
         self.plan.tick(reference.commanded_piece(), t)
         commanded = reference.commanded(t)
         desired = reference.derivatives(t)
