@@ -5,8 +5,9 @@ Subscribes with ``raw=True`` (the exact CDR bytes) to the chosen topics — by d
 topic of the actuators' namespaces (``namespaces``; default: the recorder's own, ``/vts``
 under ``vts up``) and ``/diagnostics``, discovered as they appear — with the publishers'
 reliability, and writes them with the node clock's time (sim time in lock-step, where the
-bring-up sets ``use_sim_time``). Counts per topic are logged and published on ``~/status``
-when the bag is closed (on SIGINT/SIGTERM or node destruction). ``max_bag_size`` (bytes) and
+bring-up sets ``use_sim_time``). Counts per topic are logged when the bag is closed (on
+SIGINT/SIGTERM or node destruction); its callbacks are guarded (:mod:`.guard`), so a problem
+is a line on ``~/status`` and the recording goes on. ``max_bag_size`` (bytes) and
 ``max_bag_duration`` (s) split the bag into several MCAP files, as ``ros2 bag record -b/-d``.
 """
 
@@ -15,9 +16,9 @@ import importlib
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-from std_msgs.msg import String
 from vts_control.bag.writer import BagWriter
 from vts_control.nodes import topics
+from vts_control.nodes.guard import CallbackGuard
 from vts_control.nodes.ros_params import declare
 from vts_control.nodes.runner import run_node
 from vts_control.nodes.topics import normalize_namespace
@@ -62,10 +63,12 @@ class RecorderNode(Node):
                                  f'(0: no splitting)')
         self.bag = BagWriter(output, max_bytes=limits['max_bag_size'],
                              max_duration_ns=limits['max_bag_duration'] * 1e9)
+        self.guard = CallbackGuard(self)    # after every refusal: it creates ~/status
         self.subscriptions_ = {}
-        self.status_pub = self.create_publisher(String, '~/status', 10)
+        self.unrecordable = set()       # topics whose type does not import here (said once)
         self.discover()
-        self.create_timer(0.2, self.discover, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.create_timer(0.2, self.guard.wrap(self.discover, 'topic discovery'),
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def wanted(self, topic):
         """Tell whether ``topic`` is to be recorded."""
@@ -77,7 +80,15 @@ class RecorderNode(Node):
     def discover(self):
         """Subscribe to every wanted topic that has a publisher and is not recorded yet."""
         for topic, types in self.get_topic_names_and_types():
-            if topic in self.subscriptions_ or not self.wanted(topic) or not types:
+            if (topic in self.subscriptions_ or topic in self.unrecordable
+                    or not self.wanted(topic) or not types):
+                continue
+            try:
+                msg_type = message_class(types[0])
+            except (ImportError, AttributeError, ValueError) as error:
+                self.unrecordable.add(topic)
+                self.guard.report(f'not recording {topic}: its type {types[0]} does not import '
+                                  f'here ({type(error).__name__}: {error})')
                 continue
             publishers = self.get_publishers_info_by_topic(topic)
             if not publishers:
@@ -89,8 +100,9 @@ class RecorderNode(Node):
             qos = QoSProfile(depth=topics.RECORDED_DEPTH, reliability=reliability)
             self.bag.add_topic(topic, types[0])
             self.subscriptions_[topic] = self.create_subscription(
-                message_class(types[0]), topic,
-                lambda data, topic=topic: self.record(topic, data), qos, raw=True)
+                msg_type, topic, self.guard.wrap(
+                    lambda data, topic=topic: self.record(topic, data), f'recording {topic}'),
+                qos, raw=True)
 
     def caught_up(self):
         """Tell whether every wanted topic with publishers is subscribed and matched to all."""
@@ -117,6 +129,7 @@ class RecorderNode(Node):
             self.bag.close()
             summary = ', '.join(f'{t}: {n}' for t, n in sorted(self.bag.counts.items()))
             self.get_logger().info(f'closed {self.bag.path}: {summary}')
+        self.guard.close()
         return super().destroy_node()
 
 
