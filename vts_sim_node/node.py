@@ -100,7 +100,7 @@ class VtsSimNode(CommandInput, Node):
             self.create_timer(self.settings.diagnostics_period,
                               self.guard.wrap(self.publish_diagnostics, 'diagnostics',
                                               locked=False), clock=steady)
-        self.create_service(Trigger, '~/start', self.guard.service(self.on_start, Trigger))
+        self.create_service(Trigger, '~/start', self.guard.service(self.on_start, 'start'))
         self.add_on_set_parameters_callback(self.guard.parameters(self.on_parameters))
         self.gate_timer = self.create_timer(0.02, self.guard.wrap(self.check_start, 'start'),
                                             clock=steady)

@@ -138,6 +138,9 @@ class RealtimeClock:
     def _run(self):
         apply_priority(self.priority, self.node.get_logger().warn, 'the sim tick thread')
         node, period = self.node, self.period_ns
+        # an exception is said on ~/status and the thread lives on; it waits a period first
+        # (a step that did not advance would be due again at once: a SCHED_FIFO busy loop)
+        tick = node.guard.wrap(self._tick, 'the tick', locked=False)
         node.publish_state()
         self.published_at[0] = self.start_mono = time.monotonic_ns()
         while not self.stop_event.is_set():
@@ -148,10 +151,11 @@ class RealtimeClock:
                 return
             lateness = (time.monotonic_ns() - deadline) * 1e-9
             self.max_lateness = max(self.max_lateness, lateness)
-            self._tick(step, lateness)
+            if not tick(step, lateness) and self.stop_event.wait(period * 1e-9):
+                return
 
     def _tick(self, step, lateness):
-        """Integrate the period that ended (under the lock), then publish its state."""
+        """Integrate the period that ended (under the lock), publish its state; return True."""
         node, stats = self.node, self.stats
         with self.lock:            # the command callbacks write the schedule
             stats.periods += 1
@@ -168,6 +172,7 @@ class RealtimeClock:
         self.published_at[step] = time.monotonic_ns()
         self.published_at.pop(step - 1000, None)
         node.publish_state()
+        return True
 
     def on_command(self, stamp_ns):
         """Record the latency of a command answering the state stamped ``stamp_ns``."""

@@ -28,6 +28,27 @@ def test_realtime_mode_steps_on_the_wall_clock(ros):
     assert all(b > a for a, b in zip(stamps, stamps[1:]))
 
 
+def test_an_exception_in_a_real_time_tick_is_said_and_the_simulator_steps_on(ros):
+    from std_msgs.msg import String
+    sim = ros.add(VtsSimNode, mode='realtime')
+    ros.add(HoldController)
+    status = ros.probe(String, '/vts/vts_sim_node/status')
+    states = ros.probe(JointState, '/vts/joint_states')
+    assert states.wait_count(50, timeout=20.0)
+    advance, failures = sim.actuator.advance, []
+
+    def failing_once():        # a bug in the physics, once (the tick thread used to end)
+        if not failures:
+            failures.append(1)
+            raise ZeroDivisionError('injected')
+        advance()
+    sim.actuator.advance = failing_once
+    count = len(states.messages)
+    assert status.wait_for(lambda m: any('error in the tick: ZeroDivisionError: injected'
+                                         in s.data for s in m), timeout=20.0)
+    assert states.wait_count(count + 200, timeout=20.0)
+
+
 def test_a_simulator_asked_for_a_cpu_latency_holds_it_while_it_steps_and_lets_go_after(
         ros, tmp_path, monkeypatch):
     # as `ros2 run vts_control vts_sim_node --ros-args -p realtime.cpu_latency:=25` would;
