@@ -1,9 +1,9 @@
-"""``JointStatePublisher.listened``: a subscriber that joins is seen within 0.1 s of stamps."""
+"""Message helpers: ``JointStatePublisher.listened``, durations."""
 
 import rclpy
 from sensor_msgs.msg import JointState
 
-from vts_control.nodes.messages import JointStatePublisher
+from vts_control.nodes.messages import duration_from_s, JointStatePublisher
 
 MS = 1_000_000      # ns
 
@@ -28,3 +28,11 @@ def test_stamps_that_go_back_are_a_restarted_clock_and_looked_at_again(ros):
     assert ros.wait_for_graph(lambda: publisher.get_subscription_count() > 0, timeout=10.0)
     assert publisher.listened(5050 * MS) is False       # within 0.1 s: the count it had
     assert publisher.listened(10 * MS) is True          # a new session's first stamps
+
+
+def test_a_duration_just_under_a_whole_second_carries_into_the_seconds():
+    # the echo of a sampled trajectory took sec = int(t) and the rounded rest mod 1e9: a time
+    # 0.1 ns under 3 s came back as 2 s
+    assert (duration_from_s(2.9999999999).sec, duration_from_s(2.9999999999).nanosec) == (3, 0)
+    assert (duration_from_s(0.3).sec, duration_from_s(0.3).nanosec) == (0, 300_000_000)
+    assert (duration_from_s(12.5).sec, duration_from_s(12.5).nanosec) == (12, 500_000_000)

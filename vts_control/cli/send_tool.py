@@ -4,7 +4,6 @@ import argparse
 import json
 import math
 
-from builtin_interfaces.msg import Duration
 from rclpy.qos import QoSProfile
 from rclpy.task import Future
 from std_msgs.msg import String
@@ -13,6 +12,7 @@ from vts_control.cli.common import (
     add_timeout_argument, finite_float, tool_node, UsageError, where_else)
 from vts_control.cli.up_tool import add_namespace_arguments, namespaces_from
 from vts_control.nodes import topics
+from vts_control.nodes.messages import duration_from_s
 from vts_control.nodes.runner import spin_until
 import yaml
 
@@ -121,7 +121,7 @@ def _send(node, executor, kind, payload, namespace, timeout):
         for t, p in zip(payload.get('times_s', []), payload.get('positions_deg', [])):
             message.points.append(JointTrajectoryPoint(
                 positions=[math.radians(float(p))],
-                time_from_start=Duration(sec=int(t), nanosec=int((t % 1) * 1e9))))
+                time_from_start=duration_from_s(float(t))))
     else:
         publisher = node.create_publisher(
             String, topics.resolve(namespace, topics.MULTISINE), qos)

@@ -9,13 +9,12 @@ from dataclasses import replace
 import json
 import struct
 
-from builtin_interfaces.msg import Duration
 from rclpy.serialization import deserialize_message, serialize_message
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from vts_control.core.sampled_trajectory import parse_sampled
 from vts_control.core.trajectory_commands import CommandRejected, parse_multisine
-from vts_control.nodes.messages import NANOSECONDS, stamp_to_ns
+from vts_control.nodes.messages import duration_from_s, NANOSECONDS, stamp_to_ns
 
 
 def parse_multisine_bytes(data, limits):
@@ -67,9 +66,8 @@ def echo_document(command, start):
 def echo_trajectory(command):
     """Return the JointTrajectory of a sampled ``command`` (its stamp, the start, set later)."""
     msg = JointTrajectory(joint_names=['link'])
-    msg.points = [JointTrajectoryPoint(positions=[float(p)], time_from_start=Duration(
-        sec=int(t), nanosec=int(round((t - int(t)) * NANOSECONDS)) % NANOSECONDS))
-        for t, p in zip(command.times.tolist(), command.positions.tolist())]
+    msg.points = [JointTrajectoryPoint(positions=[float(p)], time_from_start=duration_from_s(t))
+                  for t, p in zip(command.times.tolist(), command.positions.tolist())]
     return msg
 
 

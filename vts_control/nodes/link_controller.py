@@ -178,9 +178,9 @@ class LinkControllerNode(LinkHealth, Node):
         elif self.entry is not None and self.entry.add(t, measured):
             reference.restart(self.entry.motion(self.model, self.rod), t)   # a better start
             self.entry = None
-        for command, what in self.pending:
+        pending, self.pending = self.pending, []     # apply() may queue again: not forever
+        for command, what in pending:
             self.apply(command, what)
-        self.pending = []
         self.intake.poll()
         self.gain_updates.poll()
         self.plan.tick(reference.commanded_piece(), t)

@@ -1,6 +1,6 @@
 """Small message helpers shared by the nodes: stamps, JointState topics, diagnostics."""
 
-from builtin_interfaces.msg import Time
+from builtin_interfaces.msg import Duration, Time
 from sensor_msgs.msg import JointState
 from vts_control.nodes.cdr import CdrError, JointStateDecoder, JointStateEncoder, NANOSECONDS
 from vts_control.nodes.diagnostics_cdr import encode_diagnostics, StatusData
@@ -10,6 +10,12 @@ from vts_control.nodes.fast_path import FastPath
 def stamp_from_ns(nanoseconds):
     """Return a builtin_interfaces/Time for an integer number of nanoseconds."""
     return Time(sec=int(nanoseconds // NANOSECONDS), nanosec=int(nanoseconds % NANOSECONDS))
+
+
+def duration_from_s(seconds):
+    """Return a builtin_interfaces/Duration of ``seconds`` to the nearest nanosecond."""
+    sec, nanosec = divmod(int(round(seconds * NANOSECONDS)), NANOSECONDS)
+    return Duration(sec=sec, nanosec=nanosec)
 
 
 def stamp_to_ns(stamp):
