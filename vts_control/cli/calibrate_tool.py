@@ -53,6 +53,9 @@ def run(args):
             print(f'vts calibrate: not finished within {args.timeout:g} s (is the actuator '
                   f'publishing {namespace}/joint_states?)')
             return 1
+        if node.result is None:
+            print(f'vts calibrate: {node.failure}')
+            return 1
         table, frequencies = node.result
     finally:
         executor.shutdown(timeout_sec=2.0)

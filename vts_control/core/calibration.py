@@ -16,16 +16,20 @@ from vts_control.core.errors import ConfigFileError
 import yaml
 
 
-def oscillation_frequency(samples, rate):
-    """Frequency (Hz) of a decaying free oscillation: zero crossings of the de-meaned signal."""
-    x = np.asarray(samples, dtype=float)
+def oscillation_frequency(times, samples):
+    """
+    Frequency (Hz) of a decaying free oscillation: zero crossings of the de-meaned signal.
+
+    ``times`` (s) are the samples' stamps: a lost sample is a longer step, not a shorter period.
+    """
+    t, x = np.asarray(times, dtype=float), np.asarray(samples, dtype=float)
     x = x - np.mean(x)
     up = np.nonzero((x[:-1] < 0.0) & (x[1:] >= 0.0))[0]
     if up.size < 3:
         raise ValueError(f'only {up.size} upward zero crossings: no oscillation to measure')
-    # sub-sample crossing times by linear interpolation
-    times = (up + x[up] / (x[up] - x[up + 1])) / rate
-    return float((up.size - 1) / (times[-1] - times[0]))
+    # sub-sample crossing times by linear interpolation between the two stamps
+    crossings = t[up] + (t[up + 1] - t[up]) * x[up] / (x[up] - x[up + 1])
+    return float((up.size - 1) / (crossings[-1] - crossings[0]))
 
 
 @dataclass(frozen=True)

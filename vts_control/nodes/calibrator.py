@@ -7,6 +7,10 @@ drive with a stiff PD (the "locked" drive), deflects the link by moving the driv
 point, releases it by stepping the hold point back, and records the free oscillation of the
 link. The oscillation frequency gives K_s through eq. (2), corrected for the PD's series
 compliance (K = K_eff k_p / (k_p - K_eff)); :mod:`vts_control.core.calibration` fits the map.
+Every state is checked at the edge (:mod:`vts_control.core.measurement`) and times come from
+its stamps. A measurement that fails (no oscillation, a map that is not monotonic) ends the
+experiment: ``failure`` says why (also on ``~/status``), ``done`` is set, ``result`` stays
+None, and the calibrator holds the drive and the bearing where they are.
 """
 
 import math
@@ -16,11 +20,14 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from vts_control.core.calibration import (
     Calibration, oscillation_frequency, stiffness_from_frequency)
+from vts_control.core.errors import VtsError
+from vts_control.core.measurement import check_joint_state, StateRejected
 from vts_control.core.parameters import MODEL_SPEC, ModelParameters, ROD_SPEC, RodParameters
 from vts_control.core.stiffness_control import BearingPid, PidGains
 from vts_control.nodes import topics
 from vts_control.nodes.guard import CallbackGuard
-from vts_control.nodes.messages import JointStatePublisher, subscribe_joint_states
+from vts_control.nodes.messages import (
+    JointStatePublisher, NANOSECONDS, subscribe_joint_states)
 from vts_control.nodes.ros_params import build, declare
 
 QOS = QoSProfile(depth=10)
@@ -48,7 +55,8 @@ class CalibratorNode(Node):
         self.pid = BearingPid(PidGains(), 1e-3)
         self.index, self.phase, self.phase_start = 0, 0, None
         self.samples, self.frequencies = [], []
-        self.done, self.result = False, None
+        self.done, self.result, self.failure = False, None, ''
+        self.last_stamp = self.held = None
         self.drive_pub = JointStatePublisher(self, topics.DRIVE_COMMAND, ['drive'], QOS)
         self.bearing_pub = JointStatePublisher(self, topics.BEARING_COMMAND, ['bearing'], QOS)
         subscribe_joint_states(self, topics.JOINT_STATES, self.on_state, QOS)
@@ -58,30 +66,51 @@ class CalibratorNode(Node):
         self.guard.say(text)
 
     def on_state(self, msg):
-        """Advance the experiment by one state and answer it with both commands."""
-        names = list(msg.name)
-        p, v = msg.position, msg.velocity
-        link, drive, bearing = (names.index(n) for n in ('link', 'drive', 'bearing'))
-        now = msg.stamp_ns * 1e-9
+        """Advance the experiment by one checked state and answer it with both commands."""
+        try:
+            measured = check_joint_state(msg.name, msg.position, msg.velocity, msg.effort,
+                                         (self.rod.min_bearing_position,
+                                          self.rod.max_bearing_position), need_torque=False)
+        except StateRejected as error:
+            self.guard.reject(topics.JOINT_STATES, str(error))
+            return
+        now = msg.stamp_ns / NANOSECONDS
+        dt = None if self.last_stamp is None else now - self.last_stamp
+        self.last_stamp = now
         if self.phase_start is None:
             self.phase_start = now
-            self.pid.reset(p[bearing])
+            self.pid.reset(measured.bearing)
         target = self.lengths[min(self.index, len(self.lengths) - 1)]
         name, duration = PHASES[self.phase]
         hold = self.deflection if name == 'deflect' else 0.0
         if not self.done and now - self.phase_start >= duration:
             self.next_phase(now)
         if name == 'record' and not self.done:
-            self.samples.append(p[link])
-        force, _ = self.pid.update(target, p[bearing])
-        torque = DRIVE_KP * (hold - p[drive]) - DRIVE_KD * v[drive]
+            self.samples.append((now, measured.link))
+        if self.failure:             # hold both where they were when it failed
+            if self.held is None:
+                self.held = (measured.drive, measured.bearing)
+            hold, target = self.held
+        force, _ = self.pid.update(target, measured.bearing, dt)
+        torque = DRIVE_KP * (hold - measured.drive) - DRIVE_KD * measured.drive_velocity
         self.drive_pub.publish(msg.stamp_ns, effort=(torque,))
         self.bearing_pub.publish(msg.stamp_ns, effort=(force,))
 
     def next_phase(self, now):
         """Finish the current phase; after recording, measure and go to the next position."""
+        try:
+            self._next_phase(now)
+        except (ValueError, VtsError) as error:
+            length = self.lengths[min(self.index, len(self.lengths) - 1)]
+            self.failure = (f'calibration failed at q_s = {1e3 * length:.1f} mm: {error}; '
+                            f'holding the drive and the bearing')
+            self.done = True
+            self.guard.report(self.failure)
+
+    def _next_phase(self, now):
         if PHASES[self.phase][0] == 'record':
-            frequency = oscillation_frequency(self.samples, 1000.0)
+            frequency = oscillation_frequency([t for t, _ in self.samples],
+                                              [q for _, q in self.samples])
             self.frequencies.append(frequency)
             self.say(f'q_s = {1e3 * self.lengths[self.index]:.1f} mm: free oscillation '
                      f'{frequency:.4f} Hz')

@@ -82,7 +82,8 @@ class LinkControllerNode(LinkHealth, Node):
         self.limits = CommandLimits(default_ramp=self.reference.default_ramp)
         self.state_timeout = live.value(
             'state_timeout', 0.1, 'joint states older than this are an ERROR (the drive '
-            'watchdog stops the torque) [s, wall, real time]', lambda v: setattr(self, 'state_timeout', v),
+            'watchdog stops the torque) [s, wall, real time]',
+            lambda v: setattr(self, 'state_timeout', v),
             floating_point_range=[FloatingPointRange(from_value=1e-3, to_value=10.0)])
         self.reference_period = int(round(NANOSECONDS * declare(
             self, 'reference_period', 0.005, 'publish link_reference for the first state of '
