@@ -113,3 +113,39 @@ def test_composed_in_real_time_the_clock_starts_once_commands_are_taken(ros):
         assert spin_until(graph.executor, accepted, 30.0), 'the first command was lost'
     finally:
         graph.close()
+
+
+def _session_members(sid):
+    """Return the PIDs of the live processes in session ``sid`` (this machine's /proc)."""
+    members = []
+    for entry in os.listdir('/proc'):
+        try:
+            with open(f'/proc/{entry}/stat', encoding='utf-8') as stat:
+                fields = stat.read().rsplit(')', 1)[1].split()
+        except (OSError, IndexError, ValueError):
+            continue
+        if entry.isdigit() and int(fields[3]) == sid and fields[0] != 'Z':
+            members.append(int(entry))
+    return members
+
+
+def test_composed_real_time_refusing_a_parameter_exits_2_with_one_line_and_no_child(tmp_path):
+    # the tone estimator is spawned before the stiffness controller is built; the refusal
+    # was a traceback, and the estimator's process ran on after vts up
+    import subprocess
+    from vts_children import VTS
+    params = tmp_path / 'bad.yaml'
+    params.write_text('/vts/stiffness_controller:\n  ros__parameters:\n'
+                      '    schedule.advance: -1.0\n', encoding='utf-8')
+    up = subprocess.Popen([*VTS, 'up', '--composed', '--params', str(params), '--duration', '20'],
+                          env=vts_env(next_domain_id()), stdout=subprocess.PIPE,
+                          stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        out, err = up.communicate(timeout=60.0)
+    finally:
+        if up.poll() is None:
+            up.kill()
+    assert up.returncode == 2, (out, err)
+    errors = [line for line in err.splitlines() if line.startswith('vts up: error:')]
+    assert len(errors) == 1 and 'schedule.advance' in errors[0] and 'Traceback' not in err, err
+    assert _session_members(up.pid) == []

@@ -25,6 +25,7 @@ from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 from vts_control.bringup.graph import EDGES, node_parameters, NODES, unmatched_edges
+from vts_control.core.errors import RefusedParameterError, VtsError
 from vts_control.nodes import topics
 from vts_control.nodes.fast_path import FastPath
 from vts_control.nodes.runner import (destroy, install_stop_signals, spin_until,
@@ -70,19 +71,30 @@ class ComposedGraph:
         self.side_executor = None if lockstep else EventsExecutor(context=self.context)
         self.fast = None if lockstep else FastPath.enable(self.context, [
             topics.resolve(ns, name) for ns in self.namespaces for name in FAST_TOPICS])
-        self.actuators, overrides = {}, overrides or {}
-        self.children = []
+        self.actuators, self.children, self.side_thread = {}, [], None
+        try:
+            self._build(specs, params_file, overrides or {}, actuator_params or {})
+        except (ValueError, VtsError) as error:     # a node refused a parameter
+            self.close()           # the nodes made so far, and the children started
+            raise RefusedParameterError(str(error)) from None
+        except BaseException:
+            self.close()
+            raise
+        self.nodes = self.actuators[self.namespaces[0]]
+        enlarge_receive_buffers(next(iter(self.nodes.values())).get_logger().warning)
+
+    def _build(self, specs, params_file, overrides, actuator_params):
+        lockstep = self.lockstep
         for index, namespace in enumerate(self.namespaces):
-            nodes = {}
+            nodes = self.actuators[namespace] = {}
             for spec in specs:
                 if not lockstep and spec.name in OWN_PROCESS:
-                    self._spawn(spec, namespace, [params_file,
-                                                  (actuator_params or {}).get(namespace)])
+                    self._spawn(spec, namespace, [params_file, actuator_params.get(namespace)])
                     continue
                 values = {**node_parameters(spec, lockstep, self.namespaces, index),
                           **overrides.get(spec.name, {}),
                           **overrides.get(topics.resolve(namespace, spec.name), {})}
-                extra = (actuator_params or {}).get(namespace)
+                extra = actuator_params.get(namespace)
                 node = spec.load()(context=self.context, namespace=namespace,
                                    enable_rosout=lockstep,     # real time: nodes/rosout.py
                                    cli_args=params_arguments([extra]),
@@ -92,10 +104,6 @@ class ComposedGraph:
                 self._executor_for(spec.name).add_node(node)
             if not lockstep and 'link_controller' in nodes:
                 nodes['link_controller'].intake.start()     # real time: known before a state
-            self.actuators[namespace] = nodes
-        self.nodes = self.actuators[self.namespaces[0]]
-        self.side_thread = None
-        enlarge_receive_buffers(next(iter(self.nodes.values())).get_logger().warning)
 
     def _spawn(self, spec, namespace, params_files):
         from vts_control.bringup.processes import node_command
@@ -117,7 +125,7 @@ class ComposedGraph:
     def sims(self):
         """Return the simulators, the clock master last (followers must start first)."""
         return [self.actuators[ns]['vts_sim_node'] for ns in reversed(self.namespaces)
-                if 'vts_sim_node' in self.actuators[ns]]
+                if 'vts_sim_node' in self.actuators.get(ns, {})]
 
     def connect(self, timeout=30.0, ready=None):
         """
@@ -222,9 +230,9 @@ class ComposedGraph:
             for node in nodes.values():
                 destroy(node)
         self.context.try_shutdown()
-        for child in self.children:       # the processes this graph started, by PID
-            if child.poll() is None:
-                child.send_signal(signal.SIGINT)
+        for child in self.children:       # the processes this graph started, by PID; SIGTERM,
+            if child.poll() is None:      # which a child still importing dies of quietly
+                child.send_signal(signal.SIGTERM)
         for child in self.children:
             try:
                 child.wait(timeout=10.0)

@@ -15,6 +15,10 @@ class ParameterError(VtsError, ValueError):
         super().__init__(f'{name} = {value!r} is invalid: {limit}')
 
 
+class RefusedParameterError(VtsError, ValueError):
+    """A node refused a parameter it was given (the text names it, the value and the range)."""
+
+
 class InfeasibleError(VtsError, ValueError):
     """A requested operating point has no physical solution (e.g. no positive stiffness)."""
 
