@@ -156,3 +156,24 @@ def test_the_bearing_holds_its_stiffness_under_the_rods_push(share):
     swing = np.ptp(held[500:]) / stiffness
     print(f'push fed forward {share}: K_s swings {100 * swing:.2f} % peak to peak')
     assert swing < 0.002 if share else swing > 0.01, swing
+
+
+def test_with_a_calibration_every_length_and_stiffness_comes_from_its_table():
+    # a rod 10 % stiffer than eq. (11) says: the present stiffness, the target, the bearing's
+    # travel and the move's cost were half nominal, half table (the target alone was the table)
+    from vts_control.core.calibration import Calibration
+    lengths = (0.05, 0.1, 0.2, 0.3)
+    table = Calibration(lengths, tuple(1.1 * ROD.torsional_rigidity / q for q in lengths))
+    scheduler = StiffnessScheduler(MODEL, ROD, calibration=table)
+    scheduler.command(0.0, 0.2)                        # holds where it is: 0.2 m
+    assert scheduler.current_stiffness() == pytest.approx(1.1 * ROD.torsional_rigidity / 0.2)
+    target = scheduler.target_for(Tone(2.0, math.radians(5.0), 0.0, 1.0))
+    assert scheduler.map.stiffness(target.bearing_position) == pytest.approx(target.stiffness)
+    assert scheduler.map.length(scheduler.current_stiffness()) == pytest.approx(0.2)
+    # the move's cost is that of the table's travel, not eq. (11)'s
+    policy = scheduler.policy
+    travel = 0.2 - target.bearing_position
+    assert policy.decide(Tone(2.0, math.radians(5.0), 0.0, 1.0), scheduler.current_stiffness(),
+                         target.stiffness).cost == pytest.approx(move_energy(
+                             -travel, policy.axis, policy.rate_limit, policy.loop_omega,
+                             policy.acceleration_limit))

@@ -58,11 +58,45 @@ class Calibration:
         inverse = 1.0 / np.asarray(self.stiffnesses)
         return float(np.interp(1.0 / stiffness, inverse, self.lengths))
 
+    def stiffness_for(self, length):
+        """Stiffness (N*m/rad) at an active length (m): the inverse of :meth:`length_for`."""
+        inverse = 1.0 / np.asarray(self.stiffnesses)
+        return float(1.0 / np.interp(length, self.lengths, inverse))
+
     @property
     def torsional_rigidity(self):
         """Least-squares G I_t (N*m^2) of K_s = G I_t / q_s through the points."""
         x = 1.0 / np.asarray(self.lengths)
         return float(np.dot(x, self.stiffnesses) / np.dot(x, x))
+
+
+class RodMap:
+    """
+    Active length <-> stiffness of the rod: eq. (11) with the rod's G I_t, or a measured table.
+
+    One map for everything a controller derives from it (targets, the present stiffness, the
+    bearing's travel, what it publishes), so that with ``calibration_file`` none of them is
+    the nominal eq. (11) while the others are the table. ``rigidity`` is the G I_t of the
+    rod's push (the table's least-squares fit).
+    """
+
+    def __init__(self, rod, calibration=None):
+        """Map of ``rod`` (eq. (11)), or of ``calibration`` (a :class:`Calibration`) if given."""
+        self.rod, self.calibration = rod, calibration
+        self.rigidity = (calibration.torsional_rigidity if calibration is not None
+                         else rod.torsional_rigidity)
+
+    def stiffness(self, length):
+        """Return K_s (N*m/rad) at the active length ``length`` (m)."""
+        if self.calibration is not None:
+            return self.calibration.stiffness_for(length)
+        return self.rod.torsional_rigidity / length
+
+    def length(self, stiffness):
+        """Return the active length q_s (m) that gives ``stiffness`` (N*m/rad)."""
+        if self.calibration is not None:
+            return self.calibration.length_for(stiffness)
+        return self.rod.torsional_rigidity / stiffness
 
 
 def stiffness_from_frequency(frequency, model):

@@ -122,6 +122,8 @@ class MovePolicy:
                  acceleration_limit=0.0):
         """``rate_limit`` (m/s), ``loop_omega`` (rad/s), ``acceleration_limit`` (m/s^2): PID."""
         self.model, self.rod, self.axis = model, rod, axis
+        # active length (m) of a stiffness: eq. (11); a scheduler with a calibration gives its map
+        self.length_of = lambda stiffness: rod.torsional_rigidity / stiffness
         self.horizon, self.significance = settings.horizon, settings.significance
         self.case = 'all' if mode == 'loss_aware' else 'friction'
         self.rate_limit, self.loop_omega = rate_limit, loop_omega
@@ -143,9 +145,8 @@ class MovePolicy:
 
     def decide(self, tone, stiffness_from, stiffness_to, stiffness_sigma=0.0):
         """Return the :class:`Decision` for changing K_s,d (N*m/rad) for ``tone``."""
-        length = self.rod.torsional_rigidity
-        cost = move_energy(length / stiffness_to - length / stiffness_from, self.axis,
-                           self.rate_limit, self.loop_omega, self.acceleration_limit)
+        cost = move_energy(self.length_of(stiffness_to) - self.length_of(stiffness_from),
+                           self.axis, self.rate_limit, self.loop_omega, self.acceleration_limit)
         change = abs(stiffness_to - stiffness_from)
         if change == 0.0:
             return Decision(False, 0.0, 0.0, 'no change')

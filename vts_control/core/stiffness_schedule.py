@@ -19,6 +19,7 @@ import math
 import re
 from typing import NamedTuple, Optional
 
+from vts_control.core.calibration import RodMap
 from vts_control.core.move_cost import Decision, MovePolicy, NominalBearingAxis
 from vts_control.core.parameters import ParameterSpec, validate_fields
 from vts_control.core.preview import PreviewLimits, Takeover, takeovers
@@ -87,10 +88,9 @@ class StiffnessScheduler:
                  limits=PreviewLimits()):
         """Nothing committed: the bearing holds where it is until a target pays."""
         self.model, self.rod, self.mode, self.calibration = model, rod, mode, calibration
-        # G I_t of the rod's push: the calibration's fit (a least-squares pass) once, here
-        self.rigidity = (calibration.torsional_rigidity if calibration is not None
-                         else rod.torsional_rigidity)
+        self.map = RodMap(rod, calibration)     # one length <-> stiffness map for all
         self.policy = policy or MovePolicy(model, rod, mode=mode)
+        self.policy.length_of = self.map.length
         self.pid = BearingPid(gains, period)
         self.set_gains(gains)
         self.settings, self.limits = settings, limits
@@ -109,7 +109,7 @@ class StiffnessScheduler:
             return self.target.stiffness
         if self.hold is None:
             return math.nan
-        return self.rod.torsional_rigidity / self.hold
+        return self.map.stiffness(self.hold)
 
     def release(self):
         """Commit nothing (a reset): hold the next measured position until a target pays."""
@@ -182,7 +182,7 @@ class StiffnessScheduler:
             self.decision = self.policy.decide(takeover.tone, stiffness, target.stiffness)
             if not self.decision.move:
                 continue
-            travel = profile_time(self.rod.torsional_rigidity / stiffness
+            travel = profile_time(self.map.length(stiffness)
                                   - target.bearing_position, rate, acceleration)
             arrival = takeover.time - self.settings.advance
             start = arrival - travel - self.settings.settle_time
@@ -214,7 +214,7 @@ class StiffnessScheduler:
 
     def push(self, position, twist):
         """Return the rod's force (N) on the bearing at ``position`` (m) for ``twist`` (rad)."""
-        return rod_push(self.rigidity, twist, position)
+        return rod_push(self.map.rigidity, twist, position)
 
     def news(self) -> Optional[str]:
         """

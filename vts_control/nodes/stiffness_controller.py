@@ -245,9 +245,9 @@ class StiffnessControllerNode(Node):
         self.guard.slack.answered()        # the helpers may take the GIL now
         self.count += 1
         if self.count % self.state_every == 0 and self.state_pub.listened(msg.stamp_ns):
-            k, tone = self.rod.torsional_rigidity, scheduler.tone
+            stiffness, tone = scheduler.map.stiffness, scheduler.tone
             self.state_pub.publish(msg.stamp_ns, (
-                k / setpoint, k / position, setpoint, position,
+                stiffness(setpoint), stiffness(position), setpoint, position,
                 tone.frequency if tone else math.nan, float(saturated), float(self.enabled),
                 float(bool(self.fault))))
 
