@@ -11,7 +11,8 @@ parameter): the :class:`~vts_control.core.stiffness_schedule.StiffnessScheduler`
 target of eq. (2) only when the move pays, and schedules the move ahead of a previewed
 motion so the bearing arrives when it takes over; disabled: the bearing holds the position it
 had when disabled. Publishes ``stiffness/state`` every ``state_every``-th force (JointState,
-``position`` = :data:`STATE_NAMES`) and its decisions on ``~/status``. A bearing beyond its
+``position`` = :data:`STATE_NAMES`) and its decisions on ``~/status``. Tones and the
+preview come in through :mod:`.stiffness_inputs`. A bearing beyond its
 limits (:data:`~vts_control.core.supervisor.BEARING_LIMIT_SPEC`) faults: it holds where it
 is until ``~/reset``.
 """
@@ -26,7 +27,6 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import SetBool, Trigger
 from trajectory_msgs.msg import JointTrajectory
 from vts_control.core.calibration import load_calibration
-from vts_control.core.errors import PreviewError
 from vts_control.core.measurement import check_joint_state, StateRejected
 from vts_control.core.move_cost import MOVE_SPEC, MovePolicy, MoveSettings
 from vts_control.core.parameters import MODEL_SPEC, ModelParameters, ROD_SPEC, RodParameters
@@ -35,14 +35,13 @@ from vts_control.core.stiffness_control import MODES, PID_SPEC, PidGains
 from vts_control.core.stiffness_schedule import (
     BEARING_GAINS, SCHEDULE_SPEC, ScheduleSettings, StiffnessScheduler)
 from vts_control.core.supervisor import BEARING_LIMIT_SPEC, bearing_violation, BearingLimits
-from vts_control.core.tone_message import check_tone, ToneRejected
 from vts_control.nodes import topics
 from vts_control.nodes.guard import CallbackGuard
 from vts_control.nodes.messages import JointStatePublisher, NANOSECONDS, subscribe_joint_states
-from vts_control.nodes.plan_intake import plan_from_point_bytes, plan_from_tones
 from vts_control.nodes.ros_params import build, declare, LiveParameters
 from vts_control.nodes.runner import run_node
 from vts_control.nodes.source import StateSource
+from vts_control.nodes.stiffness_inputs import StiffnessInputs
 from vts_control.nodes.tone_gate import ToneGate
 
 QOS = QoSProfile(depth=10)
@@ -50,7 +49,7 @@ STATE_NAMES = ['desired_stiffness', 'stiffness', 'desired_bearing_position', 'be
                'tone_frequency', 'saturated', 'enabled', 'fault']
 
 
-class StiffnessControllerNode(Node):
+class StiffnessControllerNode(StiffnessInputs, Node):
     """Thin wrapper: tones, preview and states in, the scheduler and PID, bearing force out."""
 
     def __init__(self, **kwargs):
@@ -146,44 +145,6 @@ class StiffnessControllerNode(Node):
         self.fault, self.hold = '', None
         self.guard.say(f'reset: {response.message}')
         return response
-
-    # --- tones and preview ------------------------------------------------------------
-    def on_tone(self, msg):
-        """Give a checked tone estimate to the scheduler; answer the states that waited."""
-        stamp = (msg.header.stamp.sec * NANOSECONDS + msg.header.stamp.nanosec) / NANOSECONDS
-        try:
-            estimate = check_tone(msg.name, msg.position, stamp)
-        except ToneRejected as error:
-            self.guard.reject(topics.DOMINANT_TONE, f'{error}; keeping the last target')
-            return
-        if self.enabled and not self.fault:
-            self.scheduler.on_estimate(estimate, stamp)
-            self.say_decision()
-        self.gate.estimate(stamp)
-
-    def on_plan_tones(self, msg):
-        """Schedule the move ahead of a multisine, from its exact tones."""
-        self.preview(topics.LINK_PLAN_TONES, plan_from_tones, msg)
-
-    def on_plan_points(self, data):
-        """Schedule the move ahead of a sampled trajectory, from its planned points (bytes)."""
-        self.preview(topics.LINK_PLAN, plan_from_point_bytes, data)
-
-    def preview(self, topic, build_plan, msg):
-        """Check a preview and give it to the scheduler; a refused one changes nothing."""
-        if not (self.enabled and self.use_preview) or self.fault or self.last_stamp is None:
-            return
-        try:
-            self.scheduler.on_preview(build_plan(msg), self.last_stamp / NANOSECONDS)
-        except (PreviewError, ValueError) as error:
-            self.guard.reject(topic, f'{error}; the stiffness holds its last good target')
-            return
-        self.say_decision()
-
-    def say_decision(self):
-        """Say the scheduler's last decision on ``~/status`` if it is news."""
-        if text := self.scheduler.news():
-            self.guard.say(f'stiffness: {text}')
 
     # --- states -----------------------------------------------------------------------
     def on_state(self, msg):
