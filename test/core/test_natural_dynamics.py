@@ -8,7 +8,7 @@ from scipy.linalg import eigh
 
 from vts_control.core.errors import InfeasibleError
 from vts_control.core.natural_dynamics import (
-    antiresonance_frequency, antiresonance_stiffness, min_antiresonance_frequency,
+    antiresonance_frequency, antiresonance_stiffness, min_antiresonance_omega,
     natural_frequencies, natural_mode_stiffness, stiffness_matrices)
 from vts_control.core.parameters import ModelParameters, RodParameters
 from vts_control.core.rod import length_from_stiffness, stiffness_from_length, stiffness_range
@@ -27,7 +27,7 @@ def test_inverse_and_its_positivity_limit():
     for k in (10.0, 75.0, 400.0):
         assert antiresonance_stiffness(antiresonance_frequency(k, MODEL), MODEL) == (
             pytest.approx(k))
-    assert min_antiresonance_frequency(MODEL) / HZ == pytest.approx(0.807, abs=5e-4)
+    assert min_antiresonance_omega(MODEL) / HZ == pytest.approx(0.807, abs=5e-4)
     with pytest.raises(InfeasibleError, match='0.807'):
         antiresonance_stiffness(0.80 * HZ, MODEL)
 

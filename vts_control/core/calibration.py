@@ -8,7 +8,6 @@ table is written to YAML and used by the stiffness controller instead of eq. (11
 """
 
 from dataclasses import dataclass
-import math
 from typing import Tuple
 
 import numpy as np
@@ -97,11 +96,6 @@ class RodMap:
         if self.calibration is not None:
             return self.calibration.length_for(stiffness)
         return self.rod.torsional_rigidity / stiffness
-
-
-def stiffness_from_frequency(frequency, model):
-    """K_s (N*m/rad) whose antiresonance is ``frequency`` Hz: I_l w^2 - m g l, eq. (2)."""
-    return model.link_inertia * (2.0 * math.pi * frequency) ** 2 - model.gravity_stiffness
 
 
 def save_calibration(calibration, frequencies, path):

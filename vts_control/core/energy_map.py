@@ -21,7 +21,7 @@ from vts_control.core.energy import (
 from vts_control.core.errors import ParameterError
 from vts_control.core.friction import drive_friction
 from vts_control.core.natural_dynamics import (
-    antiresonance_stiffness, min_antiresonance_frequency, natural_mode_stiffness)
+    antiresonance_stiffness, min_antiresonance_omega, natural_mode_stiffness)
 from vts_control.core.trajectory import sine_derivatives
 
 #: Elements per vectorised block; bounds the working memory (~8 arrays of this size).
@@ -150,7 +150,7 @@ def summarise(energy_map, model, frequencies=(1.2, 1.6, 2.0, 2.5, 3.0, 3.5)):
             best = int(np.argmin(energy[row]))
             k_best = float(energy_map.stiffness[best])
             k_anti = (float(antiresonance_stiffness(omega, model))
-                      if omega > min_antiresonance_frequency(model) else math.nan)
+                      if omega > min_antiresonance_omega(model) else math.nan)
             k_mode = float(natural_mode_stiffness(omega, model))
             rows.append({
                 'frequency_hz': float(energy_map.frequency[row]),

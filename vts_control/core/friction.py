@@ -8,7 +8,8 @@ used by the energy analysis, which handles the discontinuities analytically inst
 
 The drive law (4) is the paper's curve fit with sigma < 0 and delta < 0. With delta < 0 the
 Stribeck term vanishes at zero speed and grows with speed; with sigma < 0 the total drive
-friction turns negative (the model stops being passive) above about 10 rad/s — see
+friction turns negative (the model stops being passive) above 46.5 rad/s with Table 1, far
+beyond the drive speeds of the paper's motions (under 2 rad/s) — see
 :func:`drive_friction_is_passive`.
 
 Every function broadcasts over arrays; given plain Python floats it computes with

@@ -17,7 +17,7 @@ def antiresonance_frequency(stiffness, model):
     return np.sqrt((stiffness + model.gravity_stiffness) / model.link_inertia)
 
 
-def min_antiresonance_frequency(model):
+def min_antiresonance_omega(model):
     """Lowest omega with a positive antiresonance stiffness: sqrt(m_l g l_l / I_l), rad/s."""
     return float(np.sqrt(model.gravity_stiffness / model.link_inertia))
 
@@ -32,7 +32,7 @@ def antiresonance_stiffness(omega, model):
     omega = np.asarray(omega, dtype=float)
     stiffness = model.link_inertia * omega ** 2 - model.gravity_stiffness
     if np.any(~(stiffness > 0.0)):
-        limit = min_antiresonance_frequency(model)
+        limit = min_antiresonance_omega(model)
         raise InfeasibleError(
             f'no positive antiresonance stiffness for omega = {np.min(omega):.4g} rad/s '
             f'({np.min(omega) / (2 * np.pi):.4g} Hz): it must exceed {limit:.4g} rad/s '

@@ -15,7 +15,7 @@ from typing import NamedTuple
 import numpy as np
 
 from vts_control.core.energy_map import compute_energy_map
-from vts_control.core.natural_dynamics import min_antiresonance_frequency
+from vts_control.core.natural_dynamics import antiresonance_stiffness, min_antiresonance_omega
 from vts_control.core.parameters import ParameterSpec, validate_fields
 from vts_control.core.rod import stiffness_range
 
@@ -40,10 +40,10 @@ def stiffness_target(tone, model, rod, mode='antiresonance', calibration=None):
         energy = compute_energy_map(model, grid, np.array([tone.frequency]),
                                     max(tone.amplitude, 1e-3), cases=('all',)).energy['all'][0]
         stiffness = float(grid[int(np.argmin(energy))])
-    elif omega <= min_antiresonance_frequency(model):
+    elif omega <= min_antiresonance_omega(model):
         stiffness, saturation = k_min, 'below_antiresonance_band'
     else:
-        stiffness = model.link_inertia * omega ** 2 - model.gravity_stiffness
+        stiffness = float(antiresonance_stiffness(omega, model))        # eq. (2)
     if stiffness < k_min:
         stiffness, saturation = k_min, saturation or 'soft_end'
     elif stiffness > k_max:

@@ -18,10 +18,10 @@ import math
 import numpy as np
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
-from vts_control.core.calibration import (
-    Calibration, oscillation_frequency, stiffness_from_frequency)
+from vts_control.core.calibration import Calibration, oscillation_frequency
 from vts_control.core.errors import VtsError
 from vts_control.core.measurement import check_joint_state, StateRejected
+from vts_control.core.natural_dynamics import antiresonance_stiffness
 from vts_control.core.parameters import MODEL_SPEC, ModelParameters, ROD_SPEC, RodParameters
 from vts_control.core.stiffness_control import BearingPid, PidGains
 from vts_control.nodes import topics
@@ -125,7 +125,7 @@ class CalibratorNode(Node):
         """Turn the frequencies into the calibration table."""
         stiffness = []
         for frequency in self.frequencies:
-            effective = stiffness_from_frequency(frequency, self.model)
+            effective = float(antiresonance_stiffness(2.0 * math.pi * frequency, self.model))
             stiffness.append(effective * DRIVE_KP / (DRIVE_KP - effective))
         self.result = (Calibration(tuple(self.lengths), tuple(stiffness)), self.frequencies)
         self.done = True
