@@ -72,10 +72,16 @@ STEPS = [(2.0, 1.4), (1.6, 2.0), (1.4, 2.5)]
 @pytest.mark.parametrize('old, new', STEPS, ids=[f'{a}-{b}Hz' for a, b in STEPS])
 def test_a_frequency_step_without_preview_is_followed_within_two_periods(ros, old, new):
     rig = Following(ros, old, preview=False)
+    tones = ros.probe(JointState, '/vts/dominant_tone')
     start = 6.0                  # sent 1 s ahead with its start time, the default 1 s blend
     rig.until(start - 1.0)
     assert rig.send(sine(new, start)).startswith('accepted')
     rig.until(start + 1.0 + 6.0 / new)
+    # the coming tone's takeover is never announced as past (its consumer refused it, and
+    # lock-step waited on wall time for an estimate that did not come)
+    coming = [m.position[9] for m in tones.messages if math.isfinite(m.position[9])]
+    assert not coming or min(coming) >= 0.0     # measured: 3e-10 and 4e-8 s at the least
+    assert '/vts/dominant_tone' not in rig.stiffness.guard.rejected
     k_old, k_new = antiresonance(old), antiresonance(new)
     blended = start + 1.0
     assert rig.settled(k_new, start - 1.0) <= blended + 2.0 / new
@@ -171,3 +177,20 @@ def test_a_bad_preview_is_refused_and_the_target_holds(ros):
     assert '500' in texts[1] and '20' in texts[1]
     rig.until(7.0)
     assert rig.settled(antiresonance(1.6), 4.0) <= 4.0
+
+
+def test_a_takeover_announced_at_its_moment_is_published_as_due_now_and_taken(ros):
+    from vts_control.core.tone_estimation import Tone, ToneEstimate
+    from vts_control.core.tone_message import check_tone
+    estimator = ros.add(ToneEstimatorNode)
+    tones = ros.probe(JointState, '/vts/dominant_tone')
+    assert ros.wait_for_graph(lambda: estimator.tone_pub.get_subscription_count() > 0)
+    stamp_ns = 5_000_000_000
+    estimate = ToneEstimate(Tone(2.0, 0.1, 0.0, 1.0), 0.9, 'following a blend',
+                            next_tone=Tone(1.4, 0.1, 0.0, 1.0), next_time=5.0 - 1e-9)
+    estimator.publish(estimate, stamp_ns)
+    assert tones.wait_count(1)
+    msg = tones.messages[-1]
+    assert msg.position[9] == 0.0
+    taken = check_tone(msg.name, msg.position, 5.0)
+    assert taken.next_tone.frequency == 1.4 and taken.next_time == 5.0

@@ -92,7 +92,9 @@ class ToneEstimatorNode(Node):
             estimate.frequency_sigma,
             following.frequency if following else nan,
             following.amplitude if following else nan,
-            estimate.next_time - stamp_ns * 1e-9 if following else nan]
+            # a takeover the tracker still announces at its moment is due now, not past (the
+            # stiffness controller refuses a negative next_in; lock-step then waits for it)
+            max(estimate.next_time - stamp_ns * 1e-9, 0.0) if following else nan]
         self.tone_pub.publish(self.msg)
         if estimate.changed:
             self.guard.say(f'estimate: {estimate.status}')
