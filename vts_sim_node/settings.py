@@ -89,10 +89,21 @@ def declare_settings(node):
                                    'link (and drive) angle at start [rad]'),
         initial_bearing_position=declare(node, 'initial.bearing_position', 0.2,
                                          'bearing position = active rod length at start [m]'))
-    physics_period = 1.0 / settings.control_rate
-    if plant.physics_step > physics_period * (1 + 1e-9):
-        raise ValueError(f'parameter physics_step = {plant.physics_step:g} s: must not exceed '
-                         f'the control period {physics_period:g} s')
+    period = 1.0 / settings.control_rate
+    steps = round(period / plant.physics_step)
+    # the plant integrates whole physics steps per period: a rest would run its time fast
+    # or slow against the stamps (0.6 ms at 1 kHz: 1.2 ms of physics per 1 ms)
+    if steps < 1 or abs(steps * plant.physics_step - period) > 1e-9 * period:
+        raise ValueError(f'parameter physics_step = {plant.physics_step:g} s: must divide the '
+                         f'control period 1 / control_rate = {period:g} s into whole steps')
+    rod, start = plant.rod, settings.initial_bearing_position
+    if not rod.min_bearing_position <= start <= rod.max_bearing_position:
+        raise ValueError(f'parameter initial.bearing_position = {start:g} m: allowed range is '
+                         f'[{rod.min_bearing_position:g}, {rod.max_bearing_position:g}] m '
+                         f'(plant_rod.min/max_bearing_position)')
+    if not math.isfinite(settings.initial_link_angle):
+        raise ValueError(f'parameter initial.link_angle = {settings.initial_link_angle!r} '
+                         f'rad: must be finite')
     return plant, encoders, settings
 
 

@@ -149,6 +149,17 @@ def test_bad_commands_are_rejected_or_clamped_and_the_sim_keeps_running(ros):
 def test_invalid_parameters_are_refused_with_name_and_range(ros):
     with pytest.raises(Exception, match='plant.link_inertia'):
         ros.add(VtsSimNode, **{'plant.link_inertia': -1.0})
+    # physics steps that do not fill the period ran the plant's time 1-20 % off the stamps
+    with pytest.raises(ValueError, match='physics_step = 0.0006 s: must divide'):
+        ros.add(VtsSimNode, physics_step=6e-4)
+    with pytest.raises(ValueError, match='must divide the control period 1 / control_rate'):
+        ros.add(VtsSimNode, control_rate=300.0)
+    # a bearing start off the rod was clamped to an end stop (0: a ZeroDivisionError)
+    for start in (0.0, 0.75):
+        with pytest.raises(ValueError, match=f'initial.bearing_position = {start:g} m: allowed'):
+            ros.add(VtsSimNode, **{'initial.bearing_position': start})
+    with pytest.raises(ValueError, match='initial.link_angle = nan'):
+        ros.add(VtsSimNode, **{'initial.link_angle': math.nan})
     with pytest.raises(ValueError, match="mode = 'fast'"):
         ros.add(VtsSimNode, mode='fast')
     sim = ros.add(VtsSimNode)
