@@ -141,7 +141,7 @@ class RealtimeClock:
         # an exception is said on ~/status and the thread lives on; it waits a period first
         # (a step that did not advance would be due again at once: a SCHED_FIFO busy loop)
         tick = node.guard.wrap(self._tick, 'the tick', locked=False)
-        node.publish_state()
+        node.guard.wrap(node.publish_state, 'the first state', locked=False)()
         self.published_at[0] = self.start_mono = time.monotonic_ns()
         while not self.stop_event.is_set():
             step = node.actuator.step + 1

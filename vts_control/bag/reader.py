@@ -27,8 +27,8 @@ def _stamp(msg):
     return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
 
 
-def _open(path):
-    """Open a bag with AnyReader; raise :class:`BagError` with what to do when it fails."""
+def open_bag(path):
+    """Return (path, an opened AnyReader to close) or raise :class:`BagError` saying what to do."""
     path = Path(os.fspath(path))
     if not path.exists():
         raise BagError(f'{path}: no such bag')
@@ -52,7 +52,7 @@ def _open(path):
 
 def actuators_in(path):
     """Return the namespaces of the actuators recorded in the bag (sorted)."""
-    path, reader = _open(path)
+    path, reader = open_bag(path)
     try:
         suffix = '/' + topics.JOINT_STATES
         return sorted(c.topic[:-len(suffix)] or '/' for c in reader.connections
@@ -69,7 +69,7 @@ def read_joint_topics(path, namespace=topics.DEFAULT_NAMESPACE):
     bag is missing, unreadable, lacks the actuator's ``joint_states`` or has a topic of the
     wrong type.
     """
-    path, reader = _open(path)
+    path, reader = open_bag(path)
     wanted_topics = {topics.resolve(namespace, name): (name, msgtype)
                      for name, msgtype in {**NEEDED, **OPTIONAL}.items()}
     try:

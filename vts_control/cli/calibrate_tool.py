@@ -2,7 +2,7 @@
 
 import os
 
-from vts_control.cli.common import output_dir, UsageError
+from vts_control.cli.common import output_dir, positive_float, UsageError
 from vts_control.cli.up_tool import add_namespace_arguments, namespaces_from
 
 
@@ -15,7 +15,7 @@ def add_parser(subparsers):
                     'as YAML (for stiffness_controller.calibration_file) and a PNG.')
     parser.add_argument('--positions', type=int, default=7, help='bearing positions (7)')
     parser.add_argument('--out', default='vts_calibration', help='output directory')
-    parser.add_argument('--timeout', type=float, default=600.0, help='seconds (600)')
+    parser.add_argument('--timeout', type=positive_float, default=600.0, help='seconds (600)')
     add_namespace_arguments(parser)
     parser.set_defaults(run=run)
     return parser

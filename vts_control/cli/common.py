@@ -35,6 +35,19 @@ def positive_float(text):
     return value
 
 
+def int_in(low, high):
+    """Return an argparse type: an integer in [``low``, ``high``] (refusals name both)."""
+    def parse(text):
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f'{text!r} is not an integer') from None
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f'{value} is outside [{low}, {high}]')
+        return value
+    return parse
+
+
 def check_range(name, start, stop, step, unit, low=0.0):
     """Validate ``start..stop`` by ``step`` (inclusive) and return the grid as a list."""
     if start <= low:
@@ -144,7 +157,7 @@ REPLY_TIMEOUT_S = 10.0
 
 def add_timeout_argument(parser, given_only=False):
     """Add ``--timeout S``: how long a graph tool waits (``given_only``: no default)."""
-    parser.add_argument('--timeout', type=finite_float,
+    parser.add_argument('--timeout', type=positive_float,
                         default=argparse.SUPPRESS if given_only else REPLY_TIMEOUT_S,
                         help=f'seconds to wait for the graph and for each answer '
                              f'({REPLY_TIMEOUT_S:g})')

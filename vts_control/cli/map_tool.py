@@ -6,8 +6,8 @@ import os
 import numpy as np
 
 from vts_control.cli.common import (
-    add_output_argument, add_params_argument, check_range, finite_float, load_params,
-    output_dir, positive_float, print_json, Progress, UsageError)
+    add_output_argument, add_params_argument, check_range, finite_float, int_in, load_params,
+    output_dir, print_json, Progress, UsageError)
 from vts_control.core.energy import CONVENTIONS, LOSS_CASES
 from vts_control.core.energy_map import compute_energy_map, summarise
 
@@ -32,7 +32,7 @@ def add_parser(subparsers):
                         help=f'comma-separated subset of {",".join(LOSS_CASES)}')
     parser.add_argument('--convention', choices=CONVENTIONS, default='abs',
                         help='abs = integral of |P| (paper), positive, net')
-    parser.add_argument('--samples', type=positive_float, default=128,
+    parser.add_argument('--samples', type=int_in(1, 4096), default=128,
                         help='midpoints per half period (128)')
     parser.add_argument('--json', action='store_true', help='print the summary as JSON')
     parser.add_argument('--no-plots', action='store_true', help='skip the PNG files')
@@ -69,7 +69,7 @@ def run(args):
     config = load_params(args)
     out = output_dir(args.out)
     result = compute_energy_map(config.model, stiffness, frequency, amplitude, cases,
-                                args.convention, int(args.samples), Progress('vts map'))
+                                args.convention, args.samples, Progress('vts map'))
     np.savez_compressed(os.path.join(out, 'energy_map.npz'), stiffness=stiffness,
                         frequency=frequency, amplitude_rad=amplitude,
                         convention=args.convention, nonpassive=result.nonpassive,

@@ -3,7 +3,7 @@
 import os
 import time
 
-from vts_control.cli.common import positive_float, UsageError
+from vts_control.cli.common import finite_float, positive_float, UsageError
 
 
 def add_parser(subparsers):
@@ -14,8 +14,10 @@ def add_parser(subparsers):
                     'scaled by --rate, optionally only some topics and a time window.')
     parser.add_argument('bag')
     parser.add_argument('--topics', nargs='+', default=None, help='only these topics')
-    parser.add_argument('--start', type=float, default=0.0, help='s from the bag start (0)')
-    parser.add_argument('--end', type=float, default=None, help='s from the bag start (end)')
+    parser.add_argument('--start', type=finite_float, default=0.0,
+                        help='s from the bag start (0)')
+    parser.add_argument('--end', type=finite_float, default=None,
+                        help='s from the bag start (end)')
     parser.add_argument('--rate', type=positive_float, default=1.0,
                         help='playback speed factor (1.0)')
     parser.add_argument('--wait-for-subscribers', type=positive_float, default=None,
@@ -27,26 +29,26 @@ def add_parser(subparsers):
 
 def run(args):
     """Play the bag."""
+    from contextlib import closing
     from pathlib import Path
 
     import rclpy
     from rclpy.qos import QoSProfile
-    from rosbags.highlevel import AnyReader
-    from rosbags.typesys import get_typestore, Stores
     from vts_control.bag.errors import BagError
+    from vts_control.bag.reader import open_bag
     from vts_control.nodes.recorder import message_class
-    path = Path(args.bag)
-    if not (path / 'metadata.yaml').exists():
-        raise UsageError(f'{path}: not a bag directory with metadata.yaml (a cut bag: run '
-                         f'`vts bag recover {path}`)')
     if args.end is not None and args.end <= args.start:
         raise UsageError(f'time range {args.start:g}..{args.end:g} s is empty or inverted')
+    try:
+        path, reader = open_bag(Path(args.bag))
+    except BagError as error:
+        raise UsageError(str(error)) from None
     context = rclpy.Context()
     rclpy.init(context=context)
     node = rclpy.create_node(f'vts_play_{os.getpid()}', context=context)
     published = {}
     try:
-        with AnyReader([path], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
+        with closing(reader):          # opened by open_bag
             connections = [c for c in reader.connections
                            if args.topics is None or c.topic in args.topics]
             missing = set(args.topics or ()) - {c.topic for c in connections}
@@ -64,7 +66,9 @@ def run(args):
             wall0 = None
             for connection, timestamp, raw in reader.messages(connections=connections):
                 offset = (timestamp - t0) * 1e-9
-                if offset < args.start or (args.end is not None and offset > args.end):
+                if args.end is not None and offset > args.end:
+                    break                  # in time order: the rest is later still
+                if offset < args.start:
                     continue
                 if wall0 is None:
                     wall0 = time.monotonic() - (offset - args.start) / args.rate
@@ -73,8 +77,6 @@ def run(args):
                     time.sleep(delay)      # pacing the output, not waiting for a result
                 publishers[connection.topic].publish(bytes(raw))
                 published[connection.topic] = published.get(connection.topic, 0) + 1
-    except BagError as error:
-        raise UsageError(str(error)) from None
     finally:
         node.destroy_node()
         context.try_shutdown()

@@ -72,6 +72,23 @@ def _tone(text):
     return tone
 
 
+def _sampled(path, data):
+    """Return the file's ``times_s`` and ``positions_deg`` as floats, or refuse it (UsageError)."""
+    columns = {}
+    for name in ('times_s', 'positions_deg'):
+        values = data.get(name)
+        if not isinstance(values, list) or not all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                for v in values):
+            raise UsageError(f'{path}: {name} must be a list of finite numbers, got '
+                             f'{values!r:.60}')
+        columns[name] = [float(v) for v in values]
+    if len(columns['times_s']) != len(columns['positions_deg']):
+        raise UsageError(f'{path}: {len(columns["times_s"])} times_s and '
+                         f'{len(columns["positions_deg"])} positions_deg: one time per position')
+    return {**data, **columns}
+
+
 def build_document(args):
     """Return (topic kind, payload) for the parsed arguments."""
     if args.form == 'stop':
@@ -87,7 +104,7 @@ def build_document(args):
         except yaml.YAMLError:
             return 'multisine', text          # the controller says what is wrong
         if isinstance(data, dict) and 'positions_deg' in data:
-            return 'sampled', data
+            return 'sampled', _sampled(args.path, data)
         return 'multisine', text
     tones = ([{'amplitude_deg': args.amplitude_deg, 'frequency': args.frequency,
                'phase_deg': args.phase_deg}] if args.form == 'sine'
@@ -118,10 +135,9 @@ def _send(node, executor, kind, payload, namespace, timeout):
         publisher = node.create_publisher(
             JointTrajectory, topics.resolve(namespace, topics.TRAJECTORY), qos)
         message = JointTrajectory(joint_names=['link'])
-        for t, p in zip(payload.get('times_s', []), payload.get('positions_deg', [])):
+        for t, p in zip(payload['times_s'], payload['positions_deg']):
             message.points.append(JointTrajectoryPoint(
-                positions=[math.radians(float(p))],
-                time_from_start=duration_from_s(float(t))))
+                positions=[math.radians(p)], time_from_start=duration_from_s(t)))
     else:
         publisher = node.create_publisher(
             String, topics.resolve(namespace, topics.MULTISINE), qos)

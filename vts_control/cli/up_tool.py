@@ -133,6 +133,9 @@ def run(args):
     from vts_control.nodes.cpu_latency import held_cpu_latency
     if args.restart < 0:
         raise UsageError(f'restart {args.restart} must be >= 0')
+    if args.restart and not args.processes:
+        raise UsageError(f'--restart {args.restart} restarts node processes: it needs '
+                         f'--processes (a composed graph is one process)')
     namespaces = namespaces_from(args)
     shared, own = _params(args, namespaces)
     options = UpOptions(args.processes, args.lockstep, namespaces, shared, own, args.restart,
