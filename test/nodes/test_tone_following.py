@@ -194,3 +194,31 @@ def test_a_takeover_announced_at_its_moment_is_published_as_due_now_and_taken(ro
     assert msg.position[9] == 0.0
     taken = check_tone(msg.name, msg.position, 5.0)
     assert taken.next_tone.frequency == 1.4 and taken.next_time == 5.0
+
+
+@pytest.mark.parametrize('origin_s', [0.0, 1.8e9], ids=['lock-step', 'wall-clock'])
+def test_a_coming_tone_is_announced_on_wall_clock_stamps_as_on_lock_step_ones(ros, origin_s):
+    # the tracker took stamp_ns * 1e-9: at 1.8e9 s a float is 0.24 us coarse, the blend fit
+    # was no longer exact, and the announcement of 1.4 Hz before the takeover did not come
+    from types import SimpleNamespace
+    from vts_control.core.reference_generator import ReferenceGenerator
+    from vts_control.core.trajectory_commands import parse_multisine
+    estimator = ros.add(ToneEstimatorNode)
+    tones = ros.probe(JointState, '/vts/dominant_tone')
+    assert ros.wait_for_graph(lambda: estimator.tone_pub.get_subscription_count() > 0)
+    generator = ReferenceGenerator()
+    generator.start((0.0,) * 5, 0.0)
+    generator.apply(parse_multisine('components: [{amplitude_deg: 7, frequency: 2.0}]'), 0.0)
+    origin_ns = int(origin_s * 1e9)
+    for k in range(2200):                      # 11 s at 200 Hz, as link_reference comes
+        t = k * 0.005
+        if k == 1200:
+            generator.apply(parse_multisine('components: [{amplitude_deg: 7, frequency: 1.4}]'
+                                            '\nramp: 1.0'), t)
+        estimator.on_reference(SimpleNamespace(name=['link'], stamp_ns=origin_ns + k * 5_000_000,
+                                               position=[generator.derivatives(t)[0]]))
+        if k % 10 == 0:
+            ros.spin_for(0.001)
+    assert tones.wait_count(200, timeout=10.0)
+    coming = [m.position[7] for m in tones.messages if math.isfinite(m.position[9])]
+    assert coming and all(abs(f / 1.4 - 1.0) <= 0.005 for f in coming), coming

@@ -46,7 +46,10 @@ class ToneEstimatorNode(Node):
         settings = self.live.group('tracker', TrackerSettings, TRACKER_SPEC,
                                    self._set_settings)
         self.tracker = make_tracker(self.method, settings)
-        self.last_stamp = self.last_wall = None
+        # the tracker runs on seconds since its first sample: a real-time stamp (1.8e9 s)
+        # as a float is 0.24 us coarse, and the blend fit, exact to 1e-10 of the amplitude
+        # on lock-step's times, lost the announcement of a coming tone on those
+        self.last_stamp = self.last_wall = self.origin_ns = None
         self.tone_pub = self.create_publisher(JointState, topics.DOMINANT_TONE, 10)
         self.msg = JointState(name=list(TONE_FIELDS))
         subscribe_joint_states(self, topics.LINK_REFERENCE, self.on_reference,
@@ -76,8 +79,11 @@ class ToneEstimatorNode(Node):
                                   f'is not newer than the last sample (a second publisher?)')
                 return
             self.tracker = make_tracker(self.method, self.tracker.settings)   # restarted
+            self.origin_ns = None
+        if self.origin_ns is None:
+            self.origin_ns = msg.stamp_ns
         self.last_stamp, self.last_wall = msg.stamp_ns, wall
-        estimate = self.tracker.step(msg.stamp_ns * 1e-9, msg.position[0])
+        estimate = self.tracker.step((msg.stamp_ns - self.origin_ns) * 1e-9, msg.position[0])
         if estimate is not None:
             self.publish(estimate, msg.stamp_ns)
 
@@ -94,7 +100,8 @@ class ToneEstimatorNode(Node):
             following.amplitude if following else nan,
             # a takeover the tracker still announces at its moment is due now, not past (the
             # stiffness controller refuses a negative next_in; lock-step then waits for it)
-            max(estimate.next_time - stamp_ns * 1e-9, 0.0) if following else nan]
+            max(estimate.next_time - (stamp_ns - (self.origin_ns or 0)) * 1e-9, 0.0)
+            if following else nan]
         self.tone_pub.publish(self.msg)
         if estimate.changed:
             self.guard.say(f'estimate: {estimate.status}')
