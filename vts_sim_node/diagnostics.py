@@ -44,7 +44,11 @@ def sim_diagnostics(node):
     node.last_diagnostics = now
     tripped = actuator.tripped if node.started else []
     level, message = 'OK', 'running' if node.started else 'waiting for the start'
-    if tripped:
+    waiting = [axis for axis in tripped if actuator.watchdogs[axis].last is None]
+    if tripped and waiting == tripped:       # the start: nothing commanded yet (no trip)
+        level, message = 'WARN', (f'waiting for the first {" and ".join(waiting)} command; '
+                                  f'the current stays zero')
+    elif tripped:
         level = 'ERROR'
         message = (f'watchdog: no {" or ".join(tripped)} command for more than '
                    f'{node.settings.watchdog_timeout:g} s, current set to zero')

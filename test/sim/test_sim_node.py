@@ -108,6 +108,9 @@ def test_watchdog_zeroes_the_current_and_recovers(ros, live):
     assert all(abs(current[k]) > 0.5 for k in range(resume + 2, 600))
     levels = [(round(d.header.stamp.sec * 1000 + d.header.stamp.nanosec / 1e6),
                d.status[0]) for d in diagnostics.messages]
+    # the start is no trip: nothing was commanded yet (it said ERROR in every demo bag)
+    assert levels[0][1].level == DiagnosticStatus.WARN, levels[0][1].message
+    assert 'waiting for the first drive and bearing command' in levels[0][1].message
     errors = [status for step, status in levels if stop + 25 <= step < resume]
     assert errors and all(s.level == DiagnosticStatus.ERROR and 'drive' in s.message
                           and 'command for more than 0.02 s' in s.message for s in errors)
