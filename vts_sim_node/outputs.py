@@ -7,7 +7,8 @@ when a fault drops a state; ``ground_truth`` is the simulator's own channel, for
 and is always sent. The optional topics go out only while someone listens, every ``every``
 periods (every period in lock-step; 100 Hz in real time, where each message costs the
 1 kHz loop tens of microseconds). Power is the energy ledger's difference over the periods
-since the last one sent, so the energy they carry stays exact at any rate.
+since that topic's previous period, so the energy they carry stays exact at any rate and
+across a lost state (the next motor state carries its energy too).
 """
 
 import math
@@ -28,7 +29,9 @@ class SimOutputs:
                                              ['link', 'drive', 'bearing'], qos)
         self.motor_pub = JointStatePublisher(node, topics.MOTOR_STATE, ['drive', 'bearing'], qos)
         self.truth_pub = JointStatePublisher(node, topics.GROUND_TRUTH, TRUTH_NAMES, qos)
-        self.last_energy, self.last_step = (0.0, 0.0, 0.0, 0.0), 0
+        # per topic: the ledger (electrical drive, bearing, mechanical, |mechanical|) and
+        # the step at its last message
+        self.sent = {name: ((0.0, 0.0, 0.0, 0.0), 0) for name in ('motor', 'truth')}
 
     def publish(self, actuator, stamp, lost=False, poisoned=False):
         """Send the state of ``actuator``'s current step (``lost``: only the truth goes)."""
@@ -43,16 +46,25 @@ class SimOutputs:
         if bin_ == self.last_bin:
             return
         self.last_bin = bin_
-        ledger = s.energy
-        energy = (ledger.electrical_drive, ledger.electrical_bearing, ledger.mechanical_drive,
-                  ledger.mechanical_drive_abs)
-        elapsed = max(1, actuator.step - self.last_step) * actuator.period
-        power = [(a - b) / elapsed for a, b in zip(energy, self.last_energy)]
-        self.last_energy, self.last_step = energy, actuator.step
-        if not lost and self.motor_pub.listened(stamp):
-            self.motor_pub.publish(stamp, (s.i_a, s.i_s), (s.u_a, s.u_s), power[:2])
+        # a lost motor state's energy goes with the next one; one nobody listens to is not
+        # missed by anybody (a listener's first message covers its own period)
+        if not lost:
+            power = self._power('motor', actuator)
+            if self.motor_pub.listened(stamp):
+                self.motor_pub.publish(stamp, (s.i_a, s.i_s), (s.u_a, s.u_s), power[:2])
+        power = self._power('truth', actuator)
         if self.truth_pub.listened(stamp):
             spring = plant.stiffness() * (s.q_a - s.q_l)
             self.truth_pub.publish(stamp, (s.q_l, s.q_a, s.q_s, s.i_a, s.i_s, power[2]),
                                    (s.v_l, s.v_a, s.v_s, s.u_a, s.u_s, power[3]),
                                    (spring, torque, force, power[0], power[1], 0.0))
+
+    def _power(self, topic, actuator):
+        """Return the mean powers (W) since ``topic``'s last message; note this one."""
+        ledger = actuator.plant.state.energy
+        energy = (ledger.electrical_drive, ledger.electrical_bearing, ledger.mechanical_drive,
+                  ledger.mechanical_drive_abs)
+        last, step = self.sent[topic]
+        elapsed = max(1, actuator.step - step) * actuator.period
+        self.sent[topic] = (energy, actuator.step)
+        return [(a - b) / elapsed for a, b in zip(energy, last)]

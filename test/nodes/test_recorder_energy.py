@@ -22,10 +22,11 @@ def stamp(msg):
     return round(msg.header.stamp.sec * 1000 + msg.header.stamp.nanosec / 1e6)
 
 
-def record_run(ros, bag, seconds=4.0):
+def record_run(ros, bag, seconds=4.0, **faults):
     """Run the graph in lock-step with a recorder; return the publishers' message counts."""
     recorder = ros.add(RecorderNode, output=str(bag), use_sim_time=True)
-    sim = ros.add(VtsSimNode, **{'initial.bearing_position': 15.0 / 56.3, 'autostart': False})
+    sim = ros.add(VtsSimNode, **{'initial.bearing_position': 15.0 / 56.3, 'autostart': False},
+                  **{f'faults.{name}': value for name, value in faults.items()})
     ros.add(LinkControllerNode)
     ros.add(ToneEstimatorNode)
     ros.add(StiffnessControllerNode)
@@ -91,6 +92,17 @@ def test_vts_energy_on_a_recorded_bag_agrees_with_the_ground_truth(ros, tmp_path
         like = rewrite_like_ros2_bag_record(bag, tmp_path / f'ros2_bag_{compression}',
                                             compression)
         assert _energy(like) == report, compression
+
+
+def test_vts_energy_counts_the_energy_of_lost_motor_states(ros, tmp_path):
+    # 5 of every 100 states lost (and their motor states): the energy of each lost period
+    # was in no message, and vts energy summed a fixed step per message
+    bag = tmp_path / 'lossy'
+    record_run(ros, bag, seconds=6.0, drop_burst=[5, 100])
+    oscillations = _energy(bag)['oscillations'][4:]
+    ratios = [o['electrical'] / o['true_electrical'] for o in oscillations]
+    # measured: 0.989-1.000 (a burst at a window's edge counts in the next); before 0.944-0.957
+    assert len(ratios) >= 4 and all(abs(r - 1.0) < 0.02 for r in ratios), ratios
 
 
 def _energy(bag):

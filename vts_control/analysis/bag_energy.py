@@ -48,11 +48,20 @@ def _column(topic_data, name, kind):
 
 
 def _window_energy(times, power, start, end, convention):
+    """
+    Return the energy of ``power`` (W) in [``start``, ``end``): each message times its span.
+
+    Each message's power is the mean since the message before it; the first in the window
+    is taken over the median span. A message lost on the way leaves a longer span to the next one, which the simulator
+    fills with the mean of both periods (:mod:`vts_sim_node.outputs`); a fixed step per
+    message dropped that energy (5 % of it with 5 % of the states lost).
+    """
     inside = (times >= start) & (times < end)
     if np.count_nonzero(inside) < 2:
         return float('nan')
-    dt = np.median(np.diff(times[inside]))
-    return float(np.sum(reduce_power(power[inside], convention)) * dt)
+    t = times[inside]
+    spans = np.diff(t, prepend=t[0] - np.median(np.diff(t)))
+    return float(np.sum(reduce_power(power[inside], convention) * spans))
 
 
 def _true_mechanical(times, mean, mean_abs, start, end, convention):
