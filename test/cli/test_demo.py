@@ -81,3 +81,17 @@ def test_demo_repeats_bit_for_bit_and_records_from_step_0(tmp_path):
     states = first['/vts/joint_states']
     assert len(states) == 6001 and states[0][0] == 0            # steps 0..6000, none missed
     assert len(first['/vts/trajectory/multisine']) == 2         # both events recorded
+
+
+def test_a_demo_whose_bag_has_no_tone_says_so_in_one_line(tmp_path):
+    # no motion, so no dominant tone: the analysis after the run ended in a traceback
+    scenario = tmp_path / 'still.yaml'
+    scenario.write_text('name: still\ndescription: no motion.\ninitial:\n  stiffness: 56.3\n'
+                        'duration: 1.0\nevents: []\n')
+    result = vts_run('demo', '--out', str(tmp_path / 'out'), '--scenario', str(scenario),
+                     env=vts_env(next_domain_id()), timeout=300)
+    assert result.returncode == 2, result.stdout[-2000:] + result.stderr[-2000:]
+    errors = [line for line in result.stderr.splitlines() if line.startswith('vts demo: error')]
+    assert len(errors) == 1 and 'cannot be analysed' in errors[0], result.stderr
+    assert 'Traceback' not in result.stderr
+    assert (tmp_path / 'out' / 'bag' / 'metadata.yaml').exists()       # the run is kept

@@ -52,9 +52,10 @@ def _window_energy(times, power, start, end, convention):
     Return the energy of ``power`` (W) in [``start``, ``end``): each message times its span.
 
     Each message's power is the mean since the message before it; the first in the window
-    is taken over the median span. A message lost on the way leaves a longer span to the next one, which the simulator
-    fills with the mean of both periods (:mod:`vts_sim_node.outputs`); a fixed step per
-    message dropped that energy (5 % of it with 5 % of the states lost).
+    is taken over the median span. A message lost on the way leaves a longer span to the
+    next one, which the simulator fills with the mean of both periods
+    (:mod:`vts_sim_node.outputs`); a fixed step per message dropped that energy (5 % of it
+    with 5 % of the states lost).
     """
     inside = (times >= start) & (times < end)
     if np.count_nonzero(inside) < 2:

@@ -75,7 +75,7 @@ class Driver:
         last = [0.0]
 
         def report():
-            now = self.sim.step * 1e-3
+            now = self.sim.step * self.sim.period
             if now - last[0] >= 2.0:
                 last[0] = now
                 self.log(f'  sim time {now:5.1f} s / {self.scenario.duration:g} s  '
@@ -91,7 +91,7 @@ class Driver:
         from std_msgs.msg import String
         from std_srvs.srv import SetBool
         from vts_control.nodes.runner import spin_until
-        ns, now = event.namespace, f'{self.sim.step * 1e-3:5.2f}'
+        ns, now = event.namespace, f'{self.sim.step * self.sim.period:5.2f}'
         label = '' if len(self.scenario.namespaces) == 1 else f'{ns}: '
         if event.multisine is not None:
             count = len(self.answers)
@@ -102,8 +102,11 @@ class Driver:
         else:
             reply = self.clients[ns].call_async(SetBool.Request(data=event.adaptation))
             spin_until(self.graph.executor, reply, 10.0)
-            self.log(f'  t = {now} s: {label}stiffness adaptation '
-                     f'{"on" if event.adaptation else "off"}')
+            switched = 'on' if event.adaptation else 'off'
+            if not reply.done() or not reply.result().success:
+                why = reply.result().message if reply.done() else 'no answer within 10 s'
+                raise UsageError(f'{ns}: stiffness adaptation not switched {switched}: {why}')
+            self.log(f'  t = {now} s: {label}stiffness adaptation {switched}')
 
     def play(self, started):
         """Hold the clock at each event, apply it while the graph stands still, run on."""
@@ -151,6 +154,7 @@ def run(args):
                                 Parameter('namespaces', value=list(scenario.namespaces))])
     graph.add_side_node(recorder)
     driver = Driver(graph, scenario, log)
+    rate = 1.0 / driver.sim.period
     try:
         if graph.connect(ready=recorder.caught_up):
             raise UsageError('the node graph did not connect')
@@ -161,7 +165,7 @@ def run(args):
         driver.node.destroy_node()
         graph.close()
     log(f'run finished in {time.monotonic() - started:.1f} s wall; analysing {bag}')
-    return report(bag, out, log, started, scenario)
+    return report(bag, out, log, started, scenario, rate)
 
 
 def graph_length(stiffness):
