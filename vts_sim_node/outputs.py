@@ -29,9 +29,10 @@ class SimOutputs:
                                              ['link', 'drive', 'bearing'], qos)
         self.motor_pub = JointStatePublisher(node, topics.MOTOR_STATE, ['drive', 'bearing'], qos)
         self.truth_pub = JointStatePublisher(node, topics.GROUND_TRUTH, TRUTH_NAMES, qos)
-        # per topic: the ledger (electrical drive, bearing, mechanical, |mechanical|) and
+        # per topic: the ledger (electrical drive, bearing, mechanical, |mechanical|,
+        # |electrical drive|) and
         # the step at its last message
-        self.sent = {name: ((0.0, 0.0, 0.0, 0.0), 0) for name in ('motor', 'truth')}
+        self.sent = {name: ((0.0,) * 5, 0) for name in ('motor', 'truth')}
 
     def publish(self, actuator, stamp, lost=False, poisoned=False):
         """Send the state of ``actuator``'s current step (``lost``: only the truth goes)."""
@@ -57,13 +58,13 @@ class SimOutputs:
             spring = plant.stiffness() * (s.q_a - s.q_l)
             self.truth_pub.publish(stamp, (s.q_l, s.q_a, s.q_s, s.i_a, s.i_s, power[2]),
                                    (s.v_l, s.v_a, s.v_s, s.u_a, s.u_s, power[3]),
-                                   (spring, torque, force, power[0], power[1], 0.0))
+                                   (spring, torque, force, power[0], power[1], power[4]))
 
     def _power(self, topic, actuator):
         """Return the mean powers (W) since ``topic``'s last message; note this one."""
         ledger = actuator.plant.state.energy
         energy = (ledger.electrical_drive, ledger.electrical_bearing, ledger.mechanical_drive,
-                  ledger.mechanical_drive_abs)
+                  ledger.mechanical_drive_abs, ledger.electrical_drive_abs)
         last, step = self.sent[topic]
         elapsed = max(1, actuator.step - step) * actuator.period
         self.sent[topic] = (energy, actuator.step)

@@ -65,14 +65,14 @@ def _window_energy(times, power, start, end, convention):
     return float(np.sum(reduce_power(power[inside], convention) * spans))
 
 
-def _true_mechanical(times, mean, mean_abs, start, end, convention):
+def _true_energy(times, mean, mean_abs, start, end, convention):
     """
-    Return the true mechanical energy of a window from the per-period means of the sim.
+    Return the true energy of a window from the simulator's per-period means of a power.
 
-    ``mean_abs`` is the mean of |tau q_a'| over each control period, integrated at the
-    physics step: the abs (and, as (abs + net) / 2, the positive) energy then includes the
-    sign changes inside a period, which |mean| would miss. Bags without it (zeros) use the
-    mean itself.
+    ``mean_abs`` is the mean of its absolute value over each period (|tau q_a'|, |U I|),
+    integrated at the physics step: the abs (and, as (abs + net) / 2, the positive) energy
+    then includes the sign changes inside a period, which |mean| would miss. Bags without
+    it (zeros) use the mean itself.
     """
     if convention == 'net' or not np.any(mean_abs):
         return _window_energy(times, mean, start, end, convention)
@@ -106,6 +106,11 @@ def analyse(data, convention='abs', period=None, settle=1.5, span=4.0):
     if 'motor_state' in data:
         te, electrical = _column(data['motor_state'], 'drive', 'effort')
     truth = data.get('ground_truth')
+    if truth is not None:
+        tt, true_mech = _column(truth, 'drive_power', 'position')
+        _, true_mech_abs = _column(truth, 'drive_power', 'velocity')
+        _, true_el = _column(truth, 'drive_motor', 'effort')
+        _, true_el_abs = _column(truth, 'drive_power', 'effort')
     report = EnergyReport(period, convention, first_state=float(t[0]))
     start = t[0]
     while start + period <= t[-1]:
@@ -116,12 +121,10 @@ def analyse(data, convention='abs', period=None, settle=1.5, span=4.0):
         inside = (t >= start) & (t < end)
         osc.peak_power = float(np.max(np.abs(mechanical[inside]))) if inside.any() else 0.0
         if truth is not None:
-            tt, true_mech = _column(truth, 'drive_power', 'position')
-            _, true_abs = _column(truth, 'drive_power', 'velocity')
-            _, true_el = _column(truth, 'drive_motor', 'effort')
-            osc.true_mechanical = _true_mechanical(tt, true_mech, true_abs, start, end,
-                                                   convention)
-            osc.true_electrical = _window_energy(tt, true_el, start, end, convention)
+            osc.true_mechanical = _true_energy(tt, true_mech, true_mech_abs, start, end,
+                                               convention)
+            osc.true_electrical = _true_energy(tt, true_el, true_el_abs, start, end,
+                                               convention)
         report.oscillations.append(osc)
         start = end
     state = data.get('stiffness/state')
