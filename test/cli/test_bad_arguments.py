@@ -20,6 +20,7 @@ def _one_line(result, needle):
     (['map', '--samples', '0'], '0 is outside [1, 4096]'),
     (['play', 'x', '--start', 'nan'], "'nan' is not finite"),         # played all at once
     (['up', '--restart', '1', '--duration', '1'], 'needs --processes'),   # ignored
+    (['energy', 'x', '--period', '1e-6'], 'outside [0.05, 100] s'),   # hours of windows
 ])
 def test_bad_argument_exits_2_with_one_line(args, needle, tmp_path):
     _one_line(vts_run(*args, env=vts_env(), cwd=tmp_path, timeout=60.0), needle)

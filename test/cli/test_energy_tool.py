@@ -24,3 +24,10 @@ def test_the_switch_is_placed_in_the_bag_and_its_absence_said():
         'adaptation enabled at 1798194622.5 s (12.25 s after the first joint state)')
     report.enabled_at, report.summary = None, {}
     assert format_summary(report)[0].endswith('adaptation enabled at - s (no switch in the bag)')
+
+
+def test_a_bag_without_electrical_figures_says_so_instead_of_nan_percent():
+    lines = format_summary(_report((0.4, float('nan')), (0.02, float('nan'))))
+    assert 'mechanical energy per oscillation reduced by 95.0 %' in lines
+    assert 'electrical energy per oscillation: not in the bag' in lines
+    assert not any('nan %' in line for line in lines)

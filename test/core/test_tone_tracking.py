@@ -10,6 +10,7 @@ from vts_control.core.errors import ParameterError
 from vts_control.core.resampling import StampedResampler
 from vts_control.core.tone_fit import frequency_crb
 from vts_control.core.tone_trackers import make_tracker, METHODS
+from vts_control.core.tone_tracking import TrackerSettings
 
 
 def test_resampler_takes_stamps_drops_bad_samples_and_restarts_after_a_gap():
@@ -27,6 +28,10 @@ def test_resampler_takes_stamps_drops_bad_samples_and_restarts_after_a_gap():
         StampedResampler(200.0, 10, max_gap=0.001)
     with pytest.raises(ParameterError, match='method'):
         make_tracker('fft')
+    # a band beyond the grid's Nyquist frequency was taken (rate 20 Hz, 20 Hz tones)
+    with pytest.raises(ParameterError, match='max_frequency = 20.0 is invalid: must be below '
+                                             'rate / 2 = 10 Hz'):
+        TrackerSettings(rate=20.0)
 
 
 @pytest.mark.parametrize('method', METHODS)

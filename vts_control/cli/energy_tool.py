@@ -6,6 +6,10 @@ import os
 from vts_control.cli.common import finite_float, output_dir, print_json, UsageError
 from vts_control.core.energy import CONVENTIONS
 
+#: s: the --period accepted, one oscillation from 20 Hz (the trackers' band) to 100 s (a
+#: period of 1e-6 s was taken and analysed for hours, window by window)
+MIN_PERIOD_S, MAX_PERIOD_S = 0.05, 100.0
+
 
 def add_parser(subparsers):
     """Register ``vts energy``."""
@@ -65,6 +69,9 @@ def format_summary(report):
         before, after = report.summary['before'], report.summary['after']
         for name, key in (('mechanical', 'mechanical'), ('electrical', 'electrical')):
             change = after[key] / before[key] - 1.0   # loss-aware runs trade one for the other
+            if not math.isfinite(change):             # a bag without motor_state, say
+                lines.append(f'{name} energy per oscillation: not in the bag')
+                continue
             lines.append(f'{name} energy per oscillation '
                          f'{"reduced" if change <= 0 else "raised"} by {100 * abs(change):.1f} %')
         if 'torque_residual' in after:
@@ -79,8 +86,9 @@ def run(args):
     from vts_control.analysis.bag_energy import analyse
     from vts_control.bag.reader import actuators_in, read_joint_topics
     from vts_control.nodes.topics import normalize_namespace
-    if args.period is not None and args.period <= 0:
-        raise UsageError(f'period {args.period:g} s must be > 0')
+    if args.period is not None and not MIN_PERIOD_S <= args.period <= MAX_PERIOD_S:
+        raise UsageError(f'period {args.period:g} s is outside [{MIN_PERIOD_S:g}, '
+                         f'{MAX_PERIOD_S:g}] s (one oscillation of the motion)')
     try:
         namespaces = ([normalize_namespace(args.namespace)] if args.namespace
                       else actuators_in(args.bag))

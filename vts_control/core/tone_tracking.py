@@ -81,6 +81,9 @@ class TrackerSettings:
         if not self.max_gap > 1.0 / self.rate:      # else every grid step is a gap
             raise ParameterError('max_gap', self.max_gap,
                                  f'must be above 1 / rate = {1.0 / self.rate:g} s')
+        if not self.max_frequency < 0.5 * self.rate:       # Nyquist of the grid
+            raise ParameterError('max_frequency', self.max_frequency,
+                                 f'must be below rate / 2 = {0.5 * self.rate:g} Hz')
         for low, high, unit in (('min_frequency', 'max_frequency', 'Hz'),
                                 ('min_ramp', 'max_ramp', 's')):
             if getattr(self, low) >= getattr(self, high):
