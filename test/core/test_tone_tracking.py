@@ -132,3 +132,13 @@ def test_a_window_that_stands_still_is_no_motion_not_an_error():
         if estimate is not None:
             estimates.append(estimate)
     assert estimates[-1].tone is None and estimates[-1].code == 'no_motion'
+
+
+def test_a_sweep_past_the_band_is_reported_at_the_band_edge_not_beyond_it():
+    # the chirp term extrapolates the frequency to the window's end: 3.06 Hz was reported
+    # for a band ending at 3 Hz, which the stiffness controller then refused as out of band
+    t = np.arange(0.0, 12.0, 0.001)
+    x = 0.1 * np.sin(2.0 * math.pi * (2.0 * t + 0.5 * (2.0 / 12.0) * t ** 2))   # 2 -> 4 Hz
+    found = frequencies(track(make_tracker('multires', TrackerSettings(max_frequency=3.0)),
+                              t, x))
+    assert np.nanmax(found) <= 3.0 and np.count_nonzero(found == 3.0) > 0

@@ -136,7 +136,8 @@ class StationaryTracker(StampedTracker):
             chirp = result.chirp if k == 0 else 0.0
             theta = 2.0 * math.pi * (f * end + 0.5 * chirp * end ** 2)
             if chirp and abs(chirp) > CHIRP_SIGNIFICANCE * result.chirp_sigma:
-                f = f + chirp * end
+                low, high = self.settings.band        # the sweep's end, within the band
+                f = min(max(f + chirp * end, low), high)
             amplitude = math.hypot(a, b)
             tones.append(Tone(float(f), amplitude,
                               math.remainder(math.atan2(a, b) + theta, 2.0 * math.pi),
