@@ -136,7 +136,7 @@ def test_a_window_that_stands_still_is_no_motion_not_an_error():
 
 def test_a_sweep_past_the_band_is_reported_at_the_band_edge_not_beyond_it():
     # the chirp term extrapolates the frequency to the window's end: 3.06 Hz was reported
-    # for a band ending at 3 Hz, which the stiffness controller then refused as out of band
+    # for a band ending at 3 Hz (at the default band's 20 Hz the stiffness controller refuses it)
     t = np.arange(0.0, 12.0, 0.001)
     x = 0.1 * np.sin(2.0 * math.pi * (2.0 * t + 0.5 * (2.0 / 12.0) * t ** 2))   # 2 -> 4 Hz
     found = frequencies(track(make_tracker('multires', TrackerSettings(max_frequency=3.0)),
