@@ -34,7 +34,8 @@ class LockstepClock:
 
     def __init__(self, node, settings):
         """Create the /clock publisher (master) or subscription (follower) and the timer."""
-        self.node, self.settings = node, settings
+        self.node, self.wait_timer = node, None
+        self.settings = settings                 # creates the wait check's timer
         self.master = settings.clock_master
         self.received, self.ready = set(), set()
         self.expected = set(settings.required_commands)
@@ -52,9 +53,23 @@ class LockstepClock:
             self.ready_pub = node.create_publisher(ClockMsg, topics.LOCKSTEP_READY, CLOCK_QOS)
             self.clock_sub = node.guard.subscribe(ClockMsg, topics.CLOCK, self.on_clock,
                                                   CLOCK_QOS)
-        node.create_timer(max(settings.wait_timeout / 5.0, 1e-3),
-                          node.guard.wrap(self.check_wait, 'lock-step wait check'),
-                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    @property
+    def settings(self):
+        """The simulator's settings; set anew, a changed ``wait_timeout`` retimes the check."""
+        return self._settings
+
+    @settings.setter
+    def settings(self, settings):
+        self._settings = settings
+        period = max(settings.wait_timeout / 5.0, 1e-3)
+        if self.wait_timer is not None:
+            if self.wait_timer.timer_period_ns == int(period * 1e9):
+                return
+            self.node.destroy_timer(self.wait_timer)
+        self.wait_timer = self.node.create_timer(
+            period, self.node.guard.wrap(self.check_wait, 'lock-step wait check'),
+            clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     @property
     def paused(self):

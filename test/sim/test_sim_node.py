@@ -172,6 +172,14 @@ def test_invalid_parameters_are_refused_with_name_and_range(ros):
     assert sim.get_parameter('watchdog.timeout').value == 0.05
 
 
+def test_a_live_lock_step_wait_timeout_retimes_its_check(ros):
+    # the check ran every wait_timeout / 5 of the start-up value: 0.1 s, whatever was set
+    sim = ros.add(VtsSimNode)
+    assert sim.clock.wait_timer.timer_period_ns == 100_000_000
+    assert sim.set_parameters([Parameter('lockstep.wait_timeout', value=0.05)])[0].successful
+    assert sim.clock.wait_timer.timer_period_ns == 10_000_000
+
+
 def test_a_stall_of_the_whole_process_delays_a_step_but_never_times_it_out(ros):
     # a loaded machine (two test workers on two cores) can starve the one executor of a composed
     # graph for longer than the wait timeout, here between a state and its answer; the answer
