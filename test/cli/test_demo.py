@@ -95,3 +95,24 @@ def test_a_demo_whose_bag_has_no_tone_says_so_in_one_line(tmp_path):
     assert len(errors) == 1 and 'cannot be analysed' in errors[0], result.stderr
     assert 'Traceback' not in result.stderr
     assert (tmp_path / 'out' / 'bag' / 'metadata.yaml').exists()       # the run is kept
+
+
+def test_the_starting_bearing_comes_from_the_simulated_rod_of_the_params(tmp_path):
+    # it came from the default file's rod whatever --params said
+    from vts_control.cli.demo_tool import graph_length
+    params = tmp_path / 'rod.yaml'
+    params.write_text('/**:\n  ros__parameters:\n    plant_rod:\n      torsional_rigidity: 20.0\n')
+    assert graph_length(75.0, str(params)) == pytest.approx(20.0 / 75.0)
+    assert graph_length(75.0) == pytest.approx(15.0 / 75.0)
+
+
+def test_a_scenario_stiffness_the_rod_cannot_give_is_refused_in_one_line(tmp_path):
+    scenario = tmp_path / 'soft.yaml'
+    scenario.write_text('name: soft\ndescription: too soft.\ninitial:\n  stiffness: 20\n'
+                        'duration: 1.0\nevents: []\n')
+    result = vts_run('demo', '--out', str(tmp_path / 'out'), '--scenario', str(scenario),
+                     env=vts_env(next_domain_id()), timeout=120)
+    assert result.returncode == 2, result.stdout[-2000:] + result.stderr[-2000:]
+    errors = [line for line in result.stderr.splitlines() if line.startswith('vts demo: error')]
+    assert len(errors) == 1 and 'initial stiffness 20 N*m/rad is outside' in errors[0], (
+        result.stderr)

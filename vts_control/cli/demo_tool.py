@@ -145,7 +145,8 @@ def run(args):
     graph = ComposedGraph(lockstep=True, params_file=args.params, context=rclpy.Context(),
                           namespaces=scenario.namespaces,
                           overrides={topics.resolve(a.namespace, 'vts_sim_node'): {
-                              'initial.bearing_position': graph_length(a.initial_stiffness)}
+                              'initial.bearing_position': graph_length(
+                                  a.initial_stiffness, args.params)}
                               for a in scenario.actuators})
     recorder = RecorderNode(context=graph.context, namespace=scenario.namespaces[0],
                             parameter_overrides=[
@@ -168,7 +169,18 @@ def run(args):
     return report(bag, out, log, started, scenario, rate)
 
 
-def graph_length(stiffness):
-    """Bearing position (m) for a stiffness with the configured rod map, eq. (11)."""
-    from vts_control.core.parameters import default_config_path, load_config
-    return load_config(default_config_path()).rod.torsional_rigidity / stiffness
+def graph_length(stiffness, params=None):
+    """
+    Return the bearing position (m) of a scenario's stiffness on the simulated rod, eq. (11).
+
+    The rod of ``--params`` (its ``plant_rod``, as the simulator takes it), else the default
+    file's; a stiffness the rod cannot give is refused with its range.
+    """
+    from vts_control.core.parameters import default_config_path, plant_rod
+    rod = plant_rod(params or default_config_path())
+    low = rod.torsional_rigidity / rod.max_bearing_position
+    high = rod.torsional_rigidity / rod.min_bearing_position
+    if not low <= stiffness <= high:
+        raise UsageError(f'scenario initial stiffness {stiffness:g} N*m/rad is outside the '
+                         f"simulated rod's range [{low:.4g}, {high:.4g}] N*m/rad")
+    return rod.torsional_rigidity / stiffness

@@ -197,6 +197,19 @@ def _build(cls, spec, values, where):
         raise ParameterError(f'{where}.{error.name}', error.value, error.limit) from None
 
 
+def plant_rod(path):
+    """
+    Return the simulated rod of a parameter file: its ``plant_rod.*``, else its ``rod.*``.
+
+    The simulator's true rod (``vts_sim_node``'s ``plant_rod``) defaults to the rod the
+    controllers are given; a file that sets only ``rod`` sets both.
+    """
+    path = os.fspath(path)
+    params = _section(read_yaml(path, 'parameter file'), path)
+    key = 'plant_rod' if params.get('plant_rod') is not None else 'rod'
+    return _build(RodParameters, ROD_SPEC, params.get(key), f'{path}.{key}')
+
+
 def config_from_mapping(params, where='ros__parameters'):
     """Build a :class:`VtsConfig` from a ``ros__parameters`` mapping (``model:``, ``rod:``)."""
     return VtsConfig(model=_build(ModelParameters, MODEL_SPEC, params.get('model'),
