@@ -36,3 +36,20 @@ def test_bad_input_is_one_line_and_exit_2(args, message):
     result = vts(*args)
     assert result.returncode == 2
     assert message in result.stderr and len(result.stderr.strip().splitlines()) == 1
+
+
+def test_the_gains_of_a_params_file_are_the_ones_checked(tmp_path):
+    # --params read the model and the rod only: the file's gains were never the ones shown
+    params = tmp_path / 'gains.yaml'
+    params.write_text('/**:\n  ros__parameters:\n    rod: {torsional_rigidity: 15.0}\n'
+                      '/vts/link_controller:\n  ros__parameters:\n    gains:\n'
+                      '      mode: classic\n    gains.drive_bandwidth: 30.0\n')
+    result = vts('--stiffness', '37.5', '--params', str(params), '--json')
+    assert result.returncode == 0, result.stderr
+    report = json.loads(result.stdout)
+    assert report['mode'] == 'classic'
+    assert any(loop['spectral_radius'] >= 1.0 for loop in report['loops'])   # 30 Hz: unstable
+    params.write_text('/**:\n  ros__parameters:\n    gains: {drive_bandwith: 12.0}\n')
+    result = vts('--params', str(params))
+    assert result.returncode == 2 and 'gains.drive_bandwith' in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1

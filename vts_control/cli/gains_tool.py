@@ -5,7 +5,7 @@ import math
 from vts_control.cli.common import (
     add_params_argument, finite_float, load_params, print_json, UsageError)
 from vts_control.core.gain_check import describe_loop
-from vts_control.core.gains import CLASSIC_GAINS, LinkControlGains, MODES
+from vts_control.core.gains import CLASSIC_GAINS, gains_in_file, LinkControlGains, MODES
 from vts_control.core.rod import stiffness_range
 
 UNITS = {'link_angle': 'N*m/rad', 'link_velocity': 'N*m*s/rad', 'drive_angle': 'N*m/rad',
@@ -46,6 +46,8 @@ def run(args):
     if not 0.0 <= args.delay <= 0.1:
         raise UsageError(f'delay {args.delay:g} s is outside the allowed range [0, 0.1] s')
     gains = CLASSIC_GAINS if args.mode == 'classic' else LinkControlGains()
+    if args.params:               # the file's gains.* over the law's defaults, as the node
+        gains = gains_in_file(args.params, gains)
     report = describe_loop(config.model, config.rod, gains, stiffness, args.delay)
     if args.json:
         print_json(report)

@@ -123,3 +123,32 @@ class LinkControlGains:
 CLASSIC_GAINS = replace(LinkControlGains(), mode='classic', link_bandwidth=3.0,
                         drive_bandwidth=10.0, drive_friction_smoothing=0.05, friction_hold=0.0,
                         harmonic_rate=0.0)
+
+
+def gains_in_file(path, base):
+    """
+    Return ``base`` with the link controller's ``gains.*`` of a ROS parameter file.
+
+    Read from the node entries that reach the link controller (``/**`` and any name ending
+    in ``link_controller``), nested (``gains: {drive_bandwidth: 12.0}``) or dotted
+    (``gains.drive_bandwidth: 12.0``), later entries over earlier ones. An unknown name or a
+    value out of range raises :class:`ParameterError` naming it.
+    """
+    from vts_control.core.parameters import read_yaml
+    document = read_yaml(path, 'parameter file')
+    values = {}
+    for name, entry in (document.items() if isinstance(document, dict) else ()):
+        params = entry.get('ros__parameters') if isinstance(entry, dict) else None
+        if not isinstance(params, dict) or not (
+                name == '/**' or str(name).rstrip('/').endswith('link_controller')):
+            continue
+        nested = params.get('gains')
+        values.update(nested if isinstance(nested, dict) else {})
+        values.update({k[len('gains.'):]: v for k, v in params.items()
+                       if str(k).startswith('gains.')})
+    known = {f.name for f in fields(LinkControlGains)}
+    unknown = sorted(set(values) - known)
+    if unknown:
+        raise ParameterError(f'gains.{unknown[0]}', values[unknown[0]],
+                             f'unknown gain in {path}; known: {", ".join(sorted(known))}')
+    return replace(base, **values)
