@@ -20,14 +20,13 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from vts_control.core.calibration import Calibration, oscillation_frequency
 from vts_control.core.errors import VtsError
-from vts_control.core.measurement import check_joint_state, StateRejected
 from vts_control.core.natural_dynamics import antiresonance_stiffness
 from vts_control.core.parameters import MODEL_SPEC, ModelParameters, ROD_SPEC, RodParameters
 from vts_control.core.stiffness_control import BearingPid, PidGains
 from vts_control.nodes import topics
 from vts_control.nodes.guard import CallbackGuard
 from vts_control.nodes.messages import (
-    JointStatePublisher, NANOSECONDS, subscribe_joint_states)
+    checked_joint_state, JointStatePublisher, NANOSECONDS, subscribe_joint_states)
 from vts_control.nodes.ros_params import build, declare
 
 QOS = QoSProfile(depth=10)
@@ -67,12 +66,8 @@ class CalibratorNode(Node):
 
     def on_state(self, msg):
         """Advance the experiment by one checked state and answer it with both commands."""
-        try:
-            measured = check_joint_state(msg.name, msg.position, msg.velocity, msg.effort,
-                                         (self.rod.min_bearing_position,
-                                          self.rod.max_bearing_position), need_torque=False)
-        except StateRejected as error:
-            self.guard.reject(topics.JOINT_STATES, str(error))
+        measured = checked_joint_state(self, msg, self.rod, need_torque=False)
+        if measured is None:
             return
         now = msg.stamp_ns / NANOSECONDS
         dt = None if self.last_stamp is None else now - self.last_stamp

@@ -31,7 +31,6 @@ from vts_control.core.entry_pieces import stop_weights
 from vts_control.core.entry_window import EntryWindow
 from vts_control.core.gains import GAIN_SPEC, LinkControlGains, MODES
 from vts_control.core.link_control import LinkController
-from vts_control.core.measurement import check_joint_state, StateRejected
 from vts_control.core.parameters import MODEL_SPEC, ModelParameters, ROD_SPEC, RodParameters
 from vts_control.core.reference_generator import ReferenceGenerator
 from vts_control.core.rod import stiffness_from_length
@@ -41,7 +40,8 @@ from vts_control.nodes import topics
 from vts_control.nodes.gain_updates import GainUpdates
 from vts_control.nodes.guard import CallbackGuard
 from vts_control.nodes.link_health import LinkHealth
-from vts_control.nodes.messages import JointStatePublisher, NANOSECONDS, subscribe_joint_states
+from vts_control.nodes.messages import (
+    checked_joint_state, JointStatePublisher, NANOSECONDS, subscribe_joint_states)
 from vts_control.nodes.plan_publisher import PlanPublisher
 from vts_control.nodes.ros_params import build, declare, LiveParameters
 from vts_control.nodes.runner import run_node
@@ -134,12 +134,8 @@ class LinkControllerNode(LinkHealth, Node):
     def on_state(self, msg):
         """Check one joint state, then compute and publish its drive command."""
         topic = topics.JOINT_STATES
-        try:
-            measured = check_joint_state(msg.name, msg.position, msg.velocity, msg.effort,
-                                         (self.rod.min_bearing_position,
-                                          self.rod.max_bearing_position))
-        except StateRejected as error:
-            self.guard.reject(topic, str(error))
+        measured = checked_joint_state(self, msg, self.rod)
+        if measured is None:
             return
         refusal = self.source.check(msg.stamp_ns, measured)
         if refusal:

@@ -2,6 +2,8 @@
 
 from builtin_interfaces.msg import Duration, Time
 from sensor_msgs.msg import JointState
+from vts_control.core.measurement import check_joint_state, StateRejected
+from vts_control.nodes import topics
 from vts_control.nodes.cdr import CdrError, JointStateDecoder, JointStateEncoder, NANOSECONDS
 from vts_control.nodes.diagnostics_cdr import encode_diagnostics, StatusData
 from vts_control.nodes.fast_path import FastPath
@@ -94,6 +96,22 @@ class JointStatePublisher:
         """Return the number of matched subscriptions (those on the fast path included)."""
         inside = len(self.fast.subscribers[self.topic]) if self.fast else 0
         return self.dds.count + inside
+
+
+def checked_joint_state(node, msg, rod, need_torque=True):
+    """
+    Return the :class:`~vts_control.core.measurement.Measurement` of one joint state.
+
+    None if it fails the checks at the edge (names, lengths, finite values, the bearing within
+    ``rod``'s travel): then it is rejected on the node's ``~/status`` with the value.
+    """
+    try:
+        return check_joint_state(msg.name, msg.position, msg.velocity, msg.effort,
+                                 (rod.min_bearing_position, rod.max_bearing_position),
+                                 need_torque)
+    except StateRejected as error:
+        node.guard.reject(topics.JOINT_STATES, str(error))
+        return None
 
 
 def subscribe_joint_states(node, topic, callback, qos, skip_when_busy=False):

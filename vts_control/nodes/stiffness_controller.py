@@ -27,7 +27,6 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import SetBool, Trigger
 from trajectory_msgs.msg import JointTrajectory
 from vts_control.core.calibration import load_calibration
-from vts_control.core.measurement import check_joint_state, StateRejected
 from vts_control.core.move_cost import MOVE_SPEC, MovePolicy, MoveSettings
 from vts_control.core.parameters import MODEL_SPEC, ModelParameters, ROD_SPEC, RodParameters
 from vts_control.core.preview import PREVIEW_SPEC, PreviewLimits
@@ -37,7 +36,8 @@ from vts_control.core.stiffness_schedule import (
 from vts_control.core.supervisor import BEARING_LIMIT_SPEC, bearing_violation, BearingLimits
 from vts_control.nodes import topics
 from vts_control.nodes.guard import CallbackGuard
-from vts_control.nodes.messages import JointStatePublisher, NANOSECONDS, subscribe_joint_states
+from vts_control.nodes.messages import (
+    checked_joint_state, JointStatePublisher, NANOSECONDS, subscribe_joint_states)
 from vts_control.nodes.ros_params import build, declare, LiveParameters
 from vts_control.nodes.runner import run_node
 from vts_control.nodes.source import StateSource
@@ -160,12 +160,8 @@ class StiffnessControllerNode(StiffnessInputs, Node):
         if bin_ == self.command_bin and self.force is not None:     # lock-step only
             self.command_pub.publish(msg.stamp_ns, effort=(self.force,))
             return
-        try:
-            measured = check_joint_state(msg.name, msg.position, msg.velocity, msg.effort,
-                                         (self.rod.min_bearing_position,
-                                          self.rod.max_bearing_position), need_torque=False)
-        except StateRejected as error:
-            self.guard.reject(topics.JOINT_STATES, str(error))
+        measured = checked_joint_state(self, msg, self.rod, need_torque=False)
+        if measured is None:
             return
         refusal = self.source.check(msg.stamp_ns, measured)
         if refusal:
