@@ -83,17 +83,22 @@ def test_demo_repeats_bit_for_bit_and_records_from_step_0(tmp_path):
     assert len(first['/vts/trajectory/multisine']) == 2         # both events recorded
 
 
-def test_a_demo_whose_bag_has_no_tone_says_so_in_one_line(tmp_path):
-    # no motion, so no dominant tone: the analysis after the run ended in a traceback
+def _demo_error(tmp_path, stiffness):
+    """Run a 1 s demo without events from ``stiffness``; return its one error line."""
     scenario = tmp_path / 'still.yaml'
-    scenario.write_text('name: still\ndescription: no motion.\ninitial:\n  stiffness: 56.3\n'
-                        'duration: 1.0\nevents: []\n')
+    scenario.write_text(f'name: still\ndescription: no motion.\ninitial:\n'
+                        f'  stiffness: {stiffness}\nduration: 1.0\nevents: []\n')
     result = vts_run('demo', '--out', str(tmp_path / 'out'), '--scenario', str(scenario),
                      env=vts_env(next_domain_id()), timeout=300)
     assert result.returncode == 2, result.stdout[-2000:] + result.stderr[-2000:]
     errors = [line for line in result.stderr.splitlines() if line.startswith('vts demo: error')]
-    assert len(errors) == 1 and 'cannot be analysed' in errors[0], result.stderr
-    assert 'Traceback' not in result.stderr
+    assert len(errors) == 1 and 'Traceback' not in result.stderr, result.stderr
+    return errors[0]
+
+
+def test_a_demo_whose_bag_has_no_tone_says_so_in_one_line(tmp_path):
+    # no motion, so no dominant tone: the analysis after the run ended in a traceback
+    assert 'cannot be analysed' in _demo_error(tmp_path, 56.3)
     assert (tmp_path / 'out' / 'bag' / 'metadata.yaml').exists()       # the run is kept
 
 
@@ -107,12 +112,4 @@ def test_the_starting_bearing_comes_from_the_simulated_rod_of_the_params(tmp_pat
 
 
 def test_a_scenario_stiffness_the_rod_cannot_give_is_refused_in_one_line(tmp_path):
-    scenario = tmp_path / 'soft.yaml'
-    scenario.write_text('name: soft\ndescription: too soft.\ninitial:\n  stiffness: 20\n'
-                        'duration: 1.0\nevents: []\n')
-    result = vts_run('demo', '--out', str(tmp_path / 'out'), '--scenario', str(scenario),
-                     env=vts_env(next_domain_id()), timeout=120)
-    assert result.returncode == 2, result.stdout[-2000:] + result.stderr[-2000:]
-    errors = [line for line in result.stderr.splitlines() if line.startswith('vts demo: error')]
-    assert len(errors) == 1 and 'initial stiffness 20 N*m/rad is outside' in errors[0], (
-        result.stderr)
+    assert 'initial stiffness 20 N*m/rad is outside' in _demo_error(tmp_path, 20)
