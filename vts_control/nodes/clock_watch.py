@@ -1,13 +1,21 @@
-"""Whether the graph runs in lock-step: a ``/clock`` publisher exists."""
+"""
+Whether the graph runs in lock-step: a simulator (node ``vts_sim_node``) publishes ``/clock``.
+
+``/clock`` is global: any other publisher of it (``ros2 bag play --clock``, another
+simulator of the robotics stack) says nothing about this graph, and counted as lock-step
+it switched a real-time controller's stale-state check off and its status lines inline.
+"""
 
 from rclpy.clock import Clock, ClockType
 from vts_control.nodes import topics
 
 REFRESH_S = 0.2
+#: the node name of the simulator, whose /clock alone makes a lock-step graph
+SIM_NODE = 'vts_sim_node'
 
 
 class LockstepWatch:
-    """``lockstep`` is True while a ``/clock`` publisher exists; asked every 0.2 s (steady)."""
+    """``lockstep`` is True while a simulator publishes ``/clock``; asked every 0.2 s (steady)."""
 
     def __init__(self, node, guard):
         """Watch from ``node``, its callbacks under ``guard``; asks once now."""
@@ -24,7 +32,9 @@ class LockstepWatch:
 
     def refresh(self):
         """Ask the graph now; return whether it runs in lock-step."""
-        lockstep = bool(self.node.count_publishers(topics.CLOCK))
+        lockstep = (bool(self.node.count_publishers(topics.CLOCK)) and any(
+            info.node_name == SIM_NODE
+            for info in self.node.get_publishers_info_by_topic(topics.CLOCK)))
         if lockstep != self.lockstep:
             self.lockstep = lockstep
             for on_change in self.listeners:
