@@ -184,3 +184,36 @@ def test_a_restarted_link_controller_resumes_a_sampled_trajectory():
         # the sampled sine goes on: 5 deg peaks again, within the +-60 deg command limit
         swing = np.degrees(truth.between('position', 0, killed_at + 3.0, killed_at + 5.0))
         assert 4.5 <= np.max(np.abs(swing)) <= 5.5
+
+
+def test_a_link_controller_restarted_after_a_fault_holds_instead_of_resuming():
+    # vts up handed the new process the command that had faulted, and it ran it again
+    from rclpy.parameter import Parameter
+    from rclpy.parameter_client import AsyncParameterClient
+    with restarting_graph() as (harness, up):
+        truth = Truth(harness)
+        status = harness.probe(String, '/vts/link_controller/status')
+        command = harness.probe_node.create_publisher(String, '/vts/trajectory/multisine', 10)
+        assert harness.wait_until(lambda: up.said('clock started')
+                                  and len(truth.probe.messages) > 10
+                                  and command.get_subscription_count() > 0, timeout=60.0)
+        sine = String(data='{"components": [{"amplitude_deg": 5, "frequency": 1.6}]}')
+        assert send_until_accepted(harness, command, sine, status)
+        assert harness.wait_until(lambda: truth.now() > 3.0, timeout=120.0)
+        client = AsyncParameterClient(harness.probe_node, '/vts/link_controller')
+        assert client.wait_for_services(timeout_sec=10.0)
+        limit = Parameter('supervisor.max_link_angle', value=float(np.radians(2.0)))
+        assert harness.result(client.set_parameters([limit])).results[0].successful
+        assert harness.wait_until(lambda: any(m.data.startswith('FAULT at')
+                                              for m in status.messages), timeout=60.0)
+        faulted_at = truth.now()
+        back = Parameter('supervisor.max_link_angle', value=float(np.radians(62.0)))
+        assert harness.result(client.set_parameters([back])).results[0].successful  # no reset
+        assert harness.wait_until(lambda: truth.now() > faulted_at + 2.0, timeout=60.0)
+        mark, killed_at = len(up.lines), truth.now()
+        os.kill(up.pids['/vts/link_controller'], signal.SIGKILL)   # our vts up's child
+        assert harness.wait_until(lambda: up.said('graph whole again', mark), timeout=60.0)
+        assert up.said('fault: link angle', mark) and up.said('; it holds', mark)
+        assert harness.wait_until(lambda: truth.now() > killed_at + 5.0, timeout=120.0)
+        swing = np.degrees(truth.between('position', 0, killed_at + 3.0, killed_at + 5.0))
+        assert np.ptp(swing) < 1.0, np.ptp(swing)           # at rest, not on the 5 deg sine

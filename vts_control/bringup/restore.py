@@ -17,6 +17,7 @@ with a new GID appears on the node's ``~/status`` (and, before it resends a traj
 the command topic) before it acts.
 """
 
+import json
 import os
 import shutil
 import tempfile
@@ -25,14 +26,24 @@ import time
 from rcl_interfaces.msg import ParameterEvent
 from rclpy.parameter import parameter_value_to_python
 from rclpy.qos import DurabilityPolicy, QoSProfile
+from rclpy.serialization import deserialize_message
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 from vts_control.nodes import topics
-from vts_control.nodes.resume import ResumeError, write_resume
+from vts_control.nodes.resume import HOLD, ResumeError, write_resume
 
 LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 RETRY_S = 1.0          # s, a ~/start call not answered by then is sent again
+
+
+def _hold_reason(data):
+    """Return why, if the CDR bytes of an ``~/accepted`` String are a hold echo (else None)."""
+    try:
+        document = json.loads(deserialize_message(data, String).data)
+    except (ValueError, TypeError):
+        return None
+    return str(document[HOLD]) if isinstance(document, dict) and HOLD in document else None
 
 
 def _gids(infos):
@@ -47,6 +58,7 @@ class RestartRestorer:
         self.node, self.log = node, log
         self.parameters = {}          # fully qualified node name -> {parameter: value}
         self.accepted = {}            # namespace -> (topic, CDR bytes) of the last accepted
+        self.holding = {}             # namespace -> why its controller said it holds
         self.publishers = {}          # (namespace, topic) -> publisher
         self.known = {}               # name -> endpoint GIDs of the instance that died
         self.calls = {}               # name -> (pending ~/start call, monotonic time sent)
@@ -64,10 +76,26 @@ class RestartRestorer:
                 # 1 kHz path: composed mode)
                 node.create_subscription(
                     kind, f'{controller}/{echo}',
-                    lambda data, ns=namespace, to=topic: self.accepted.__setitem__(
-                        ns, (to, data)), LATCHED, raw=True)
+                    lambda data, ns=namespace, to=topic: self.on_echo(ns, to, data),
+                    LATCHED, raw=True)
                 self.publishers[namespace, topic] = node.create_publisher(
                     kind, topics.resolve(namespace, topic), 10)
+
+    def on_echo(self, namespace, topic, data):
+        """
+        Keep a controller's last accepted command, or forget it once it says it holds.
+
+        A fault, a reset or restarted states end the command (``{"hold": ...}`` on
+        ``~/accepted``): a controller restarted after one of them comes back holding, not
+        running the command that faulted.
+        """
+        why = _hold_reason(data) if topic == topics.MULTISINE else None
+        if why is not None:
+            self.accepted.pop(namespace, None)
+            self.holding[namespace] = why
+        else:
+            self.accepted[namespace] = (topic, data)
+            self.holding.pop(namespace, None)
 
     def on_event(self, event):
         """Remember run-time parameter changes, by node."""
@@ -148,7 +176,8 @@ class RestartRestorer:
 
     def _resend(self, name, namespace):
         if namespace not in self.accepted:
-            self.log(f'{name}: no trajectory had been accepted; it holds')
+            why = self.holding.get(namespace, 'no trajectory had been accepted')
+            self.log(f'{name}: {why}; it holds')
             return True
         topic, message = self.accepted[namespace]
         kind = 'sampled trajectory' if topic == topics.TRAJECTORY else 'trajectory'

@@ -24,6 +24,7 @@ class LinkHealth:
                           f'{self.last_stamp / NANOSECONDS:.3f} s): re-entering from the '
                           f'measured motion and holding; send the trajectory again')
         self.reference.piece = self.reference.target = None
+        self.intake.echo_hold('joint states restarted')
         self.controller.reset()
         self.supervisor.last_time = None
         self.supervisor.mode = 'hold' if self.supervisor.mode != FAULT else FAULT
@@ -34,6 +35,7 @@ class LinkHealth:
         self.guard.say(f'reset: {response.message}')
         if response.success:
             self.reference.target = None
+            self.intake.echo_hold('reset after a fault')
             self.report_diagnostics(*self.level())
         return response
 
@@ -53,6 +55,7 @@ class LinkHealth:
         if self.supervisor.mode == FAULT:
             self.guard.report(f'FAULT at t = {self.now:.3f} s: {self.supervisor.reason}; the '
                               f'drive holds, damped; call ~/reset, then send a new command')
+            self.intake.echo_hold(f'fault: {self.supervisor.reason}')
         self.report_diagnostics(level, message)
 
     # --- watchdogs --------------------------------------------------------------------

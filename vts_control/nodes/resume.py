@@ -15,6 +15,9 @@ from rclpy.serialization import serialize_message
 from vts_control.nodes import topics
 
 TOPICS = (topics.MULTISINE, topics.TRAJECTORY)
+#: the key of the ``~/accepted`` echo that says no command runs: a fault, a reset, new
+#: states (a controller restarted after one comes back holding)
+HOLD = 'hold'
 MAX_RESUME_BYTES = 8 << 20
 
 

@@ -30,7 +30,7 @@ from vts_control.nodes.fast_path import FastPath
 from vts_control.nodes.intake_worker import (
     LATCHED, MAX_TRAJECTORY_BYTES, publish_echo, receive_pieces, set_limits, start_worker,
     stop_worker)
-from vts_control.nodes.resume import read_resume, ResumeError
+from vts_control.nodes.resume import HOLD, read_resume, ResumeError
 from vts_control.nodes.scheduling import normal_scheduling, short_gil_switch
 
 PARSERS = {topics.MULTISINE: parse_multisine_bytes,     # lock-step, and resume files
@@ -193,6 +193,17 @@ class TrajectoryIntake:
                              String(data=json.dumps({'stop': True, 'ramp': 0.0})))
         elif isinstance(command, SplineCommand) and command.echo is not None:
             self._echo_trajectory(command.echo, start)
+
+    def echo_hold(self, why):
+        """
+        Publish on ``~/accepted`` that no command runs now (a fault, a reset, new states).
+
+        ``vts up`` then restarts this controller holding, not with the command it held
+        before (``{"hold": why}``, :data:`HOLD`), off the 1 kHz path.
+        """
+        node, publisher = self.node, self.accepted_pub
+        self.run_off_path(lambda: FastPath.publish(node, publisher,
+                                                   String(data=json.dumps({HOLD: why}))))
 
     def _echo_trajectory(self, echo, start):
         """Lock-step: publish the echo here; real time: in the worker (it may hold it)."""
