@@ -80,3 +80,14 @@ def test_truncated_or_foreign_bytes_raise_one_error():
             decoder.decode(data[:cut])
     with pytest.raises(CdrError, match='not a CDR JointState'):
         decoder.decode(b'\x07\x07' + data[2:])
+
+
+def test_a_plan_point_a_hair_under_a_second_carries_into_the_seconds():
+    # floor for the seconds and the rounded rest for the nanoseconds gave (0, 1e9)
+    from rclpy.serialization import deserialize_message
+    from trajectory_msgs.msg import JointTrajectory
+    from vts_control.nodes.plan_cdr import encode_plan
+    msg = deserialize_message(encode_plan(0, [0.0, 0.9999999999, 1.5], [0.0, 0.1, 0.2]),
+                              JointTrajectory)
+    assert [(p.time_from_start.sec, p.time_from_start.nanosec) for p in msg.points] == [
+        (0, 0), (1, 0), (1, 500_000_000)]

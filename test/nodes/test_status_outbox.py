@@ -76,6 +76,31 @@ def test_a_failing_job_is_said_and_the_lines_after_it_still_go_out(ros, capfd):
     assert 'a job failed: ZeroDivisionError' in capfd.readouterr().err
 
 
+def test_a_line_that_fails_to_publish_is_said_and_the_thread_goes_on(ros, capfd):
+    # the thread returned on the first exception: every later line and job stayed queued
+    node = ros.add(lambda **kw: rclpy.create_node('talker', **kw))
+    status = ros.probe(String, '/vts/talker/status')
+    outbox = StatusOutbox(node)
+    assert ros.wait_for_graph(lambda: outbox.publisher.get_subscription_count() > 0)
+    publisher, failed = outbox.publisher, []
+
+    class Once:                           # a publisher whose first write fails
+        def publish(self, msg):
+            if not failed:
+                failed.append(msg.data)
+                raise ValueError('injected')
+            publisher.publish(msg)
+    outbox.publisher = Once()
+    try:
+        outbox.put('info', 'lost')
+        outbox.put('info', 'still here')
+        assert outbox.flush() and status.wait_count(1)
+    finally:
+        outbox.close()
+    assert failed == ['lost'] and [m.data for m in status.messages] == ['still here']
+    assert "a line was lost: ValueError('injected')" in capfd.readouterr().err
+
+
 def test_on_a_composed_real_time_graph_the_lines_reach_rosout_by_the_dds_outbox(ros):
     node = ros.add(lambda **kw: rclpy.create_node('talker', enable_rosout=False, **kw))
     path = FastPath.enable(node.context, [])

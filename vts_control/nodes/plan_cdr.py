@@ -38,8 +38,9 @@ def encode_plan(start_ns, offsets, positions):
     points = np.zeros(offsets.size, POINT)
     points['count'] = 1
     points['position'] = positions
-    points['sec'] = np.floor(offsets)
-    points['nanosec'] = np.round((offsets % 1.0) * NANOSECONDS)
+    # rounded first, then split: an offset a hair under a second is (s + 1, 0), not (s, 1e9)
+    points['sec'], points['nanosec'] = np.divmod(
+        np.round(offsets * NANOSECONDS).astype(np.int64), NANOSECONDS)
     sec, nanosec = divmod(int(start_ns), NANOSECONDS)
     return b''.join((LITTLE_ENDIAN_HEADER, struct.pack('<iI', sec, nanosec), NAMES,
                      struct.pack('<I', offsets.size), points.tobytes()))

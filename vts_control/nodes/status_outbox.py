@@ -51,6 +51,7 @@ def log(logger, severity, text):
 
 
 #: (file, function, line) that :func:`log` gives its lines
+InvalidHandle = rclpy_implementation.InvalidHandle   # a destroyed node's publisher
 LOCATION = (__file__, 'log', log.__code__.co_firstlineno)
 
 
@@ -151,8 +152,10 @@ class StatusOutbox:
             if publish:
                 FastPath.publish(self.node, self.publisher, String(data=text))
             self._log(severity, text)
-        except Exception:   # noqa: B902 - the node is being destroyed: nothing to tell
+        except InvalidHandle:       # the node is being destroyed: nothing to tell
             return False
+        except Exception as error:   # noqa: B902 - the line is lost; the next ones still go
+            self._emit(LoggingSeverity.ERROR, f'status outbox: a line was lost: {error!r}')
         return True
 
     def _log(self, severity, text):
