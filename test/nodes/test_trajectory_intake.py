@@ -77,6 +77,41 @@ def test_in_real_time_the_intake_process_takes_the_commands_and_echoes_them(ros)
     assert said[1].startswith('rejected: ') and '-1' in said[1], said
 
 
+def _spawned_children():
+    """Return the PIDs of this process's children started by multiprocessing's spawn."""
+    children = []
+    for entry in filter(str.isdigit, os.listdir('/proc')):
+        try:
+            with open(f'/proc/{entry}/stat', encoding='utf-8') as stat:
+                parent = int(stat.read().rsplit(')', 1)[1].split()[1])
+            with open(f'/proc/{entry}/cmdline', 'rb') as cmdline:
+                spawned = b'spawn_main' in cmdline.read()
+        except (OSError, IndexError, ValueError):
+            continue
+        if parent == os.getpid() and spawned:
+            children.append(int(entry))
+    return children
+
+
+def test_an_intake_process_that_dies_is_said_at_the_next_state(ros):
+    # the controller took no command any more, and said nothing
+    import signal
+    ros.add(VtsSimNode, mode='realtime')
+    link = ros.add(LinkControllerNode)
+    ros.add(HoldController, axes=['bearing'])
+    states = ros.probe(JointState, '/vts/joint_states')
+    status = ros.probe(String, '/vts/link_controller/status')
+    assert states.wait_for(lambda m: link.intake.worker is not None
+                           and link.intake.worker.done(), timeout=30.0)
+    before = set(_spawned_children())
+    assert before, 'no intake process found'
+    for pid in before:              # the intake worker (ours: this test's ros harness)
+        os.kill(pid, signal.SIGKILL)
+    assert status.wait_for(lambda m: any('the command intake process ended' in x.data
+                                         for x in m), timeout=30.0)
+    assert link.guard.errors >= 1
+
+
 CONTROLLER = """
 import multiprocessing, sys
 from vts_control.core.trajectory_commands import CommandLimits

@@ -35,6 +35,9 @@ from vts_control.nodes.scheduling import normal_scheduling, short_gil_switch
 
 PARSERS = {topics.MULTISINE: parse_multisine_bytes,     # lock-step, and resume files
            topics.TRAJECTORY: parse_trajectory_bytes}
+#: what the controller says once its intake process has ended while it runs
+ENDED = ('the command intake process ended: no trajectory command is taken from now on '
+         '(restart the link controller: vts up --restart does)')
 
 
 class TrajectoryIntake:
@@ -108,7 +111,8 @@ class TrajectoryIntake:
         while True:
             try:
                 self.done.append(receive_pieces(results))      # list.append is atomic
-            except (EOFError, OSError):
+            except (EOFError, OSError):      # the worker ended: said at the next state, if
+                self.done.append(('failed', None, ENDED))     # the controller runs on
                 return
             except Exception as error:   # noqa: B902 - said at the next state; the stream
                 self.done.append(('failed', None, error))     # is out of step: stop here
