@@ -10,8 +10,11 @@ from rclpy.clock import Clock, ClockType
 from vts_control.nodes import topics
 
 REFRESH_S = 0.2
-#: the node name of the simulator, whose /clock alone makes a lock-step graph
-SIM_NODE = 'vts_sim_node'
+#: the node name of the simulator, whose /clock alone makes a lock-step graph; a publisher
+#: whose node is not known yet counts too (a process just started learns the names of the
+#: others' endpoints some time after the endpoints: a restarted controller in lock-step took
+#: the real-time route for good, and its re-entry peaked at 16.7 N*m)
+SIM_NODE, UNKNOWN = 'vts_sim_node', '_NODE_NAME_UNKNOWN_'
 
 
 class LockstepWatch:
@@ -33,7 +36,7 @@ class LockstepWatch:
     def refresh(self):
         """Ask the graph now; return whether it runs in lock-step."""
         lockstep = (bool(self.node.count_publishers(topics.CLOCK)) and any(
-            info.node_name == SIM_NODE
+            info.node_name in (SIM_NODE, UNKNOWN)
             for info in self.node.get_publishers_info_by_topic(topics.CLOCK)))
         if lockstep != self.lockstep:
             self.lockstep = lockstep
