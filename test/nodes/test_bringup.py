@@ -149,3 +149,25 @@ def test_composed_real_time_refusing_a_parameter_exits_2_with_one_line_and_no_ch
     errors = [line for line in err.splitlines() if line.startswith('vts up: error:')]
     assert len(errors) == 1 and 'schedule.advance' in errors[0] and 'Traceback' not in err, err
     assert _session_members(up.pid) == []
+
+
+def test_ctrl_c_during_the_bring_up_stops_every_node_and_restarts_none(tmp_path):
+    # a terminal's Ctrl-C reaches the whole process group: the children ended, --restart
+    # restarted them, and vts up waited 30 s for a graph that was stopping
+    import subprocess
+    from vts_children import VTS
+    up = subprocess.Popen([*VTS, 'up', '--processes', '--lockstep', '--restart', '2'],
+                          env=vts_env(next_domain_id()), stdout=subprocess.PIPE,
+                          stderr=subprocess.STDOUT, text=True, start_new_session=True)
+    lines = []
+    try:
+        assert read_until(up.stdout, 'started /vts/stiffness_controller', lines)
+        os.killpg(up.pid, signal.SIGINT)
+        out, _ = up.communicate(timeout=40.0)
+    finally:
+        if up.poll() is None:
+            up.kill()
+    text = ''.join(lines) + out
+    assert up.returncode == 0, text
+    assert 'restarting' not in text and 'stopped before the graph was up (SIGINT)' in text, text
+    assert _session_members(up.pid) == []

@@ -85,8 +85,10 @@ def start_simulators(node, executor, namespaces, log, timeout=10.0):
             return False
         reply = client.call_async(Trigger.Request())
         spin_until(executor, reply, timeout)
-        log(f'clock started ({namespace}): '
-            f'{reply.result().message if reply.done() else "no reply"}')
+        if not reply.done():
+            log(f'error: {name} did not answer within {timeout:g} s: the clock is not started')
+            return False
+        log(f'clock started ({namespace}): {reply.result().message}')
     return True
 
 
@@ -113,8 +115,9 @@ def run_processes(options, log=print):
             return unmatched_edges(monitor, options.namespaces, lockstep=options.lockstep)
 
         def watch():
-            if supervisor.check_children(restorer.remembered, restorer.restarting) and (
-                    not stop.done()):
+            if stop.done():             # stopping: a child that ends now is not restarted
+                return
+            if supervisor.check_children(restorer.remembered, restorer.restarting):
                 stop.set_result('node died')
             if not connected.done() and not missing():
                 connected.set_result(True)
@@ -124,7 +127,13 @@ def run_processes(options, log=print):
                 if not supervisor.restarted:
                     log('graph whole again: every edge is matched after the restart')
         monitor.create_timer(0.05, watch)
+        # a signal during the bring-up ends the wait (a terminal's Ctrl-C reaches the
+        # children too: they end, and are not restarted)
+        stop.add_done_callback(lambda _: connected.done() or connected.set_result(False))
         spin_until(executor, connected, 30.0)
+        if stop.done():
+            log(f'stopped before the graph was up ({stop.result()})')
+            return 1 if stop.result() == 'node died' else 0
         if not connected.done():
             log(f'error: graph not connected after 30 s: {", ".join(missing())}')
             return 1
