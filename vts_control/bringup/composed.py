@@ -194,10 +194,6 @@ class ComposedGraph:
         for sim in self.sims():
             sim.begin()
 
-    def spin_until(self, future, timeout=None):
-        """Run the graph until ``future`` completes or ``timeout`` s pass."""
-        return spin_until(self.executor, future, timeout)
-
     def run(self, duration=None):
         """Spin until SIGINT/SIGTERM (or ``duration`` s); then return for a clean stop."""
         stop = Future()

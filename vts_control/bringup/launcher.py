@@ -178,8 +178,8 @@ def run_composed(options, log=print):
         if missing:
             log(f'error: graph not connected: {", ".join(missing)}')
             return 1
-        log('graph connected (composed); clock started')
         graph.start_clock()
+        log('graph connected (composed); clock started')
         graph.run(options.duration)
         if not options.lockstep:
             health.summary()

@@ -108,11 +108,6 @@ class Supervisor:
                 dead.append(name)
         return dead
 
-    def pid(self, name):
-        """Return the PID of a running child (fully qualified name), or None."""
-        child = self.children.get(name)
-        return child[2].pid if child else None
-
     def stop(self):
         """SIGINT every child by PID, wait, then SIGTERM / SIGKILL what is left."""
         self.stopping = True

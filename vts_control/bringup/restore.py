@@ -25,15 +25,14 @@ import time
 
 from rcl_interfaces.msg import ParameterEvent
 from rclpy.parameter import parameter_value_to_python
-from rclpy.qos import DurabilityPolicy, QoSProfile
 from rclpy.serialization import deserialize_message
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 from vts_control.nodes import topics
+from vts_control.nodes.intake_worker import LATCHED
 from vts_control.nodes.resume import HOLD, ResumeError, write_resume
 
-LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 RETRY_S = 1.0          # s, a ~/start call not answered by then is sent again
 
 

@@ -157,8 +157,9 @@ class TrajectoryIntake:
         self.node.guard.slack.defer(lambda: self._report_failure(self.chores.submit(function)))
 
     def _report_failure(self, future):
-        future.add_done_callback(lambda f: f.exception() is not None and self.done.append(
-            ('failed', None, f.exception())))
+        # a future cancelled at the shutdown has no exception to ask for (it would raise)
+        future.add_done_callback(lambda f: not f.cancelled() and f.exception() is not None
+                                 and self.done.append(('failed', None, f.exception())))
 
     def poll(self):
         """Apply what the worker has finished (call on each state)."""
