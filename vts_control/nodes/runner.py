@@ -11,7 +11,9 @@ destroyed and rclpy shut down (the Jazzy idiom).
 A node asked to stop stops: :func:`exit_deadline` ends the process (status 1, one line on
 stderr) if it is still there ``EXIT_GRACE_S`` after the first SIGINT/SIGTERM. It watches
 the signals from a thread of its own through :func:`signal.set_wakeup_fd`, so it works
-while the main thread is stuck in a C call, where no Python signal handler runs (a
+while the main thread is stuck in a C call that releases the GIL (one that holds it, or a
+SCHED_FIFO main thread busy on its one CPU, keeps the watcher off too), where no Python
+signal handler runs (a
 ``hold_controller`` once spun at a full core for two hours after SIGTERM). A second signal
 does not cut the grace short: a terminal's Ctrl-C and ``vts up``'s own SIGINT arrive
 together.
