@@ -176,8 +176,10 @@ class DdsOutbox:
             entry.count = entry.publisher.get_subscription_count()
             return
         count = ctypes.c_size_t(0)
-        if self._rcl.count(ctypes.c_void_p(entry.publisher.handle.pointer),
-                           ctypes.byref(count)) == 0:
+        with entry.publisher.handle:     # held in use: not destroyed under the call
+            code = self._rcl.count(ctypes.c_void_p(entry.publisher.handle.pointer),
+                                   ctypes.byref(count))
+        if code == 0:
             entry.count = count.value
 
     def _write(self, publisher, data):
@@ -187,8 +189,11 @@ class DdsOutbox:
         else:
             message = _SerializedMessage(ctypes.cast(ctypes.c_char_p(data), ctypes.c_void_p),
                                          len(data), len(data), _Allocator())
-            code = self._rcl.publish(ctypes.c_void_p(publisher.handle.pointer),
-                                     ctypes.byref(message), None)
+            # held in use, as rclpy's own publish does: a node destroyed meanwhile (the
+            # shutdown) waits for the write instead of freeing the publisher under it
+            with publisher.handle:
+                code = self._rcl.publish(ctypes.c_void_p(publisher.handle.pointer),
+                                         ctypes.byref(message), None)
             if code != 0:
                 raise RuntimeError(f'rcl_publish_serialized_message returned {code}')
         self.written += 1
