@@ -56,7 +56,7 @@ class LockstepClock:
 
     @property
     def settings(self):
-        """The simulator's settings; set anew, a changed ``wait_timeout`` retimes the check."""
+        """Return what the simulator runs with; a new ``wait_timeout`` retimes the check."""
         return self._settings
 
     @settings.setter
