@@ -18,7 +18,6 @@ import re
 import signal
 import threading
 
-from builtin_interfaces.msg import Duration
 import numpy as np
 from rclpy.qos import DurabilityPolicy, QoSProfile
 from ros_harness import next_domain_id, RosHarness, stamp_ms
@@ -27,6 +26,8 @@ from std_msgs.msg import String
 from std_srvs.srv import SetBool
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from vts_children import clean_shared_memory, UDP_PROFILE, vts_child, vts_env
+
+from vts_control.nodes.messages import duration_from_s
 
 
 class Up:
@@ -161,24 +162,35 @@ def test_each_killed_node_is_restarted_and_the_graph_restored():
                                   timeout=120.0)
 
 
+def commanding(harness, up, kind, topic):
+    """Return (truth, link controller ~/status, a ``kind`` publisher on ``topic``), running."""
+    truth = Truth(harness)
+    status = harness.probe(String, '/vts/link_controller/status')
+    command = harness.probe_node.create_publisher(kind, topic, 10)
+    assert harness.wait_until(lambda: up.said('clock started')
+                              and len(truth.probe.messages) > 10
+                              and command.get_subscription_count() > 0, timeout=60.0)
+    return truth, status, command
+
+
+def kill_link_controller(harness, up, truth):
+    """SIGKILL our vts up's link controller; return (its output mark, sim time) once whole."""
+    mark, killed_at = len(up.lines), truth.now()
+    os.kill(up.pids['/vts/link_controller'], signal.SIGKILL)
+    assert harness.wait_until(lambda: up.said('graph whole again', mark), timeout=60.0)
+    return mark, killed_at
+
+
 def test_a_restarted_link_controller_resumes_a_sampled_trajectory():
     with restarting_graph() as (harness, up):
-        truth = Truth(harness)
-        status = harness.probe(String, '/vts/link_controller/status')
-        command = harness.probe_node.create_publisher(JointTrajectory, '/vts/trajectory', 10)
-        assert harness.wait_until(lambda: up.said('clock started')
-                                  and len(truth.probe.messages) > 10
-                                  and command.get_subscription_count() > 0, timeout=60.0)
+        truth, status, command = commanding(harness, up, JointTrajectory, '/vts/trajectory')
         times = np.arange(0.0, 30.0, 0.01)
         message = JointTrajectory(joint_names=['link'], points=[JointTrajectoryPoint(
             positions=[float(np.radians(5.0) * np.sin(2 * np.pi * 1.6 * t))],
-            time_from_start=Duration(sec=int(t), nanosec=int(round(t % 1.0 * 1e9)) % 10 ** 9))
-            for t in times])
+            time_from_start=duration_from_s(float(t))) for t in times])
         assert send_until_accepted(harness, command, message, status)
         assert harness.wait_until(lambda: truth.now() > 4.0, timeout=120.0)
-        mark, killed_at = len(up.lines), truth.now()
-        os.kill(up.pids['/vts/link_controller'], signal.SIGKILL)   # our vts up's child
-        assert harness.wait_until(lambda: up.said('graph whole again', mark), timeout=60.0)
+        mark, killed_at = kill_link_controller(harness, up, truth)
         assert up.said('handed the last accepted sampled trajectory over', mark)
         assert harness.wait_until(lambda: truth.now() > killed_at + 5.0, timeout=120.0)
         # the sampled sine goes on: 5 deg peaks again, within the +-60 deg command limit
@@ -191,12 +203,7 @@ def test_a_link_controller_restarted_after_a_fault_holds_instead_of_resuming():
     from rclpy.parameter import Parameter
     from rclpy.parameter_client import AsyncParameterClient
     with restarting_graph() as (harness, up):
-        truth = Truth(harness)
-        status = harness.probe(String, '/vts/link_controller/status')
-        command = harness.probe_node.create_publisher(String, '/vts/trajectory/multisine', 10)
-        assert harness.wait_until(lambda: up.said('clock started')
-                                  and len(truth.probe.messages) > 10
-                                  and command.get_subscription_count() > 0, timeout=60.0)
+        truth, status, command = commanding(harness, up, String, '/vts/trajectory/multisine')
         sine = String(data='{"components": [{"amplitude_deg": 5, "frequency": 1.6}]}')
         assert send_until_accepted(harness, command, sine, status)
         assert harness.wait_until(lambda: truth.now() > 3.0, timeout=120.0)
@@ -210,9 +217,7 @@ def test_a_link_controller_restarted_after_a_fault_holds_instead_of_resuming():
         back = Parameter('supervisor.max_link_angle', value=float(np.radians(62.0)))
         assert harness.result(client.set_parameters([back])).results[0].successful  # no reset
         assert harness.wait_until(lambda: truth.now() > faulted_at + 2.0, timeout=60.0)
-        mark, killed_at = len(up.lines), truth.now()
-        os.kill(up.pids['/vts/link_controller'], signal.SIGKILL)   # our vts up's child
-        assert harness.wait_until(lambda: up.said('graph whole again', mark), timeout=60.0)
+        mark, killed_at = kill_link_controller(harness, up, truth)
         assert up.said('fault: link angle', mark) and up.said('; it holds', mark)
         assert harness.wait_until(lambda: truth.now() > killed_at + 5.0, timeout=120.0)
         swing = np.degrees(truth.between('position', 0, killed_at + 3.0, killed_at + 5.0))
