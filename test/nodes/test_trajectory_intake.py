@@ -6,7 +6,6 @@ import select
 import subprocess
 import sys
 
-from builtin_interfaces.msg import Duration
 import numpy as np
 from rclpy.qos import DurabilityPolicy, QoSProfile
 from ros_harness import next_domain_id
@@ -18,6 +17,7 @@ from vts_children import vts_env
 from vts_control.nodes.guard import MAX_MESSAGE_BYTES
 from vts_control.nodes.hold_controller import HoldController
 from vts_control.nodes.link_controller import LinkControllerNode
+from vts_control.nodes.messages import duration_from_s
 from vts_sim_node.node import VtsSimNode
 
 ECHO = '/vts/link_controller/accepted_trajectory'
@@ -29,8 +29,7 @@ def sine_points(count, spacing=0.01):
     times = spacing * np.arange(count)
     return times, [JointTrajectoryPoint(
         positions=[float(np.radians(5.0) * np.sin(2 * np.pi * 1.6 * t))],
-        time_from_start=Duration(sec=int(t), nanosec=int(round(t % 1.0 * 1e9)) % 10 ** 9))
-        for t in times]
+        time_from_start=duration_from_s(float(t))) for t in times]
 
 
 def test_in_real_time_the_intake_process_takes_the_commands_and_echoes_them(ros):
